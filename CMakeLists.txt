@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled because PCL's io component pulls VTK, whose targets need MPI::MPI_C.
+project(hmcl VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(HMCL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HMCL_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+
+# Where the shared third-party test data lives (../shared/data beside the project root).
+get_filename_component(HMCL_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(HMCL_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+# ---- Dependencies (all Debian bookworm packages; see scripts/install_deps.sh) ----------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)  # lcm 1.3.1 ships no CMake package
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(MPI REQUIRED COMPONENTS C)  # before PCL: VTK's targets reference MPI::MPI_C
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree io)
+find_package(octomap REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(mrpt-poses REQUIRED)
+find_package(mrpt-bayes REQUIRED)
+find_package(mrpt-maps REQUIRED)
+find_package(mrpt-slam REQUIRED)
+find_package(mrpt-random REQUIRED)
+if(HMCL_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(HMCL_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Project-wide warnings, applied to hmcl's own targets only (not to generated or 3rd-party code).
+function(hmcl_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-psabi)
+endfunction()
+
+add_subdirectory(msgs)
+
+# Modules in dependency order; a module may only use modules listed before it.
+set(HMCL_MODULES core kinematics odometry map observation sim localization calibration eval)
+foreach(module IN LISTS HMCL_MODULES)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/modules/${module}/CMakeLists.txt")
+    add_subdirectory(modules/${module})
+  endif()
+endforeach()
+
+add_subdirectory(apps)
+
+if(HMCL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,333 @@
+#include "hmcl/core/config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+namespace hmcl {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> splitKey(const std::string& key) {
+  std::vector<std::string> parts;
+  std::string part;
+  std::istringstream stream(key);
+  while (std::getline(stream, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+std::string describe(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+std::string lineOf(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.line >= 0 ? ":" + std::to_string(mark.line + 1) : "";
+}
+
+constexpr int kMaxIncludeDepth = 8;
+
+}  // namespace
+
+template <> const char* configTypeName<double>() { return "a number"; }
+template <> const char* configTypeName<float>() { return "a number"; }
+template <> const char* configTypeName<int>() { return "an integer"; }
+template <> const char* configTypeName<int64_t>() { return "an integer"; }
+template <> const char* configTypeName<unsigned>() { return "a non-negative integer"; }
+template <> const char* configTypeName<size_t>() { return "a non-negative integer"; }
+template <> const char* configTypeName<bool>() { return "a boolean (true/false)"; }
+template <> const char* configTypeName<std::string>() { return "a string"; }
+
+Config::Config(std::shared_ptr<Shared> shared, std::string prefix)
+    : shared_(std::move(shared)), prefix_(std::move(prefix)) {}
+
+void Config::addLayer(YAML::Node root, const std::string& file, int depth, Shared& shared) {
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw ConfigError(file + ": the top level must be a mapping of keys");
+  YAML::Node includes = root["include"];
+  shared.layers.push_back({file, root});
+  if (!includes) return;
+  shared.used.insert("include");
+  std::vector<std::string> paths;
+  if (includes.IsScalar()) {
+    paths.push_back(includes.Scalar());
+  } else if (includes.IsSequence()) {
+    for (const auto& item : includes) paths.push_back(item.as<std::string>());
+  } else {
+    throw ConfigError(file + lineOf(includes) + ": key 'include': expected a path or a list of paths");
+  }
+  const fs::path base = file == "<string>" ? fs::current_path() : fs::path(file).parent_path();
+  for (const auto& p : paths) {
+    const fs::path resolved = fs::path(p).is_absolute() ? fs::path(p) : base / p;
+    if (depth >= kMaxIncludeDepth) throw ConfigError(file + ": includes nested too deeply (cycle?) at '" + p + "'");
+    loadLayers(resolved.lexically_normal().string(), depth + 1, shared);
+  }
+}
+
+void Config::loadLayers(const std::string& path, int depth, Shared& shared) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open config file (" + (fs::exists(path) ? "not readable" : "no such file") + ")");
+  YAML::Node root;
+  try {
+    root = YAML::Load(in);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": YAML syntax error: " + e.msg);
+  }
+  addLayer(root, path, depth, shared);
+}
+
+Config Config::load(const std::string& path) {
+  auto shared = std::make_shared<Shared>();
+  loadLayers(path, 0, *shared);
+  return Config(shared, "");
+}
+
+Config Config::fromString(const std::string& yaml_text, const std::string& origin) {
+  auto shared = std::make_shared<Shared>();
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  addLayer(root, origin, 0, *shared);
+  return Config(shared, "");
+}
+
+std::string Config::fullKey(const std::string& key) const { return prefix_ + key; }
+const std::string& Config::file() const { return shared_->layers.front().file; }
+
+Config::Found Config::find(const std::string& key) const {
+  const auto parts = splitKey(fullKey(key));
+  for (const Layer& layer : shared_->layers) {
+    YAML::Node node = layer.root;  // yaml-cpp nodes are handles; reassigning a copy is safe
+    bool ok = true;
+    for (const auto& part : parts) {
+      if (!node.IsMap()) {
+        ok = false;
+        break;
+      }
+      YAML::Node child = node[part];
+      if (!child) {
+        ok = false;
+        break;
+      }
+      node.reset(child);
+    }
+    if (ok) return {&layer, node};
+  }
+  return {};
+}
+
+Config::Found Config::require(const std::string& key) const {
+  Found found = find(key);
+  if (!found.layer) throw ConfigError(file() + ": missing required key '" + fullKey(key) + "'");
+  return found;
+}
+
+std::string Config::where(const Found& found, const std::string& key) const {
+  return found.layer->file + lineOf(found.node) + ": key '" + fullKey(key) + "'";
+}
+
+bool Config::has(const std::string& key) const { return find(key).layer != nullptr; }
+
+template <class T>
+T Config::convert(const Found& found, const std::string& key) const {
+  markKeyUsed(fullKey(key));
+  if (!found.node.IsScalar()) {
+    throw ConfigError(where(found, key) + ": expected " + configTypeName<T>() + ", got " + describe(found.node));
+  }
+  try {
+    T value = found.node.as<T>();
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(value)) throw YAML::BadConversion(found.node.Mark());
+    }
+    return value;
+  } catch (const YAML::BadConversion&) {
+    throw ConfigError(where(found, key) + ": expected " + configTypeName<T>() + ", got " + describe(found.node));
+  }
+}
+
+template <class T>
+T Config::get(const std::string& key) const {
+  return convert<T>(require(key), key);
+}
+
+template <class T>
+T Config::get(const std::string& key, const T& fallback) const {
+  const Found found = find(key);
+  return found.layer ? convert<T>(found, key) : fallback;
+}
+
+template <class T>
+T Config::getInRange(const std::string& key, T min, T max) const {
+  const Found found = require(key);
+  const T value = convert<T>(found, key);
+  if (value < min || value > max) {
+    std::ostringstream msg;
+    msg << where(found, key) << ": value " << value << " is out of range [" << min << ", " << max << "]";
+    throw ConfigError(msg.str());
+  }
+  return value;
+}
+
+template <class T>
+T Config::getInRange(const std::string& key, T min, T max, T fallback) const {
+  return has(key) ? getInRange<T>(key, min, max) : fallback;
+}
+
+std::vector<double> Config::getVector(const std::string& key, size_t expected_size) const {
+  const Found found = require(key);
+  markKeyUsed(fullKey(key));
+  if (!found.node.IsSequence()) throw ConfigError(where(found, key) + ": expected a list of numbers, got " + describe(found.node));
+  std::vector<double> values;
+  for (const auto& item : found.node) {
+    try {
+      values.push_back(item.as<double>());
+    } catch (const YAML::BadConversion&) {
+      throw ConfigError(where(found, key) + ": expected a list of numbers, found " + describe(item));
+    }
+  }
+  if (expected_size != 0 && values.size() != expected_size) {
+    throw ConfigError(where(found, key) + ": expected " + std::to_string(expected_size) + " numbers, got " +
+                      std::to_string(values.size()));
+  }
+  return values;
+}
+
+Eigen::MatrixXd Config::getMatrix(const std::string& key, int rows, int cols) const {
+  const Found found = require(key);
+  markKeyUsed(fullKey(key));
+  std::vector<double> flat;
+  const std::string expected = "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix";
+  if (!found.node.IsSequence()) throw ConfigError(where(found, key) + ": " + expected + ", got " + describe(found.node));
+  try {
+    for (const auto& item : found.node) {
+      if (item.IsSequence()) {
+        if (static_cast<int>(item.size()) != cols) throw ConfigError(where(found, key) + ": " + expected + ", a row has " + std::to_string(item.size()) + " entries");
+        for (const auto& v : item) flat.push_back(v.as<double>());
+      } else {
+        flat.push_back(item.as<double>());
+      }
+    }
+  } catch (const YAML::BadConversion&) {
+    throw ConfigError(where(found, key) + ": " + expected + " of numbers");
+  }
+  if (static_cast<int>(flat.size()) != rows * cols) {
+    throw ConfigError(where(found, key) + ": " + expected + ", got " + std::to_string(flat.size()) + " numbers");
+  }
+  Eigen::MatrixXd m(rows, cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) m(r, c) = flat[r * cols + c];
+  return m;
+}
+
+std::string Config::getChoice(const std::string& key, const std::vector<std::string>& allowed,
+                              const std::string& fallback) const {
+  const Found found = find(key);
+  if (!found.layer) return fallback;
+  const std::string value = convert<std::string>(found, key);
+  for (const auto& a : allowed)
+    if (a == value) return value;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  throw ConfigError(where(found, key) + ": '" + value + "' is not one of: " + list);
+}
+
+std::string Config::getPath(const std::string& key) const {
+  const Found found = require(key);
+  const std::string value = convert<std::string>(found, key);
+  if (fs::path(value).is_absolute() || found.layer->file == "<string>") return value;
+  return (fs::path(found.layer->file).parent_path() / value).lexically_normal().string();
+}
+
+std::string Config::getPath(const std::string& key, const std::string& fallback) const {
+  return has(key) ? getPath(key) : fallback;
+}
+
+Config Config::section(const std::string& key) const {
+  const Found found = require(key);
+  if (!found.node.IsMap()) throw ConfigError(where(found, key) + ": expected a mapping, got " + describe(found.node));
+  markKeyUsed(fullKey(key));
+  return Config(shared_, fullKey(key) + ".");
+}
+
+Config Config::sectionOrEmpty(const std::string& key) const {
+  if (has(key)) return section(key);
+  return Config(shared_, fullKey(key) + ".");
+}
+
+void Config::markKeyUsed(const std::string& full_key) const {
+  // A key counts as used together with every mapping above it.
+  for (size_t dot = full_key.find('.'); dot != std::string::npos; dot = full_key.find('.', dot + 1))
+    shared_->used.insert(full_key.substr(0, dot));
+  shared_->used.insert(full_key);
+}
+
+void Config::markUsedRecursive(const std::string& full_key, const YAML::Node& node) const {
+  markKeyUsed(full_key);
+  if (node.IsMap())
+    for (const auto& kv : node) markUsedRecursive(full_key + "." + kv.first.Scalar(), kv.second);
+}
+
+void Config::markUsed(const std::string& key) const {
+  const Found found = find(key);
+  if (found.layer) markUsedRecursive(fullKey(key), found.node);
+}
+
+std::vector<std::string> Config::unknownKeys() const {
+  std::vector<std::string> unknown;
+  std::set<std::string> reported;
+  // Walks every mapping; a key is unknown when neither it nor any key below it was read.
+  std::function<void(const YAML::Node&, const std::string&, const std::string&)> walk =
+      [&](const YAML::Node& node, const std::string& path, const std::string& file) {
+        for (const auto& kv : node) {
+          const std::string key = path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar();
+          if (key.rfind(prefix_, 0) != 0 && prefix_.rfind(key + ".", 0) != 0) continue;  // outside this view
+          if (shared_->used.count(key)) {
+            if (kv.second.IsMap()) walk(kv.second, key, file);
+            continue;
+          }
+          if (kv.second.IsMap() && prefix_.rfind(key + ".", 0) == 0) {
+            walk(kv.second, key, file);
+            continue;
+          }
+          if (reported.insert(key).second) unknown.push_back(file + lineOf(kv.first) + ": " + key);
+        }
+      };
+  for (const Layer& layer : shared_->layers) walk(layer.root, "", layer.file);
+  return unknown;
+}
+
+void Config::requireAllKeysUsed() const {
+  const auto unknown = unknownKeys();
+  if (unknown.empty()) return;
+  std::string msg = "unknown config key" + std::string(unknown.size() > 1 ? "s" : "") + " (misspelt or unused):";
+  for (const auto& u : unknown) msg += "\n  " + u;
+  throw ConfigError(msg);
+}
+
+#define HMCL_CONFIG_INSTANTIATE(T)                                          \
+  template T Config::get<T>(const std::string&) const;                      \
+  template T Config::get<T>(const std::string&, const T&) const;            \
+  template T Config::getInRange<T>(const std::string&, T, T) const;         \
+  template T Config::getInRange<T>(const std::string&, T, T, T) const;
+HMCL_CONFIG_INSTANTIATE(double)
+HMCL_CONFIG_INSTANTIATE(float)
+HMCL_CONFIG_INSTANTIATE(int)
+HMCL_CONFIG_INSTANTIATE(int64_t)
+HMCL_CONFIG_INSTANTIATE(size_t)
+template std::string Config::get<std::string>(const std::string&) const;
+template std::string Config::get<std::string>(const std::string&, const std::string&) const;
+template bool Config::get<bool>(const std::string&) const;
+template bool Config::get<bool>(const std::string&, const bool&) const;
+#undef HMCL_CONFIG_INSTANTIATE
+
+}  // namespace hmcl
