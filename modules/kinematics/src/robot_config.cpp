@@ -1,0 +1,57 @@
+#include "hmcl/kinematics/robot_config.hpp"
+
+#include <sstream>
+
+namespace hmcl::kinematics {
+namespace {
+
+std::vector<std::string> splitNames(const std::string& text) {
+  std::string spaced = text;
+  for (char& c : spaced) {
+    if (c == ',') c = ' ';
+  }
+  std::istringstream stream(spaced);
+  std::vector<std::string> names;
+  for (std::string name; stream >> name;) names.push_back(name);
+  return names;
+}
+
+}  // namespace
+
+RobotConfig RobotConfig::fromConfig(const hmcl::Config& config) {
+  const hmcl::Config section = config.has("robot") ? config.section("robot") : config;
+  RobotConfig robot;
+  robot.urdf_path = section.getPath("urdf");
+  robot.torso_link = section.get<std::string>("torso_link");
+  robot.left_sole_link = section.get<std::string>("left_sole_link");
+  robot.right_sole_link = section.get<std::string>("right_sole_link");
+  robot.imu_frame = section.get<std::string>("imu_frame", "");
+  robot.laser_frame = section.get<std::string>("laser_frame", "");
+  robot.depth_frame = section.get<std::string>("depth_frame", "");
+  robot.head_joints = splitNames(section.get<std::string>("head_joints", ""));
+  return robot;
+}
+
+RobotModel RobotConfig::loadModel() const {
+  RobotModel model = RobotModel::fromUrdfFile(urdf_path);
+  check(model);
+  return model;
+}
+
+void RobotConfig::check(const RobotModel& model) const {
+  const std::pair<const char*, const std::string*> links[] = {
+      {"torso_link", &torso_link}, {"left_sole_link", &left_sole_link}, {"right_sole_link", &right_sole_link},
+      {"imu_frame", &imu_frame},   {"laser_frame", &laser_frame},       {"depth_frame", &depth_frame}};
+  for (const auto& [key, link] : links) {
+    if (!link->empty() && !model.hasLink(*link)) {
+      throw KinematicsError("URDF '" + model.source() + "' has no link '" + *link + "' (robot." + key + ")");
+    }
+  }
+  for (const std::string& joint : head_joints) {
+    if (!model.hasJoint(joint)) {
+      throw KinematicsError("URDF '" + model.source() + "' has no joint '" + joint + "' (robot.head_joints)");
+    }
+  }
+}
+
+}  // namespace hmcl::kinematics

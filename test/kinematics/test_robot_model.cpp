@@ -1,0 +1,201 @@
+// Forward kinematics on urdfdom chains: a small hand-computed URDF, hmcl's Nao against the
+// third-party Nao URDF, and the errors a bad URDF or config gives.
+#include "hmcl/kinematics/robot_config.hpp"
+#include "hmcl/kinematics/robot_model.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace {
+
+using hmcl::kinematics::JointPositions;
+using hmcl::kinematics::KinematicsError;
+using hmcl::kinematics::RobotConfig;
+using hmcl::kinematics::RobotModel;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+// base ─ j_rev (z, at x=1) ─ a ─ j_pri (x, at z=0.5) ─ b ─ j_fix (y=1, yaw 90°) ─ c
+//  └──── j_mim (y axis, at y=-1; = 2·j_rev + 0.1) ─ d ─ j_cont (z, at z=1, roll 90°) ─ e
+const char* kTestUrdf = R"(<?xml version="1.0"?>
+<robot name="test_robot">
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/>
+  <joint name="j_rev" type="revolute">
+    <parent link="base"/><child link="a"/><origin xyz="1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1.5" upper="2.5" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j_pri" type="prismatic">
+    <parent link="a"/><child link="b"/><origin xyz="0 0 0.5" rpy="0 0 0"/><axis xyz="2 0 0"/>
+    <limit lower="-0.2" upper="0.3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j_fix" type="fixed">
+    <parent link="b"/><child link="c"/><origin xyz="0 1 0" rpy="0 0 1.5707963267948966"/>
+  </joint>
+  <joint name="j_mim" type="revolute">
+    <parent link="base"/><child link="d"/><origin xyz="0 -1 0" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
+    <mimic joint="j_rev" multiplier="2" offset="0.1"/>
+  </joint>
+  <joint name="j_cont" type="continuous">
+    <parent link="d"/><child link="e"/><origin xyz="0 0 1" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+</robot>
+)";
+
+Eigen::Matrix3d rotX(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d rotY(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+Eigen::Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+void expectPoseNear(const Eigen::Isometry3d& actual, const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
+                    double tol = 1e-12) {
+  EXPECT_LT((actual.translation() - position).norm(), tol) << actual.translation().transpose() << " vs "
+                                                            << position.transpose();
+  EXPECT_LT((actual.linear() - rotation).norm(), tol) << actual.linear() << "\nvs\n" << rotation;
+}
+
+class TestUrdf : public ::testing::Test {
+ protected:
+  RobotModel model_ = RobotModel::fromUrdfString(kTestUrdf, "test_robot.urdf");
+  const double theta_ = 0.3, s_ = 0.2, phi_ = -0.7;
+  JointPositions q_{{"j_rev", theta_}, {"j_pri", s_}, {"j_cont", phi_}};
+};
+
+TEST_F(TestUrdf, RevolutePrismaticAndFixedJointsDownTheTree) {
+  const auto chain = model_.chain("base", "c");
+  EXPECT_THAT(chain.jointNames(), ElementsAre("j_rev", "j_pri"));
+  // Trans(1,0,0) Rz(θ) Trans(0,0,0.5) Trans(s,0,0) Trans(0,1,0) Rz(π/2)
+  const Eigen::Vector3d p(1 + s_ * std::cos(theta_) - std::sin(theta_), s_ * std::sin(theta_) + std::cos(theta_), 0.5);
+  expectPoseNear(chain.pose(q_), p, rotZ(theta_ + M_PI / 2));
+  const double fast[] = {theta_, s_};
+  expectPoseNear(chain.pose(fast), p, rotZ(theta_ + M_PI / 2));
+}
+
+TEST_F(TestUrdf, MimicAndContinuousJoints) {
+  const auto chain = model_.chain("base", "e");
+  EXPECT_THAT(chain.jointNames(), ElementsAre("j_rev", "j_cont"));  // j_mim resolved to its source
+  const double alpha = 2 * theta_ + 0.1;
+  // Trans(0,-1,0) Ry(α) Trans(0,0,1) Rx(π/2) Rz(φ)
+  expectPoseNear(chain.pose(q_), Eigen::Vector3d(std::sin(alpha), -1, std::cos(alpha)),
+                 rotY(alpha) * rotX(M_PI / 2) * rotZ(phi_));
+}
+
+TEST_F(TestUrdf, ChainUpAndDownTheTreeIsTheRelativePose) {
+  const auto up_down = model_.chain("c", "e");
+  EXPECT_THAT(up_down.jointNames(), ElementsAre("j_pri", "j_rev", "j_cont"));
+  const Eigen::Isometry3d expected = model_.chain("base", "c").pose(q_).inverse() * model_.chain("base", "e").pose(q_);
+  EXPECT_TRUE(up_down.pose(q_).isApprox(expected, 1e-12));
+  // Upwards only: the inverse of the downward chain.
+  EXPECT_TRUE(model_.chain("e", "base").pose(q_).isApprox(model_.chain("base", "e").pose(q_).inverse(), 1e-12));
+  EXPECT_TRUE(model_.chain("d", "d").pose(q_).isApprox(Eigen::Isometry3d::Identity()));
+  EXPECT_TRUE(model_.chain("d", "d").jointNames().empty());
+}
+
+TEST_F(TestUrdf, ModelQueries) {
+  EXPECT_THAT(model_.movableJointNames(), ElementsAre("j_cont", "j_pri", "j_rev"));
+  EXPECT_EQ(model_.jointLimits("j_pri"), std::make_pair(-0.2, 0.3));
+  EXPECT_EQ(model_.jointLimits("j_mim"), std::make_pair(-3.0, 3.0));
+  EXPECT_TRUE(std::isinf(model_.jointLimits("j_cont").second));
+  EXPECT_THROW(model_.jointLimits("j_fix"), KinematicsError);
+  EXPECT_TRUE(model_.hasLink("e"));
+  EXPECT_FALSE(model_.hasLink("f"));
+  EXPECT_EQ(model_.rootLink(), "base");
+}
+
+TEST_F(TestUrdf, ErrorsNameTheLinkJointOrFile) {
+  try {
+    model_.chain("base", "no_such_link");
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("test_robot.urdf' has no link 'no_such_link'"));
+  }
+  try {
+    model_.chain("c", "e").pose(JointPositions{{"j_rev", 0.1}});
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing joint positions for j_pri, j_cont"));
+  }
+  try {
+    RobotModel::fromUrdfFile("/nonexistent/robot.urdf");
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot read URDF file '/nonexistent/robot.urdf'"));
+  }
+  try {
+    RobotModel::fromUrdfString("<robot name='x'><link name='a'/><joint name='j' type='revolute'>", "broken.urdf");
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("invalid URDF 'broken.urdf'"));
+  }
+}
+
+const std::string kNaoUrdf = std::string(HMCL_SOURCE_DIR) + "/config/robots/nao/nao.urdf";
+const std::string kThirdPartyNaoUrdf = std::string(HMCL_SHARED_DATA_DIR) + "/robots/nao/naoV50.urdf";
+
+TEST(NaoModel, RobotConfigNamesLinksThatExist) {
+  const auto config = hmcl::Config::load(std::string(HMCL_SOURCE_DIR) + "/config/robots/nao/robot.yaml");
+  const RobotConfig robot = RobotConfig::fromConfig(config);
+  EXPECT_EQ(robot.urdf_path, kNaoUrdf);
+  EXPECT_EQ(robot.torso_link, "torso");
+  EXPECT_EQ(robot.laser_frame, "laser_frame");
+  EXPECT_EQ(robot.depth_frame, "depth_camera_frame");
+  EXPECT_EQ(robot.imu_frame, "ImuTorsoAccelerometer_frame");
+  EXPECT_THAT(robot.head_joints, ElementsAre("HeadYaw", "HeadPitch"));
+  const RobotModel model = robot.loadModel();
+  EXPECT_EQ(model.chain("torso", "l_sole").jointNames().size(), 6u);
+  EXPECT_THAT(model.chain("torso", "laser_frame").jointNames(), ElementsAre("HeadYaw", "HeadPitch"));
+  // Legs stretched, all joints zero: the sole is HipOffsetZ + ThighLength + TibiaLength + FootHeight below.
+  const auto sole = model.chain("torso", "r_sole").pose(std::vector<double>(6, 0.0));
+  EXPECT_NEAR(sole.translation().z(), -(0.085 + 0.1 + 0.1029 + 0.04519), 1e-12);
+  EXPECT_NEAR(sole.translation().y(), -0.05, 1e-12);
+}
+
+TEST(NaoModel, ConfiguredLinkAbsentFromUrdfIsAnErrorNamingFileAndLink) {
+  auto config = hmcl::Config::fromString("robot:\n  urdf: " + kNaoUrdf +
+                                         "\n  torso_link: torso\n  left_sole_link: l_sole\n"
+                                         "  right_sole_link: r_foot\n");
+  const RobotConfig robot = RobotConfig::fromConfig(config);
+  try {
+    robot.loadModel();
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("URDF '" + kNaoUrdf + "' has no link 'r_foot' (robot.right_sole_link)"));
+  }
+}
+
+// hmcl's URDF (from Aldebaran's published dimensions) against the nao_robot package's URDF.
+TEST(NaoModel, AgreesWithThirdPartyNaoUrdfOnSoleToTorsoAndHead) {
+  if (!std::filesystem::exists(kThirdPartyNaoUrdf)) {
+    GTEST_SKIP() << "third-party Nao URDF not found at " << kThirdPartyNaoUrdf << " (../shared/data absent)";
+  }
+  const RobotModel ours = RobotModel::fromUrdfFile(kNaoUrdf);
+  const RobotModel theirs = RobotModel::fromUrdfFile(kThirdPartyNaoUrdf);
+  std::mt19937 rng(42);
+  const std::vector<std::pair<std::string, std::string>> chains = {
+      {"l_sole", "torso"}, {"r_sole", "torso"}, {"l_sole", "r_sole"}, {"torso", "Head"}};
+  for (const auto& [from, to] : chains) {
+    const auto a = ours.chain(from, to);
+    const auto b = theirs.chain(from, to);
+    ASSERT_EQ(a.jointNames(), b.jointNames()) << from << " -> " << to;
+    double worst_mm = 0, worst_deg = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      JointPositions q;
+      for (const auto& joint : a.jointNames()) {
+        const auto [lower, upper] = ours.jointLimits(joint);
+        q[joint] = std::uniform_real_distribution<double>(lower, upper)(rng);
+      }
+      const Eigen::Isometry3d diff = a.pose(q).inverse() * b.pose(q);
+      worst_mm = std::max(worst_mm, 1e3 * diff.translation().norm());
+      worst_deg = std::max(worst_deg, Eigen::AngleAxisd(diff.linear()).angle() * 180 / M_PI);
+    }
+    EXPECT_LT(worst_mm, 1.0) << from << " -> " << to;
+    EXPECT_LT(worst_deg, 0.1) << from << " -> " << to;
+    std::cout << from << " -> " << to << ": worst difference " << worst_mm << " mm, " << worst_deg << " deg\n";
+  }
+}
+
+}  // namespace
