@@ -1,0 +1,258 @@
+#include "hmcl/map/distance_field.hpp"
+
+#include "hmcl/core/diagnostics.hpp"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+namespace hmcl::map {
+
+struct DistanceField::KdTree {
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+};
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr int kBlockCells = DistanceField::kBlock * DistanceField::kBlock * DistanceField::kBlock;
+
+// 1D squared distance transform of f along a strided line (Felzenszwalb & Huttenlocher 2012):
+// d[q] = min_p (q - p)^2 + f[p]. Samples with f = inf are not parabola candidates.
+void distanceTransform1d(float* line, int n, int64_t stride, std::vector<float>& f, std::vector<float>& z,
+                         std::vector<int>& v) {
+  for (int q = 0; q < n; ++q) f[size_t(q)] = line[q * stride];
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (f[size_t(q)] == kInf) continue;
+    const float fq = f[size_t(q)] + float(q) * float(q);
+    if (k < 0) {
+      k = 0, v[0] = q, z[0] = -kInf, z[1] = kInf;
+      continue;
+    }
+    float s;
+    while (true) {  // z[0] = -inf ends the loop at k = 0
+      const int p = v[size_t(k)];
+      s = (fq - (f[size_t(p)] + float(p) * float(p))) / float(2 * (q - p));
+      if (s > z[size_t(k)]) break;
+      --k;
+    }
+    ++k;
+    v[size_t(k)] = q, z[size_t(k)] = s, z[size_t(k) + 1] = kInf;
+  }
+  if (k < 0) return;  // no finite sample: the line stays inf
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[size_t(j) + 1] < float(q)) ++j;
+    const int p = v[size_t(j)];
+    line[q * stride] = float(q - p) * float(q - p) + f[size_t(p)];
+  }
+}
+
+}  // namespace
+
+DistanceField::DistanceField(const OccupancyMap& map, const DistanceFieldOptions& options)
+    : max_distance_(options.max_distance), quantum_(float(options.max_distance / 254.0)) {
+  if (!(options.max_distance > 0)) throw MapError(map.source() + ": distance field max_distance must be > 0");
+  const auto start = std::chrono::steady_clock::now();
+  kdtree_ = std::make_unique<KdTree>();
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(map.occupiedPoints().size());
+  for (const auto& p : map.occupiedPoints()) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  kdtree_->tree.setInputCloud(cloud);
+  build(map, options);
+  build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+DistanceField::~DistanceField() = default;
+
+void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& options) {
+  const double res = map.resolution();
+  const int margin = int(std::ceil(max_distance_ / res)) + 1;
+  const OccupancyGrid occupancy(map, margin);
+  geometry_ = occupancy.geometry();
+  geometry_.size = ((geometry_.size.array() + kBlock - 1) / kBlock) * kBlock;  // whole blocks
+  const Eigen::Vector3i n = geometry_.size;
+  dense_ = geometry_.numCells() <= options.dense_max_bytes;
+
+  // Storage: dense array, or the blocks within max_distance of an occupied cell.
+  if (dense_) {
+    cells_.assign(size_t(geometry_.numCells()) + 1, kFar);
+  } else {
+    block_size_ = (n / kBlock).cast<int64_t>();
+    const int64_t num_blocks = block_size_.prod();
+    std::vector<uint8_t> near(size_t(num_blocks), 0);
+    const auto block_index = [&](int64_t x, int64_t y, int64_t z) { return x + block_size_.x() * (y + block_size_.y() * z); };
+    for (const auto& p : map.occupiedPoints()) {
+      const Eigen::Vector3i c = geometry_.cellOf(p) / kBlock;
+      near[size_t(block_index(c.x(), c.y(), c.z()))] = 1;
+    }
+    // Separable Chebyshev dilation by the block radius that max_distance can reach.
+    const int reach = (margin + kBlock - 1) / kBlock;
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<uint8_t> next(near.size(), 0);
+      for (int64_t z = 0; z < block_size_.z(); ++z)
+        for (int64_t y = 0; y < block_size_.y(); ++y)
+          for (int64_t x = 0; x < block_size_.x(); ++x) {
+            if (!near[size_t(block_index(x, y, z))]) continue;
+            Eigen::Matrix<int64_t, 3, 1> b(x, y, z);
+            const int64_t lo = std::max<int64_t>(0, b[axis] - reach), hi = std::min(block_size_[axis] - 1, b[axis] + reach);
+            for (b[axis] = lo; b[axis] <= hi; ++b[axis]) next[size_t(block_index(b.x(), b.y(), b.z()))] = 1;
+          }
+      near.swap(next);
+    }
+    block_table_.assign(size_t(num_blocks) + 1, 0);
+    uint32_t next_id = 1;
+    for (size_t i = 0; i < near.size(); ++i)
+      if (near[i]) block_table_[i] = next_id++;
+    pool_.assign(size_t(next_id) * kBlockCells, kFar);
+  }
+  const auto cell_ref = [&](int x, int y, int z) -> uint8_t& {
+    if (dense_) return cells_[size_t(geometry_.index(Eigen::Vector3i(x, y, z)))];
+    const int64_t b = x / kBlock + block_size_.x() * (y / kBlock + block_size_.y() * int64_t(z / kBlock));
+    const int local = x % kBlock + kBlock * (y % kBlock + kBlock * (z % kBlock));
+    return pool_[size_t(block_table_[size_t(b)]) * kBlockCells + size_t(local)];
+  };
+
+  // Exact EDT per x-y tile with a halo of `margin` cells: every occupied cell within
+  // max_distance of a tile cell lies inside the tile plus halo.
+  const int tile = 256;
+  const int tiles_x = (n.x() + tile - 1) / tile, tiles_y = (n.y() + tile - 1) / tile;
+  const int num_tiles = tiles_x * tiles_y;
+  const float max_d2 = float(std::pow(max_distance_ / res, 2));
+  const float inv_quantum_cells = float(res / quantum_);
+  std::atomic<int> next_tile{0};
+  std::mutex progress_mutex;
+  int tiles_done = 0;
+  std::unique_ptr<Progress> progress;
+  if (options.show_progress) progress = std::make_unique<Progress>("distance field", num_tiles);
+
+  const auto worker = [&] {
+    std::vector<float> grid, f, z, scratch_f, scratch_z;
+    std::vector<int> v;
+    const int longest = std::max({n.x(), n.y(), n.z()}) + 2 * margin + 2;
+    f.resize(size_t(longest)), z.resize(size_t(longest) + 1), v.resize(size_t(longest));
+    for (int t = next_tile++; t < num_tiles; t = next_tile++) {
+      const int tx = t % tiles_x, ty = t / tiles_x;
+      const int x0 = tx * tile, y0 = ty * tile;
+      const int x1 = std::min(n.x(), x0 + tile), y1 = std::min(n.y(), y0 + tile);
+      const int ex0 = std::max(0, x0 - margin), ey0 = std::max(0, y0 - margin);
+      const int ex1 = std::min(n.x(), x1 + margin), ey1 = std::min(n.y(), y1 + margin);
+      const int lx = ex1 - ex0, ly = ey1 - ey0, lz = n.z();
+      grid.assign(size_t(lx) * ly * lz, kInf);
+      bool any = false;
+      for (int k = 0; k < lz; ++k)
+        for (int j = 0; j < ly; ++j)
+          for (int i = 0; i < lx; ++i)
+            if (occupancy.occupied(Eigen::Vector3i(ex0 + i, ey0 + j, k))) {
+              grid[size_t(i + int64_t(lx) * (j + int64_t(ly) * k))] = 0;
+              any = true;
+            }
+      if (any) {
+        for (int k = 0; k < lz; ++k)
+          for (int j = 0; j < ly; ++j) distanceTransform1d(&grid[size_t(int64_t(lx) * (j + int64_t(ly) * k))], lx, 1, f, z, v);
+        for (int k = 0; k < lz; ++k)
+          for (int i = 0; i < lx; ++i) distanceTransform1d(&grid[size_t(i + int64_t(lx) * ly * k)], ly, lx, f, z, v);
+        for (int j = 0; j < ly; ++j)
+          for (int i = 0; i < lx; ++i) distanceTransform1d(&grid[size_t(i + int64_t(lx) * j)], lz, int64_t(lx) * ly, f, z, v);
+        for (int k = 0; k < lz; ++k)
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              const float d2 = grid[size_t((x - ex0) + int64_t(lx) * ((y - ey0) + int64_t(ly) * k))];
+              if (d2 > max_d2) continue;
+              cell_ref(x, y, k) = uint8_t(std::lround(std::sqrt(d2) * inv_quantum_cells));
+            }
+      }
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress->update(++tiles_done);
+      }
+    }
+  };
+  const int threads = std::max(1, std::min(num_tiles, options.threads > 0 ? options.threads
+                                                                            : int(std::thread::hardware_concurrency())));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (progress) progress->finish();
+}
+
+float DistanceField::distance(const Eigen::Vector3f& p) const {
+  const uint8_t c = code(p);
+  return c == kFar ? exactDistance(p) : codeDistance(c);
+}
+
+float DistanceField::exactDistance(const Eigen::Vector3f& p) const {
+  pcl::Indices index(1);
+  std::vector<float> sq(1);
+  if (kdtree_->tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, sq) < 1) return kInf;
+  return std::sqrt(sq[0]);
+}
+
+size_t DistanceField::memoryBytes() const {
+  return cells_.size() + block_table_.size() * sizeof(uint32_t) + pool_.size();
+}
+
+template <bool kDense>
+void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
+                                 const float* ys, const float* zs, size_t num_points, double* out) const {
+  constexpr size_t kChunk = 256;
+  alignas(64) uint32_t major[kChunk];  // dense: cell index; sparse: block index
+  alignas(64) uint32_t minor[kChunk];  // sparse: cell inside the block
+  const float inv_res = float(1.0 / geometry_.resolution);
+  const Eigen::Vector3f shift = geometry_.min_key.cast<float>();
+  const float nx = float(geometry_.size.x()), ny = float(geometry_.size.y()), nz = float(geometry_.size.z());
+  const uint32_t sx = uint32_t(geometry_.size.x()), sxy = uint32_t(geometry_.size.x() * geometry_.size.y());
+  const uint32_t bx = uint32_t(block_size_.x()), bxy = uint32_t(block_size_.x() * block_size_.y());
+  const uint32_t outside = kDense ? uint32_t(cells_.size() - 1) : uint32_t(block_table_.size() - 1);
+  const uint8_t* cells = kDense ? cells_.data() : pool_.data();
+  const uint32_t* blocks = block_table_.data();
+  for (size_t i = 0; i < num_poses; ++i) {
+    // Pose in grid units, so the loop below is a plain affine map to cell coordinates.
+    const Eigen::Matrix3f a = poses[i].linear() * inv_res;
+    const Eigen::Vector3f b = poses[i].translation() * inv_res - shift;
+    double sum = 0;
+    for (size_t k0 = 0; k0 < num_points; k0 += kChunk) {
+      const size_t m = std::min(kChunk, num_points - k0);
+      const float *x = xs + k0, *y = ys + k0, *z = zs + k0;
+      for (size_t k = 0; k < m; ++k) {  // vectorizes: no gathers here
+        const float gx = a(0, 0) * x[k] + a(0, 1) * y[k] + a(0, 2) * z[k] + b.x();
+        const float gy = a(1, 0) * x[k] + a(1, 1) * y[k] + a(1, 2) * z[k] + b.y();
+        const float gz = a(2, 0) * x[k] + a(2, 1) * y[k] + a(2, 2) * z[k] + b.z();
+        const bool inside = gx >= 0 && gy >= 0 && gz >= 0 && gx < nx && gy < ny && gz < nz;
+        const uint32_t ix = inside ? uint32_t(gx) : 0, iy = inside ? uint32_t(gy) : 0, iz = inside ? uint32_t(gz) : 0;
+        if (kDense) {
+          major[k] = inside ? ix + sx * iy + sxy * iz : outside;
+        } else {
+          major[k] = inside ? (ix >> 3) + bx * (iy >> 3) + bxy * (iz >> 3) : outside;
+          minor[k] = (ix & 7) + 8 * (iy & 7) + 64 * (iz & 7);
+        }
+      }
+      if (kDense) {
+        for (size_t k = 0; k < m; ++k) sum += table[cells[major[k]]];
+      } else {
+        for (size_t k = 0; k < m; ++k) sum += table[cells[size_t(blocks[major[k]]) * kBlockCells + minor[k]]];
+      }
+    }
+    out[i] = sum;
+  }
+}
+
+void DistanceField::sumTable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
+                             const float* ys, const float* zs, size_t num_points, double* out) const {
+  if (dense_) {
+    sumTableImpl<true>(table256, poses, num_poses, xs, ys, zs, num_points, out);
+  } else {
+    sumTableImpl<false>(table256, poses, num_poses, xs, ys, zs, num_points, out);
+  }
+}
+
+}  // namespace hmcl::map

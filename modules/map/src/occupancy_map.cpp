@@ -1,0 +1,175 @@
+#include "hmcl/map/occupancy_map.hpp"
+
+#include <octomap/AbstractOcTree.h>
+#include <octomap/OcTree.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace hmcl::map {
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+bool keyLess(const Eigen::Vector3i& a, const Eigen::Vector3i& b) {
+  if (a.z() != b.z()) return a.z() < b.z();
+  if (a.y() != b.y()) return a.y() < b.y();
+  return a.x() < b.x();
+}
+
+// liboctomap reports parse problems on stderr and returns false or nullptr; we turn that into
+// an exception naming the file. The header line is checked first because a file with the wrong
+// magic makes some versions of the reader loop over garbage.
+std::shared_ptr<octomap::OcTree> readOcTree(const std::string& path, const std::string& ext) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw MapError(path + ": cannot open map file");
+  std::string first_line;
+  std::getline(file, first_line);
+  const bool binary_header = first_line.rfind("# Octomap OcTree binary file", 0) == 0;
+  const bool full_header = first_line.rfind("# Octomap OcTree file", 0) == 0;
+  if (ext == ".bt" && !binary_header) {
+    throw MapError(path + ": not an OctoMap binary (.bt) file (bad header '" + first_line.substr(0, 40) + "')");
+  }
+  if (ext == ".ot" && !full_header) {
+    throw MapError(path + ": not an OctoMap (.ot) file (bad header '" + first_line.substr(0, 40) + "')");
+  }
+  file.close();
+  if (ext == ".bt") {
+    auto tree = std::make_shared<octomap::OcTree>(0.1);
+    if (!tree->readBinary(path)) throw MapError(path + ": corrupt OctoMap binary file (liboctomap could not read it)");
+    return tree;
+  }
+  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(path));
+  if (!abstract) throw MapError(path + ": corrupt OctoMap file (liboctomap could not read it)");
+  auto* tree = dynamic_cast<octomap::OcTree*>(abstract.get());
+  if (!tree) throw MapError(path + ": unsupported octree type '" + abstract->getTreeType() + "' (need OcTree)");
+  abstract.release();
+  return std::shared_ptr<octomap::OcTree>(tree);
+}
+
+std::vector<Eigen::Vector3i> occupiedKeys(const octomap::OcTree& tree) {
+  std::vector<Eigen::Vector3i> keys;
+  const int max_depth = static_cast<int>(tree.getTreeDepth());
+  const int center = static_cast<int>(tree.coordToKey(0.0));  // key of the cell [0, resolution)
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const int span = 1 << (max_depth - static_cast<int>(it.getDepth()));  // pruned leaves cover span^3 cells
+    const octomap::OcTreeKey corner = it.getIndexKey();
+    for (int dz = 0; dz < span; ++dz)
+      for (int dy = 0; dy < span; ++dy)
+        for (int dx = 0; dx < span; ++dx)
+          keys.emplace_back(corner[0] + dx - center, corner[1] + dy - center, corner[2] + dz - center);
+  }
+  return keys;
+}
+
+template <class Cloud>
+std::vector<Eigen::Vector3f> cloudPoints(const Cloud& cloud) {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(cloud.size());
+  for (const auto& p : cloud.points) points.emplace_back(p.x, p.y, p.z);
+  return points;
+}
+
+std::vector<Eigen::Vector3i> voxelKeys(const std::vector<Eigen::Vector3f>& points, double resolution) {
+  std::vector<Eigen::Vector3i> keys;
+  keys.reserve(points.size());
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    keys.emplace_back(static_cast<int>(std::floor(p.x() / resolution)), static_cast<int>(std::floor(p.y() / resolution)),
+                      static_cast<int>(std::floor(p.z() / resolution)));
+  }
+  return keys;
+}
+
+// PCL 1.13's PCD reader crashes on some non-PCD input and its PLY reader accepts odd files, so
+// the header is checked first.
+void checkPointCloudHeader(const std::string& path, const std::string& ext) {
+  if (ext == ".ply") {
+    std::ifstream file(path, std::ios::binary);
+    std::string magic;
+    std::getline(file, magic);
+    if (magic.rfind("ply", 0) != 0) throw MapError(path + ": not a PLY file (first line is not 'ply')");
+    return;
+  }
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_index = 0;
+  if (pcl::PCDReader().readHeader(path, header, origin, orientation, version, data_type, data_index) < 0) {
+    throw MapError(path + ": corrupt or unreadable pcd file (bad header)");
+  }
+  bool has_x = false, has_y = false, has_z = false;
+  for (const auto& field : header.fields) {
+    has_x |= field.name == "x", has_y |= field.name == "y", has_z |= field.name == "z";
+  }
+  if (!(has_x && has_y && has_z)) throw MapError(path + ": corrupt or unreadable pcd file (no x, y, z fields)");
+  if (header.width * header.height == 0) throw MapError(path + ": point cloud file has no points");
+}
+
+}  // namespace
+
+OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_resolution) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw MapError(path + ": map file not found");
+  if (std::filesystem::is_directory(path, ec)) throw MapError(path + ": is a directory, not a map file");
+  if (std::filesystem::file_size(path, ec) == 0) throw MapError(path + ": map file is empty (0 bytes)");
+  const std::string ext = lowerExtension(path);
+  if (ext == ".bt" || ext == ".ot") {
+    std::shared_ptr<octomap::OcTree> tree = readOcTree(path, ext);
+    OccupancyMap map = fromCellKeys(occupiedKeys(*tree), tree->getResolution(), path);
+    map.octree_ = tree;
+    return map;
+  }
+  if (ext == ".pcd" || ext == ".ply") {
+    if (!(point_cloud_resolution > 0)) throw MapError(path + ": point cloud resolution must be > 0");
+    checkPointCloudHeader(path, ext);
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    const int status = ext == ".pcd" ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
+    if (status < 0) throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
+    return fromCellKeys(voxelKeys(cloudPoints(cloud), point_cloud_resolution), point_cloud_resolution, path);
+  }
+  throw MapError(path + ": unknown map file extension '" + ext + "' (expected .bt, .ot, .pcd or .ply)");
+}
+
+OccupancyMap OccupancyMap::fromPoints(const std::vector<Eigen::Vector3f>& points, double resolution) {
+  if (!(resolution > 0)) throw MapError("<points>: resolution must be > 0");
+  return fromCellKeys(voxelKeys(points, resolution), resolution, "<points>");
+}
+
+OccupancyMap OccupancyMap::fromCellKeys(std::vector<Eigen::Vector3i> keys, double resolution, std::string source) {
+  std::sort(keys.begin(), keys.end(), keyLess);
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  if (keys.empty()) throw MapError(source + ": map has no occupied cells (nothing to localize against)");
+  OccupancyMap map;
+  map.resolution_ = resolution;
+  map.source_ = std::move(source);
+  map.points_.reserve(keys.size());
+  for (const auto& k : keys) {
+    const Eigen::Vector3d centre = (k.cast<double>().array() + 0.5) * resolution;
+    map.points_.push_back(centre.cast<float>());
+    map.bounds_.extend(centre - Eigen::Vector3d::Constant(resolution / 2));
+    map.bounds_.extend(centre + Eigen::Vector3d::Constant(resolution / 2));
+  }
+  return map;
+}
+
+std::shared_ptr<octomap::OcTree> OccupancyMap::toOcTree() const {
+  auto tree = std::make_shared<octomap::OcTree>(resolution_);
+  for (const auto& p : points_) tree->updateNode(octomap::point3d(p.x(), p.y(), p.z()), true, true);
+  tree->updateInnerOccupancy();
+  return tree;
+}
+
+}  // namespace hmcl::map

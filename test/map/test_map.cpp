@@ -1,0 +1,280 @@
+// Map loading and errors, the distance field against the exact KD-tree, the DDA caster against
+// OcTree::castRay.
+#include "hmcl/map/distance_field.hpp"
+#include "hmcl/map/occupancy_grid.hpp"
+#include "hmcl/map/occupancy_map.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include <filesystem>
+#include <iostream>
+#include <fstream>
+#include <random>
+
+namespace {
+
+using hmcl::map::DistanceField;
+using hmcl::map::DistanceFieldOptions;
+using hmcl::map::MapError;
+using hmcl::map::OccupancyGrid;
+using hmcl::map::OccupancyMap;
+using ::testing::HasSubstr;
+
+const std::string kGeb079 = std::string(HMCL_SHARED_DATA_DIR) + "/maps/geb079.bt";
+
+class TempDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("hmcl_map_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string write(const std::string& name, const std::string& bytes) const {
+    std::ofstream(path(name), std::ios::binary) << bytes;
+    return path(name);
+  }
+  std::filesystem::path dir_;
+};
+
+std::string loadError(const std::string& path) {
+  try {
+    OccupancyMap::load(path);
+  } catch (const MapError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no MapError for " << path;
+  return "";
+}
+
+const OccupancyMap& geb079() {
+  static const OccupancyMap map = OccupancyMap::load(kGeb079);
+  return map;
+}
+
+#define SKIP_WITHOUT_GEB079() \
+  if (!std::filesystem::exists(kGeb079)) GTEST_SKIP() << "shared test map " << kGeb079 << " not found"
+
+TEST(OccupancyMapTest, LoadsRealOctoMap) {
+  SKIP_WITHOUT_GEB079();
+  const OccupancyMap& map = geb079();
+  EXPECT_DOUBLE_EQ(map.resolution(), 0.08);
+  EXPECT_EQ(map.occupiedPoints().size(), 185673u);  // every occupied leaf, pruned ones expanded
+  ASSERT_NE(map.sourceOcTree(), nullptr);
+  // Every cell centre is occupied in the source tree, and lies on the 8 cm grid.
+  for (size_t i = 0; i < map.occupiedPoints().size(); i += 997) {
+    const Eigen::Vector3f& p = map.occupiedPoints()[i];
+    const octomap::OcTreeNode* node = map.sourceOcTree()->search(p.x(), p.y(), p.z());
+    ASSERT_NE(node, nullptr);
+    EXPECT_TRUE(map.sourceOcTree()->isNodeOccupied(node));
+    EXPECT_NEAR(std::fmod(std::abs(p.x()) / 0.08, 1.0), 0.5, 1e-3);
+  }
+  EXPECT_GT(map.bounds().sizes().x(), 5.0);
+  EXPECT_TRUE(map.bounds().contains(map.occupiedPoints().front().cast<double>()));
+}
+
+TEST_F(TempDir, PointCloudFilesAreVoxelized) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.push_back(pcl::PointXYZ(0.01f, 0.01f, 0.01f));
+  cloud.push_back(pcl::PointXYZ(0.02f, 0.03f, 0.04f));  // same 5 cm cell
+  cloud.push_back(pcl::PointXYZ(1.01f, -0.02f, 0.49f));
+  cloud.push_back(pcl::PointXYZ(std::nanf(""), 0, 0));
+  pcl::io::savePCDFileBinary(path("a.pcd"), cloud);
+  pcl::io::savePLYFileASCII(path("a.ply"), cloud);
+  for (const auto& name : {"a.pcd", "a.ply"}) {
+    const OccupancyMap map = OccupancyMap::load(path(name), 0.05);
+    ASSERT_EQ(map.occupiedPoints().size(), 2u) << name;
+    EXPECT_TRUE(map.occupiedPoints()[0].isApprox(Eigen::Vector3f(1.025f, -0.025f, 0.475f)) ||
+                map.occupiedPoints()[1].isApprox(Eigen::Vector3f(1.025f, -0.025f, 0.475f)));
+    EXPECT_NEAR(map.bounds().min().y(), -0.05, 1e-9);
+    EXPECT_NEAR(map.bounds().max().x(), 1.05, 1e-6);
+    EXPECT_EQ(map.sourceOcTree(), nullptr);
+  }
+}
+
+TEST_F(TempDir, OtFilesAndOcTreeRoundTrip) {
+  const OccupancyMap map = OccupancyMap::fromPoints({{0.1f, 0.2f, 0.3f}, {-1.f, 2.f, 0.f}}, 0.1);
+  std::shared_ptr<octomap::OcTree> tree = map.toOcTree();
+  ASSERT_TRUE(tree->write(path("m.ot")));
+  ASSERT_TRUE(tree->writeBinary(path("m.bt")));
+  for (const auto& name : {"m.ot", "m.bt"}) {
+    const OccupancyMap loaded = OccupancyMap::load(path(name));
+    EXPECT_EQ(loaded.occupiedPoints(), map.occupiedPoints()) << name;
+    EXPECT_DOUBLE_EQ(loaded.resolution(), 0.1);
+  }
+}
+
+TEST_F(TempDir, BadFilesGiveClearErrors) {
+  EXPECT_EQ(loadError(path("none.bt")), path("none.bt") + ": map file not found");
+  EXPECT_EQ(loadError(write("empty.bt", "")), path("empty.bt") + ": map file is empty (0 bytes)");
+  EXPECT_THAT(loadError(write("text.bt", "hello world\n")), HasSubstr(path("text.bt") + ": not an OctoMap binary (.bt) file"));
+  EXPECT_THAT(loadError(write("bad.ot", "garbage\n")), HasSubstr(path("bad.ot") + ": not an OctoMap (.ot) file"));
+  EXPECT_THAT(loadError(write("m.xyz", "1 2 3\n")), HasSubstr("unknown map file extension '.xyz'"));
+  EXPECT_THAT(loadError(write("bad.pcd", "this is not a pcd\n")), HasSubstr(path("bad.pcd") + ": corrupt or unreadable pcd"));
+  EXPECT_EQ(loadError(write("bad.ply", "solid cube\n")), path("bad.ply") + ": not a PLY file (first line is not 'ply')");
+  EXPECT_EQ(loadError(dir_.string() + "/"), dir_.string() + "/: is a directory, not a map file");
+  // A .bt with a valid header but no body / a truncated body.
+  EXPECT_THAT(loadError(write("trunc.bt", "# Octomap OcTree binary file\nid OcTree\nsize 10\nres 0.1\ndata\n")),
+              HasSubstr(path("trunc.bt")));
+  // A valid tree with nothing occupied.
+  octomap::OcTree free_tree(0.1);
+  free_tree.updateNode(octomap::point3d(0, 0, 0), false);
+  free_tree.writeBinary(path("free.bt"));
+  EXPECT_EQ(loadError(path("free.bt")), path("free.bt") + ": map has no occupied cells (nothing to localize against)");
+  pcl::PointCloud<pcl::PointXYZ> nan_cloud;
+  nan_cloud.push_back(pcl::PointXYZ(std::nanf(""), 0, 0));
+  pcl::io::savePCDFileASCII(path("nan.pcd"), nan_cloud);
+  EXPECT_THAT(loadError(path("nan.pcd")), HasSubstr("no occupied cells"));
+  if (std::filesystem::exists(kGeb079)) {
+    std::ifstream in(kGeb079, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_THAT(loadError(write("cut.bt", bytes.substr(0, bytes.size() / 3))), HasSubstr(path("cut.bt") + ": corrupt"));
+  }
+}
+
+// Field distances equal exact KD-tree distances; a point differs from its cell's centre by at
+// most half the cell diagonal, which bounds the error of a nearest-cell field.
+void expectFieldMatchesKdTree(const OccupancyMap& map, const DistanceField& field, int samples) {
+  std::mt19937 rng(42);
+  const Eigen::AlignedBox3d box = map.bounds();
+  std::uniform_real_distribution<double> ux(box.min().x() - 0.5, box.max().x() + 0.5),
+      uy(box.min().y() - 0.5, box.max().y() + 0.5), uz(box.min().z() - 0.5, box.max().z() + 0.5);
+  const double res = map.resolution();
+  const float half_diagonal = float(0.5 * std::sqrt(3.0) * res);
+  int valued = 0, within_half_voxel = 0;
+  double max_centre_error = 0;
+  for (int i = 0; i < samples; ++i) {
+    const Eigen::Vector3f p(float(ux(rng)), float(uy(rng)), float(uz(rng)));
+    const float exact = field.exactDistance(p);
+    const uint8_t code = field.code(p);
+    if (code == DistanceField::kFar) {
+      EXPECT_GE(exact, field.maxDistance() - half_diagonal - field.quantum()) << p.transpose();
+      EXPECT_FLOAT_EQ(field.distance(p), exact);  // the KD-tree answers where the field has no value
+      continue;
+    }
+    ++valued;
+    ASSERT_NEAR(field.distance(p), exact, half_diagonal + field.quantum() / 2) << p.transpose();
+    within_half_voxel += std::abs(field.distance(p) - exact) <= 0.5 * res;
+    // At the cell centre the field is the exact KD-tree distance up to quantization.
+    const Eigen::Vector3f centre = field.geometry().centre(field.geometry().cellOf(p));
+    max_centre_error = std::max(max_centre_error, double(std::abs(field.codeDistance(code) - field.exactDistance(centre))));
+  }
+  EXPECT_GT(valued, samples / 10);
+  EXPECT_LE(max_centre_error, field.quantum() / 2 + 1e-5);
+  // Nearest-cell lookup: ~92 % of random points are within half a voxel edge on geb079.
+  EXPECT_GE(within_half_voxel, int(0.9 * valued)) << "of " << valued;
+}
+
+TEST(DistanceFieldTest, DenseFieldEqualsKdTreeOnRealMap) {
+  SKIP_WITHOUT_GEB079();
+  DistanceField field(geb079(), DistanceFieldOptions{1.0});
+  EXPECT_TRUE(field.isDense());
+  expectFieldMatchesKdTree(geb079(), field, 20000);
+}
+
+TEST(DistanceFieldTest, SparseFieldEqualsDenseField) {
+  SKIP_WITHOUT_GEB079();
+  DistanceFieldOptions sparse_options{0.6};
+  sparse_options.dense_max_bytes = 0;
+  DistanceField sparse(geb079(), sparse_options);
+  DistanceField dense(geb079(), DistanceFieldOptions{0.6});
+  ASSERT_FALSE(sparse.isDense());
+  EXPECT_LT(sparse.memoryBytes(), dense.memoryBytes());
+  std::mt19937 rng(7);
+  const Eigen::AlignedBox3d box = geb079().bounds();
+  std::uniform_real_distribution<float> u(0, 1);
+  for (int i = 0; i < 50000; ++i) {
+    const Eigen::Vector3f p = (box.min() + (box.sizes().array() * Eigen::Array3d(u(rng), u(rng), u(rng))).matrix()).cast<float>();
+    ASSERT_EQ(sparse.code(p), dense.code(p)) << p.transpose();
+  }
+  expectFieldMatchesKdTree(geb079(), sparse, 5000);
+}
+
+TEST(DistanceFieldTest, InsideAnObstacleIsDistanceZero) {
+  const OccupancyMap map = OccupancyMap::fromPoints({{0.12f, 0.12f, 0.12f}}, 0.1);
+  DistanceField field(map, DistanceFieldOptions{0.5});
+  EXPECT_EQ(field.code(Eigen::Vector3f(0.101f, 0.199f, 0.15f)), 0);
+  EXPECT_EQ(field.distance(Eigen::Vector3f(0.101f, 0.199f, 0.15f)), 0.f);
+  EXPECT_NEAR(field.distance(Eigen::Vector3f(0.45f, 0.15f, 0.15f)), 0.3f, field.quantum());
+  EXPECT_NEAR(field.distance(Eigen::Vector3f(5.f, 0.15f, 0.15f)), 4.85f, 1e-5);  // KD-tree beyond the field
+  // sumTable: one pose, three points; table = code.
+  float table[256];
+  for (int i = 0; i < 256; ++i) table[i] = float(i);
+  const Eigen::Isometry3f pose = Eigen::Isometry3f(Eigen::Translation3f(0.1f, 0, 0));
+  const float xs[] = {0.05f, 0.25f, 30.f}, ys[] = {0.15f, 0.15f, 0.f}, zs[] = {0.15f, 0.15f, 0.f};
+  double sum = 0;
+  field.sumTable(table, &pose, 1, xs, ys, zs, 3, &sum);
+  EXPECT_DOUBLE_EQ(sum, 0 + field.code(Eigen::Vector3f(0.35f, 0.15f, 0.15f)) + 255);
+}
+
+TEST(OccupancyGridTest, CasterAgreesWithOctoMapCastRay) {
+  SKIP_WITHOUT_GEB079();
+  const OccupancyMap& map = geb079();
+  const OccupancyGrid grid(map);
+  const octomap::OcTree& tree = *map.sourceOcTree();
+  std::mt19937 rng(3);
+  const Eigen::AlignedBox3d box = map.bounds();
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<float> n(0, 1);
+  const float max_range = 5.6f;
+  int rays = 0, agree = 0, hits = 0;
+  while (rays < 20000) {
+    const Eigen::Vector3f o =
+        (box.min() + (box.sizes().array() * Eigen::Array3d(u(rng), u(rng), u(rng))).matrix()).cast<float>();
+    if (grid.occupiedAt(o)) continue;
+    const Eigen::Vector3f d = Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized();
+    ++rays;
+    octomap::point3d end;
+    const bool ref_hit = tree.castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end,
+                                      true, max_range);
+    const hmcl::map::RayHit hit = grid.castRay(o, d, max_range);
+    if (ref_hit != hit.hit) {
+      // A hit in the last voxel before max range may fall on either side of it.
+      agree += std::abs((Eigen::Vector3f(end.x(), end.y(), end.z()) - o).norm() - max_range) < 2 * map.resolution();
+      continue;
+    }
+    if (!hit.hit) {
+      ++agree;
+      continue;
+    }
+    ++hits;
+    const Eigen::Vector3i ref_cell = grid.geometry().cellOf(Eigen::Vector3f(end.x(), end.y(), end.z()));
+    agree += (ref_cell - hit.cell).cwiseAbs().maxCoeff() <= 1;
+    EXPECT_TRUE(grid.occupied(hit.cell));
+    // The range is where the ray enters the hit cell: that point lies on the cell's box.
+    const Eigen::Vector3f entry = o + hit.range * d;
+    const Eigen::Vector3f offset = (entry - grid.geometry().centre(hit.cell)).cwiseAbs();
+    EXPECT_LE(offset.maxCoeff(), 0.5f * map.resolution() + 1e-4) << entry.transpose();
+  }
+  EXPECT_GT(hits, rays / 4);
+  EXPECT_GE(agree, int(0.99 * rays)) << "agree " << agree << " of " << rays;
+  std::cout << "caster agrees with castRay within one voxel on " << agree << " of " << rays << " rays (" << hits
+            << " hits)\n";
+}
+
+TEST(OccupancyGridTest, AxisAlignedAndDegenerateRays) {
+  const OccupancyMap map = OccupancyMap::fromPoints({{1.05f, 0.05f, 0.05f}, {0.05f, 0.05f, 2.05f}}, 0.1);
+  const OccupancyGrid grid(map);
+  const auto hit = grid.castRay({0.05f, 0.05f, 0.05f}, {1, 0, 0}, 5.f);
+  EXPECT_TRUE(hit.hit);
+  EXPECT_NEAR(hit.range, 0.95f, 1e-5);
+  EXPECT_NEAR(grid.castRay({0.05f, 0.05f, 0.05f}, {0, 0, 1}, 5.f).range, 1.95f, 1e-5);
+  EXPECT_FALSE(grid.castRay({0.05f, 0.05f, 0.05f}, {0, 0, 1}, 1.5f).hit);
+  EXPECT_FLOAT_EQ(grid.castRay({0.05f, 0.05f, 0.05f}, {0, 1, 0}, 5.f).range, 5.f);
+  EXPECT_FALSE(grid.castRay({0.05f, 0.05f, 0.05f}, {-1, 0, 0}, 5.f).hit);
+  // From outside the grid, towards it.
+  const auto outside = grid.castRay({-3.05f, 0.05f, 0.05f}, {1, 0, 0}, 5.f);
+  EXPECT_TRUE(outside.hit);
+  EXPECT_NEAR(outside.range, 4.05f, 1e-4);
+  // Starting inside an occupied cell.
+  EXPECT_FLOAT_EQ(grid.castRay({1.04f, 0.05f, 0.05f}, {0, 1, 0}, 5.f).range, 0.f);
+}
+
+}  // namespace
