@@ -210,11 +210,14 @@
     <axis xyz="1 0 0"/>
     <limit lower="-1.8238" upper="1.8238" effort="0.4075" velocity="24.6229"/>
   </joint>
-  <!-- HandOffsetX 57.75 mm, HandOffsetZ 12.31 mm (hand opening not modelled) -->
-  <joint name="LHand_fixedjoint" type="fixed">
+  <!-- HandOffsetX 57.75 mm, HandOffsetZ 12.31 mm. LHand is the hand opening (0 closed .. 1 open) as the
+       Nao reports it; modelled as a revolute joint, as the nao_robot URDF does, so joint states that carry it are known. -->
+  <joint name="LHand" type="revolute">
     <parent link="l_wrist"/>
     <child link="l_gripper"/>
     <origin xyz="0.05775 0 -0.01231" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="0.292" velocity="8.33"/>
   </joint>
   <!-- ShoulderOffsetY 98 mm, ShoulderOffsetZ 100 mm -->
   <joint name="RShoulderPitch" type="revolute">
@@ -254,10 +257,13 @@
     <axis xyz="1 0 0"/>
     <limit lower="-1.8238" upper="1.8238" effort="0.4075" velocity="24.6229"/>
   </joint>
-  <!-- HandOffsetX 57.75 mm, HandOffsetZ 12.31 mm (hand opening not modelled) -->
-  <joint name="RHand_fixedjoint" type="fixed">
+  <!-- HandOffsetX 57.75 mm, HandOffsetZ 12.31 mm. RHand is the hand opening (0 closed .. 1 open) as the
+       Nao reports it; modelled as a revolute joint, as the nao_robot URDF does, so joint states that carry it are known. -->
+  <joint name="RHand" type="revolute">
     <parent link="r_wrist"/>
     <child link="r_gripper"/>
     <origin xyz="0.05775 0 -0.01231" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="0.292" velocity="8.33"/>
   </joint>
 </robot>
