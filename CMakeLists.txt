@@ -21,6 +21,7 @@ set(HMCL_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)  # lcm 1.3.1 ships no CMake package
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)

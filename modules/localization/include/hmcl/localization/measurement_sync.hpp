@@ -1,0 +1,69 @@
+// Aligns scans with odometry, IMU and head joint angles by message time. A scan is complete once
+// odometry (and joints/IMU where they are used) at or after its utime have arrived; the values at
+// the scan's utime are interpolated. So live traffic arriving in any order and a batch replay
+// assemble the same measurements.
+#pragma once
+
+#include "hmcl/observation/observation.hpp"
+
+#include <mrpt/poses/CPose3D.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+namespace hmcl::localization {
+
+struct SyncedScan {
+  int64_t utime = 0;
+  observation::Beams beams;
+  mrpt::poses::CPose3D odometry;              // torso in odom at utime
+  double torso_height = 0;                    // [m]
+  std::optional<Eigen::Vector2d> roll_pitch;  // [rad], when an IMU is used
+  std::vector<double> joints;                 // sensor-chain joint positions at utime (may be empty)
+};
+
+struct SyncStats {
+  int64_t scans_in = 0;
+  int64_t scans_superseded = 0;     // a newer scan arrived before this one could be completed
+  int64_t scans_before_odometry = 0;  // older than the first odometry: can never be completed
+  int64_t odometry_backwards = 0;   // odometry older than an already used one (out of order)
+};
+
+class MeasurementSync {
+ public:
+  // `use_joints` / `use_imu`: wait for those streams too.
+  MeasurementSync(bool use_joints, bool use_imu, double history_s = 5.0);
+
+  void addOdometry(int64_t utime, const mrpt::poses::CPose3D& torso_in_odom, double torso_height);
+  void addImu(int64_t utime, double roll, double pitch);
+  void addJoints(int64_t utime, const std::vector<double>& positions);
+  void addScan(int64_t utime, observation::Beams beams);
+
+  // The pending scan with its interpolated companions, once complete.
+  std::optional<SyncedScan> takeReady();
+  const SyncStats& stats() const { return stats_; }
+
+ private:
+  struct OdometrySample {
+    mrpt::poses::CPose3D pose;
+    double torso_height;
+  };
+  template <class T>
+  void prune(std::map<int64_t, T>& series);
+
+  bool use_joints_, use_imu_;
+  int64_t history_us_;
+  int64_t newest_us_ = 0;
+  int64_t last_used_odometry_us_ = -1;
+  std::map<int64_t, OdometrySample> odometry_;
+  std::map<int64_t, Eigen::Vector2d> imu_;
+  std::map<int64_t, std::vector<double>> joints_;
+  std::optional<std::pair<int64_t, observation::Beams>> pending_;
+  SyncStats stats_;
+};
+
+}  // namespace hmcl::localization

@@ -1,0 +1,51 @@
+// The humanoid odometry motion model: per-particle samples of the calibrated odometry increment.
+#pragma once
+
+#include "hmcl/core/config.hpp"
+
+#include <mrpt/poses/CPose3D.h>
+#include <mrpt/random/RandomGenerators.h>
+
+#include <Eigen/Core>
+
+namespace hmcl::localization {
+
+// The form hmcl-calibrate writes (section `motion:`):
+//   drift_matrix  M (3×3): calibrated planar increment  u'' = M · u',  u' = (dx, dy, dyaw) of the
+//                 odometry increment in the torso frame at the previous pose.
+//   noise_matrix  A (3×3): standard deviations of (dx, dy, dyaw) are  σ = A · |u''|  (per update).
+//   z_noise_per_m, roll_noise_per_m, pitch_noise_per_m: standard deviation of z [m], roll and
+//                 pitch [rad] added per metre walked; z, roll and pitch do not drift systematically.
+struct MotionModelParams {
+  Eigen::Matrix3d drift_matrix = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d noise_matrix = (Eigen::Matrix3d() << 0.15, 0.02, 0.02, 0.05, 0.1, 0.02, 0.1, 0.05, 0.2).finished();
+  double z_noise_per_m = 0.05;
+  double roll_noise_per_m = 0.05;
+  double pitch_noise_per_m = 0.05;
+
+  static MotionModelParams fromConfig(const Config& motion_section);
+};
+
+class MotionModel {
+ public:
+  explicit MotionModel(const MotionModelParams& params = {});
+
+  // (dx, dy, dyaw) of a 6D increment.
+  static Eigen::Vector3d planarPart(const mrpt::poses::CPose3D& increment);
+  // M · u' for an odometry increment.
+  Eigen::Vector3d calibratedPlanar(const mrpt::poses::CPose3D& increment) const;
+  // Standard deviations of (dx, dy, dyaw) for a calibrated planar increment.
+  Eigen::Vector3d planarStdDev(const Eigen::Vector3d& calibrated_planar) const;
+  // The increment's deterministic (noise-free) calibrated version.
+  mrpt::poses::CPose3D calibrated(const mrpt::poses::CPose3D& increment) const;
+  // One particle's sample of the increment: planar part ~ N(M u', diag(σ²)), z/roll/pitch as
+  // measured plus noise growing with the distance walked.
+  mrpt::poses::CPose3D sample(const mrpt::poses::CPose3D& increment, mrpt::random::CRandomGenerator& rng) const;
+
+  const MotionModelParams& params() const { return params_; }
+
+ private:
+  MotionModelParams params_;
+};
+
+}  // namespace hmcl::localization

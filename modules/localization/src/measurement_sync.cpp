@@ -1,0 +1,116 @@
+#include "hmcl/localization/measurement_sync.hpp"
+
+#include "hmcl/localization/pose_conversions.hpp"
+
+#include <Eigen/Geometry>
+
+namespace hmcl::localization {
+namespace {
+
+// Bracketing samples of `series` around t: (before-or-equal, after-or-equal); nullopt if t is
+// not covered yet.
+template <class T>
+std::optional<std::pair<typename std::map<int64_t, T>::const_iterator, typename std::map<int64_t, T>::const_iterator>>
+bracket(const std::map<int64_t, T>& series, int64_t t) {
+  auto after = series.lower_bound(t);
+  if (after == series.end()) return std::nullopt;
+  if (after->first == t || after == series.begin()) return std::make_pair(after, after);
+  return std::make_pair(std::prev(after), after);
+}
+
+double fraction(int64_t t0, int64_t t1, int64_t t) {
+  return t1 == t0 ? 0.0 : static_cast<double>(t - t0) / static_cast<double>(t1 - t0);
+}
+
+mrpt::poses::CPose3D interpolate(const mrpt::poses::CPose3D& a, const mrpt::poses::CPose3D& b, double s) {
+  const Eigen::Quaterniond qa(a.getRotationMatrix().asEigen()), qb(b.getRotationMatrix().asEigen());
+  const Eigen::Vector3d ta(a.x(), a.y(), a.z()), tb(b.x(), b.y(), b.z());
+  return toPose(qa.slerp(s, qb).toRotationMatrix(), ta + s * (tb - ta));
+}
+
+}  // namespace
+
+MeasurementSync::MeasurementSync(bool use_joints, bool use_imu, double history_s)
+    : use_joints_(use_joints), use_imu_(use_imu), history_us_(static_cast<int64_t>(history_s * 1e6)) {}
+
+template <class T>
+void MeasurementSync::prune(std::map<int64_t, T>& series) {
+  // Keep at least one sample older than the pending scan so it can still be interpolated.
+  const int64_t keep_from = std::min(newest_us_ - history_us_, pending_ ? pending_->first : newest_us_);
+  while (series.size() > 2 && std::next(series.begin())->first <= keep_from) series.erase(series.begin());
+}
+
+void MeasurementSync::addOdometry(int64_t utime, const mrpt::poses::CPose3D& pose, double torso_height) {
+  if (utime <= last_used_odometry_us_) ++stats_.odometry_backwards;
+  newest_us_ = std::max(newest_us_, utime);
+  odometry_[utime] = {pose, torso_height};
+  prune(odometry_);
+}
+
+void MeasurementSync::addImu(int64_t utime, double roll, double pitch) {
+  newest_us_ = std::max(newest_us_, utime);
+  imu_[utime] = Eigen::Vector2d(roll, pitch);
+  prune(imu_);
+}
+
+void MeasurementSync::addJoints(int64_t utime, const std::vector<double>& positions) {
+  newest_us_ = std::max(newest_us_, utime);
+  joints_[utime] = positions;
+  prune(joints_);
+}
+
+void MeasurementSync::addScan(int64_t utime, observation::Beams beams) {
+  ++stats_.scans_in;
+  if (!odometry_.empty() && utime < odometry_.begin()->first) {
+    ++stats_.scans_before_odometry;
+    return;
+  }
+  if (pending_) {
+    if (utime <= pending_->first) {  // older than the one waiting: out of order, drop it
+      ++stats_.scans_superseded;
+      return;
+    }
+    ++stats_.scans_superseded;
+  }
+  pending_ = std::make_pair(utime, std::move(beams));
+}
+
+std::optional<SyncedScan> MeasurementSync::takeReady() {
+  if (!pending_) return std::nullopt;
+  const int64_t t = pending_->first;
+  if (!odometry_.empty() && t < odometry_.begin()->first) {
+    ++stats_.scans_before_odometry;
+    pending_.reset();
+    return std::nullopt;
+  }
+  const auto odo = bracket(odometry_, t);
+  if (!odo) return std::nullopt;
+  decltype(bracket(imu_, t)) imu;
+  if (use_imu_ && !(imu = bracket(imu_, t))) return std::nullopt;
+  decltype(bracket(joints_, t)) joints;
+  if (use_joints_ && !(joints = bracket(joints_, t))) return std::nullopt;
+
+  SyncedScan out;
+  out.utime = t;
+  out.beams = std::move(pending_->second);
+  pending_.reset();
+  const auto [o0, o1] = *odo;
+  const double s = fraction(o0->first, o1->first, t);
+  out.odometry = interpolate(o0->second.pose, o1->second.pose, s);
+  out.torso_height = o0->second.torso_height + s * (o1->second.torso_height - o0->second.torso_height);
+  last_used_odometry_us_ = o1->first;
+  if (imu) {
+    const auto [i0, i1] = *imu;
+    out.roll_pitch = i0->second + fraction(i0->first, i1->first, t) * (i1->second - i0->second);
+  }
+  if (joints) {
+    const auto [j0, j1] = *joints;
+    const double sj = fraction(j0->first, j1->first, t);
+    out.joints = j0->second;
+    for (size_t k = 0; k < out.joints.size() && k < j1->second.size(); ++k)
+      out.joints[k] += sj * (j1->second[k] - j0->second[k]);
+  }
+  return out;
+}
+
+}  // namespace hmcl::localization

@@ -1,0 +1,49 @@
+#include "hmcl/localization/motion_model.hpp"
+
+#include <cmath>
+
+namespace hmcl::localization {
+
+MotionModelParams MotionModelParams::fromConfig(const Config& c) {
+  MotionModelParams p;
+  if (c.has("drift_matrix")) p.drift_matrix = c.getMatrix("drift_matrix", 3, 3);
+  if (c.has("noise_matrix")) p.noise_matrix = c.getMatrix("noise_matrix", 3, 3);
+  if ((p.noise_matrix.array() < 0).any())
+    throw ConfigError(c.file() + ": key '" + c.fullKey("noise_matrix") + "': entries must be >= 0");
+  p.z_noise_per_m = c.getInRange<double>("z_noise_per_m", 0.0, 1.0, p.z_noise_per_m);
+  p.roll_noise_per_m = c.getInRange<double>("roll_noise_per_m", 0.0, 1.0, p.roll_noise_per_m);
+  p.pitch_noise_per_m = c.getInRange<double>("pitch_noise_per_m", 0.0, 1.0, p.pitch_noise_per_m);
+  return p;
+}
+
+MotionModel::MotionModel(const MotionModelParams& params) : params_(params) {}
+
+Eigen::Vector3d MotionModel::planarPart(const mrpt::poses::CPose3D& u) { return {u.x(), u.y(), u.yaw()}; }
+
+Eigen::Vector3d MotionModel::calibratedPlanar(const mrpt::poses::CPose3D& u) const {
+  return params_.drift_matrix * planarPart(u);
+}
+
+Eigen::Vector3d MotionModel::planarStdDev(const Eigen::Vector3d& calibrated) const {
+  return params_.noise_matrix * calibrated.cwiseAbs();
+}
+
+mrpt::poses::CPose3D MotionModel::calibrated(const mrpt::poses::CPose3D& u) const {
+  const Eigen::Vector3d c = calibratedPlanar(u);
+  return mrpt::poses::CPose3D(c.x(), c.y(), u.z(), c.z(), u.pitch(), u.roll());
+}
+
+mrpt::poses::CPose3D MotionModel::sample(const mrpt::poses::CPose3D& u, mrpt::random::CRandomGenerator& rng) const {
+  const Eigen::Vector3d mean = calibratedPlanar(u);
+  const Eigen::Vector3d sigma = planarStdDev(mean);
+  const double distance = std::hypot(mean.x(), mean.y());
+  const double x = mean.x() + sigma.x() * rng.drawGaussian1D_normalized();
+  const double y = mean.y() + sigma.y() * rng.drawGaussian1D_normalized();
+  const double yaw = mean.z() + sigma.z() * rng.drawGaussian1D_normalized();
+  const double z = u.z() + params_.z_noise_per_m * distance * rng.drawGaussian1D_normalized();
+  const double roll = u.roll() + params_.roll_noise_per_m * distance * rng.drawGaussian1D_normalized();
+  const double pitch = u.pitch() + params_.pitch_noise_per_m * distance * rng.drawGaussian1D_normalized();
+  return mrpt::poses::CPose3D(x, y, z, yaw, pitch, roll);
+}
+
+}  // namespace hmcl::localization

@@ -1,0 +1,151 @@
+// Whole filter updates (predict, weight, resample when due, estimate) against particle count, for
+// the endpoint and ray-casting models on 1 and 2 threads, on ../shared/data/maps/geb079.bt (a
+// real 3D map) or, when absent, a generated room. The scan is a 683-beam URG-04LX-like scan ray
+// cast in that map with liboctomap at a free pose; the filter uses `beams` of its valid beams.
+#include "hmcl/localization/localizer.hpp"
+#include "hmcl/map/occupancy_map.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace {
+
+using namespace hmcl::localization;
+using mrpt::poses::CPose3D;
+
+struct Setup {
+  std::unique_ptr<hmcl::map::OccupancyMap> map;
+  std::unique_ptr<hmcl::observation::EndpointModel> endpoint;
+  std::unique_ptr<hmcl::observation::RaycastModel> raycast;
+  std::unique_ptr<hmcl::observation::HeightModel> height;
+  std::unique_ptr<hmcl::observation::AttitudeModel> attitude;
+  std::vector<float> ranges;
+  CPose3D torso;  // where the scan was taken
+  Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+  std::string map_name;
+};
+
+const Setup& setup() {
+  static Setup s = [] {
+    Setup s;
+    const std::string geb = std::string(HMCL_SHARED_DATA_DIR) + "/maps/geb079.bt";
+    if (std::filesystem::exists(geb)) {
+      s.map = std::make_unique<hmcl::map::OccupancyMap>(hmcl::map::OccupancyMap::load(geb));
+      s.map_name = "geb079.bt";
+    } else {
+      std::vector<Eigen::Vector3f> pts;
+      for (float a = 0; a < 10; a += 0.025f)
+        for (float z = 0; z < 2.5f; z += 0.025f) {
+          pts.emplace_back(a, 0, z), pts.emplace_back(a, 8, z), pts.emplace_back(0, a * 0.8f, z),
+              pts.emplace_back(10, a * 0.8f, z);
+        }
+      for (float x = 0; x < 10; x += 0.025f)
+        for (float y = 0; y < 8; y += 0.025f) pts.emplace_back(x, y, 0);
+      s.map = std::make_unique<hmcl::map::OccupancyMap>(hmcl::map::OccupancyMap::fromPoints(pts, 0.05));
+      s.map_name = "generated 10x8 m room";
+    }
+    const hmcl::Config empty = hmcl::Config::fromString("{}");
+    s.endpoint = std::make_unique<hmcl::observation::EndpointModel>(*s.map, hmcl::observation::EndpointParams::fromConfig(empty));
+    s.raycast = std::make_unique<hmcl::observation::RaycastModel>(*s.map, hmcl::observation::RaycastParams::fromConfig(empty));
+    s.height = std::make_unique<hmcl::observation::HeightModel>(*s.map, hmcl::observation::HeightParams::fromConfig(empty));
+    s.attitude = std::make_unique<hmcl::observation::AttitudeModel>(hmcl::observation::AttitudeParams::fromConfig(empty));
+    // A standable cell with the most free space around it: the scan pose.
+    const auto cells = s.height->standableCells(0.5, 1.2);
+    const auto octree = s.map->toOcTree();
+    s.laser_in_torso.translation() = Eigen::Vector3d(0.02, 0, 0.21);
+    size_t best_hits = 0;
+    for (size_t c = 0; c < cells.size(); c += std::max<size_t>(1, cells.size() / 200)) {
+      const CPose3D torso(cells[c].x(), cells[c].y(), cells[c].z() + 0.33, 0.3, 0, 0);
+      std::vector<float> ranges(683);
+      size_t hits = 0;
+      const Eigen::Vector3d o = Eigen::Vector3d(torso.x(), torso.y(), torso.z()) + s.laser_in_torso.translation();
+      for (int i = 0; i < 683; ++i) {
+        const double a = 0.3 - 2.0944 + i * (4.18879 / 682);
+        octomap::point3d end;
+        const bool hit = octree->castRay(octomap::point3d(o.x(), o.y(), o.z()),
+                                         octomap::point3d(std::cos(a), std::sin(a), 0), end, true, 5.6);
+        ranges[i] = hit ? static_cast<float>((end - octomap::point3d(o.x(), o.y(), o.z())).norm()) : 5.7f;
+        hits += hit;
+      }
+      if (hits > best_hits) best_hits = hits, s.ranges = ranges, s.torso = torso;
+    }
+    std::fprintf(stderr, "map %s: %zu occupied cells; scan at (%.2f, %.2f, %.2f) with %zu of 683 returns\n",
+                 s.map_name.c_str(), s.map->occupiedPoints().size(), s.torso.x(), s.torso.y(), s.torso.z(), best_hits);
+    return s;
+  }();
+  return s;
+}
+
+void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
+  const Setup& s = setup();
+  const size_t particles = static_cast<size_t>(state.range(0));
+  LocalizerParams p;
+  p.num_particles = particles;
+  p.threads = static_cast<int>(state.range(1));
+  p.update_min_distance = 0.0;
+  p.recovery = false;
+  const hmcl::observation::RangeModel* model = raycasting ? static_cast<const hmcl::observation::RangeModel*>(s.raycast.get())
+                                                          : s.endpoint.get();
+  Localizer localizer(p, MotionModel(), model, s.height.get(), s.attitude.get());
+  Matrix6d cov = Matrix6d::Zero();
+  cov.diagonal() << 0.01, 0.01, 1e-4, 1e-4, 1e-4, 0.01;
+  localizer.initializeGaussian(s.torso, cov);
+  hmcl::observation::BeamFilter filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString("{}"));
+  filter.max_beams = static_cast<int>(state.range(2));
+  const auto beams = hmcl::observation::beamsFromPlanarScan(s.ranges, 0.3f - 2.0944f, 4.18879f / 682, filter);
+  Measurement m;
+  m.sensor_in_torso = s.laser_in_torso;
+  m.beams = &beams;
+  m.torso_height = 0.33;
+  m.roll_pitch = Eigen::Vector2d(0, 0);
+  int64_t k = 0;
+  double predict_ms = 0, weight_ms = 0, rest_ms = 0, estimate_ms = 0;
+  for (auto _ : state) {
+    // Step 2 cm back and forth so that every call is a full update around the scan pose.
+    m.utime = ++k * 100000;
+    m.odometry = CPose3D((k % 2) * 0.02, 0, 0.33, 0, 0, 0);
+    const auto report = localizer.update(m);
+    const auto t0 = std::chrono::steady_clock::now();
+    const PoseEstimate estimate = localizer.estimate();  // part of every update: it is published
+    estimate_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(estimate);
+    predict_ms += report->predict_ms;
+    weight_ms += report->weight_ms;
+    rest_ms += report->resample_ms;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["predict_ms"] = predict_ms / n;
+  state.counters["weight_ms"] = weight_ms / n;
+  state.counters["resample_ms"] = rest_ms / n;
+  state.counters["estimate_ms"] = estimate_ms / n;
+  state.counters["beams"] = static_cast<double>(beams.size());
+  state.counters["ns_per_particle_beam"] = benchmark::Counter(
+      static_cast<double>(particles * beams.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void particleCounts(benchmark::internal::Benchmark* b) {
+  for (int threads : {1, 2})
+    for (int n : {100, 500, 1000, 10000, 100000}) b->Args({n, threads, 100});
+  b->Unit(benchmark::kMillisecond)->MinTime(0.3)->UseRealTime();
+}
+
+BENCHMARK_CAPTURE(BM_FilterUpdate, endpoint, false)->Apply(particleCounts);
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting, true)->Apply(particleCounts);
+// The old ROS humanoid_localization's comparison point: ray casting, 500 particles, full 683-beam scans.
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_full_scan, true)
+    ->Args({500, 1, 683})
+    ->Args({500, 2, 683})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,184 @@
+// The filter's steps on their own: motion sampling, weights, resampling, estimate, time sync.
+#include "hmcl/localization/measurement_sync.hpp"
+#include "hmcl/localization/motion_model.hpp"
+#include "hmcl/localization/particle_set.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+namespace {
+
+using namespace hmcl::localization;
+using mrpt::poses::CPose3D;
+
+TEST(MotionModel, SamplesHaveCalibratedMeanAndConfiguredSpread) {
+  MotionModelParams p;
+  p.drift_matrix << 1.1, 0.0, 0.0, 0.05, 1.0, 0.0, 0.0, 0.0, 0.9;
+  p.noise_matrix << 0.1, 0.0, 0.0, 0.0, 0.05, 0.0, 0.2, 0.0, 0.1;
+  p.z_noise_per_m = 0.02;
+  const MotionModel model(p);
+  const CPose3D u(0.1, 0.0, 0.001, 0.05, 0.0, 0.0);  // 10 cm forward, 0.05 rad left
+  const Eigen::Vector3d mean = model.calibratedPlanar(u);
+  EXPECT_NEAR(mean.x(), 0.11, 1e-12);
+  EXPECT_NEAR(mean.y(), 0.005, 1e-12);
+  EXPECT_NEAR(mean.z(), 0.045, 1e-12);
+  const Eigen::Vector3d sigma = model.planarStdDev(mean);
+  EXPECT_NEAR(sigma.x(), 0.011, 1e-12);
+  EXPECT_NEAR(sigma.y(), 0.00025, 1e-12);
+  EXPECT_NEAR(sigma.z(), 0.2 * 0.11 + 0.1 * 0.045, 1e-12);
+
+  mrpt::random::CRandomGenerator rng(7);
+  const int n = 40000;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = Eigen::Vector3d::Zero();
+  double z_sum_sq = 0;
+  for (int i = 0; i < n; ++i) {
+    const CPose3D s = model.sample(u, rng);
+    const Eigen::Vector3d v(s.x(), s.y(), s.yaw());
+    sum += v;
+    sum_sq += v.cwiseProduct(v);
+    z_sum_sq += (s.z() - 0.001) * (s.z() - 0.001);
+  }
+  const Eigen::Vector3d m = sum / n;
+  const Eigen::Vector3d sd = (sum_sq / n - m.cwiseProduct(m)).cwiseSqrt();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(m(k), mean(k), 4 * sigma(k) / std::sqrt(n)) << k;
+    EXPECT_NEAR(sd(k), sigma(k), 0.02 * sigma(k)) << k;
+  }
+  const double distance = std::hypot(mean.x(), mean.y());
+  EXPECT_NEAR(std::sqrt(z_sum_sq / n), 0.02 * distance, 0.02 * 0.02 * distance);
+}
+
+TEST(ParticleSet, EffectiveSampleSizeAndNonFiniteLikelihoods) {
+  ParticleSet set;
+  set.assign(std::vector<CPose3D>(100));
+  EXPECT_NEAR(set.effectiveSampleSize(), 100.0, 1e-9);
+  std::vector<double> ll(100, -1000.0);
+  ll[3] = 0.0;
+  ll[7] = NAN;
+  ll[9] = -INFINITY;
+  set.addLogLikelihoods(ll);
+  EXPECT_NEAR(set.effectiveSampleSize(), 1.0, 1e-9);
+  for (size_t i = 0; i < set.size(); ++i) EXPECT_TRUE(std::isfinite(set.logWeight(i))) << i;
+  EXPECT_DOUBLE_EQ(set.logWeight(3), 0.0);
+  EXPECT_DOUBLE_EQ(set.logWeight(7), -1000.0);  // non-finite counts as the worst finite value
+  // Two equal halves: N_eff = 2.
+  std::vector<double> two(100, -INFINITY);
+  ParticleSet pair;
+  pair.assign(std::vector<CPose3D>(100));
+  for (int i = 0; i < 100; ++i) two[i] = i < 2 ? -5.0 : -800.0;
+  pair.addLogLikelihoods(two);
+  EXPECT_NEAR(pair.effectiveSampleSize(), 2.0, 1e-6);
+}
+
+TEST(ParticleSet, LowVarianceResamplingKeepsEveryCountWithinOneOfItsExpectation) {
+  const int groups = 4, per_group = 250, n = groups * per_group;
+  std::vector<CPose3D> poses;
+  std::vector<double> ll;
+  const double w[groups] = {0.1, 0.2, 0.3, 0.4};
+  for (int g = 0; g < groups; ++g)
+    for (int k = 0; k < per_group; ++k) {
+      poses.emplace_back(g, 0, 0, 0, 0, 0);
+      ll.push_back(std::log(w[g] / per_group));
+    }
+  mrpt::random::CRandomGenerator rng(3);
+  for (int trial = 0; trial < 5; ++trial) {
+    ParticleSet set;
+    set.assign(poses);
+    set.addLogLikelihoods(ll);
+    set.resample(ResamplingMethod::LowVariance, rng);
+    ASSERT_EQ(set.size(), static_cast<size_t>(n));
+    std::map<int, int> counts;
+    for (size_t i = 0; i < set.size(); ++i) ++counts[static_cast<int>(set.pose(i).x())];
+    for (int g = 0; g < groups; ++g) EXPECT_NEAR(counts[g], w[g] * n, 1.0) << "group " << g;
+    EXPECT_NEAR(set.effectiveSampleSize(), n, 1e-6);  // equal weights afterwards
+  }
+}
+
+TEST(ParticleSet, MultinomialResamplingIsUnbiasedButNoisier) {
+  std::vector<CPose3D> poses;
+  std::vector<double> ll;
+  for (int k = 0; k < 1000; ++k) {
+    poses.emplace_back(k < 500 ? 0 : 1, 0, 0, 0, 0, 0);
+    ll.push_back(k < 500 ? std::log(0.25) : std::log(0.75));
+  }
+  mrpt::random::CRandomGenerator rng(5);
+  double total = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    ParticleSet set;
+    set.assign(poses);
+    set.addLogLikelihoods(ll);
+    set.resample(ResamplingMethod::Multinomial, rng);
+    int ones = 0;
+    for (size_t i = 0; i < set.size(); ++i) ones += set.pose(i).x() > 0.5;
+    total += ones;
+  }
+  EXPECT_NEAR(total / 20.0, 750.0, 10.0);
+}
+
+TEST(PoseEstimate, WeightedRotationMeanAndCovariance) {
+  ParticleSet set;
+  set.assign({CPose3D(1, 2, 0.3, 0.1, 0, 0), CPose3D(3, 2, 0.3, -0.1, 0, 0)});
+  set.addLogLikelihoods({std::log(0.75), std::log(0.25)});
+  const PoseEstimate e = estimatePose(set);
+  EXPECT_NEAR(e.mean.x(), 1.5, 1e-9);
+  EXPECT_NEAR(e.mean.y(), 2.0, 1e-9);
+  EXPECT_NEAR(e.mean.z(), 0.3, 1e-9);
+  EXPECT_NEAR(e.mean.yaw(), 0.05, 2e-4);  // weighted, not the unweighted 0
+  EXPECT_NEAR(e.covariance(0, 0), 0.75 * 0.25 + 0.25 * 2.25, 1e-9);
+  EXPECT_NEAR(e.covariance(5, 5), 0.75 * 0.05 * 0.05 + 0.25 * 0.15 * 0.15, 1e-5);
+  EXPECT_NEAR(e.covariance(0, 5), 0.75 * (-0.5) * 0.05 + 0.25 * 1.5 * (-0.15), 1e-5);
+  EXPECT_NEAR(e.covariance(3, 3), 0.0, 1e-12);
+}
+
+TEST(PoseEstimate, RotationMeanAcrossPlusMinusPi) {
+  ParticleSet set;
+  set.assign({CPose3D(0, 0, 0, M_PI - 0.05, 0, 0), CPose3D(0, 0, 0, -M_PI + 0.05, 0, 0)});
+  const PoseEstimate e = estimatePose(set);
+  EXPECT_NEAR(std::abs(e.mean.yaw()), M_PI, 1e-6);  // averaging the angles would give 0
+  EXPECT_NEAR(e.covariance(5, 5), 0.05 * 0.05, 1e-6);
+}
+
+TEST(MeasurementSync, ScanWaitsForLaterOdometryAndInterpolates) {
+  MeasurementSync sync(/*use_joints=*/true, /*use_imu=*/true);
+  sync.addOdometry(1000, CPose3D(0, 0, 0.30, 0, 0, 0), 0.30);
+  sync.addImu(1000, 0.0, 0.0);
+  sync.addJoints(1000, {0.0});
+  hmcl::observation::Beams beams;
+  sync.addScan(1500, beams);
+  EXPECT_FALSE(sync.takeReady());  // odometry at 1500 not there yet
+  sync.addOdometry(2000, CPose3D(0.1, 0, 0.32, 0.2, 0, 0), 0.32);
+  EXPECT_FALSE(sync.takeReady());  // IMU and joints not yet either
+  sync.addImu(2000, 0.02, -0.04);
+  sync.addJoints(2000, {0.5});
+  const auto ready = sync.takeReady();
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->utime, 1500);
+  EXPECT_NEAR(ready->odometry.x(), 0.05, 1e-12);
+  EXPECT_NEAR(ready->odometry.yaw(), 0.1, 1e-9);
+  EXPECT_NEAR(ready->torso_height, 0.31, 1e-12);
+  EXPECT_NEAR(ready->roll_pitch->x(), 0.01, 1e-12);
+  EXPECT_NEAR(ready->roll_pitch->y(), -0.02, 1e-12);
+  EXPECT_NEAR(ready->joints[0], 0.25, 1e-12);
+  EXPECT_FALSE(sync.takeReady());
+}
+
+TEST(MeasurementSync, NewerScanSupersedesAndEarlyScanIsCounted) {
+  MeasurementSync sync(false, false);
+  hmcl::observation::Beams beams;
+  sync.addOdometry(1000, CPose3D(), 0.3);
+  sync.addScan(500, beams);  // before any odometry: can never be completed
+  EXPECT_EQ(sync.stats().scans_before_odometry, 1);
+  sync.addScan(1200, beams);
+  sync.addScan(1300, beams);  // supersedes 1200
+  sync.addScan(1250, beams);  // older than the pending one: dropped
+  sync.addOdometry(1400, CPose3D(), 0.3);
+  const auto ready = sync.takeReady();
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->utime, 1300);
+  EXPECT_EQ(sync.stats().scans_superseded, 2);
+  EXPECT_EQ(sync.stats().scans_in, 4);
+}
+
+}  // namespace

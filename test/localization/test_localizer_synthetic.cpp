@@ -1,0 +1,243 @@
+// The whole filter on an analytic room: tracking with drifting odometry, global localization,
+// kidnapped-robot recovery, and an update that explains no particle.
+#include "synthetic_world.hpp"
+
+#include "hmcl/localization/localizer.hpp"
+#include "hmcl/localization/pose_conversions.hpp"
+
+#include <mrpt/math/wrap2pi.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+namespace {
+
+using namespace hmcl::localization;
+using hmcl::testing::Box;
+using mrpt::poses::CPose3D;
+
+constexpr double kTorsoHeight = 0.33;                     // torso above the sole plane [m]
+const Eigen::Vector3d kLaserInTorso(0.02, 0.0, 0.21);     // head laser, head straight
+
+double yawError(const CPose3D& a, const CPose3D& b) { return std::abs(mrpt::math::wrapToPi(a.yaw() - b.yaw())); }
+
+class SyntheticWorld : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    world_ = hmcl::testing::officeRoom();
+    map_ = std::make_unique<hmcl::map::OccupancyMap>(
+        hmcl::map::OccupancyMap::fromPoints(hmcl::testing::surfaceSamples(world_, 0.025), 0.05));
+    const hmcl::Config empty = hmcl::Config::fromString("{}");
+    endpoint_ = std::make_unique<hmcl::observation::EndpointModel>(*map_, hmcl::observation::EndpointParams::fromConfig(empty));
+    raycast_ = std::make_unique<hmcl::observation::RaycastModel>(*map_, hmcl::observation::RaycastParams::fromConfig(empty));
+    height_ = std::make_unique<hmcl::observation::HeightModel>(*map_, hmcl::observation::HeightParams::fromConfig(empty));
+    attitude_ = std::make_unique<hmcl::observation::AttitudeModel>(hmcl::observation::AttitudeParams::fromConfig(
+        hmcl::Config::fromString("sigma_roll: 0.01\nsigma_pitch: 0.01\n")));
+  }
+  static void TearDownTestSuite() {
+    endpoint_.reset();
+    raycast_.reset();
+    height_.reset();
+    attitude_.reset();
+    map_.reset();
+  }
+
+  // A 5 m walk: 4 m along +x, a 90° turn in place, 1 m along +y; truth at 10 Hz.
+  static std::vector<CPose3D> walk() {
+    std::vector<CPose3D> truth;
+    CPose3D p(1.0, 1.5, hmcl::testing::kFaceOffset + kTorsoHeight, 0, 0, 0);
+    truth.push_back(p);
+    for (int i = 0; i < 200; ++i) truth.push_back(p = p + CPose3D(0.02, 0, 0, 0, 0, 0));
+    for (int i = 0; i < 30; ++i) truth.push_back(p = p + CPose3D(0, 0, 0, M_PI / 60, 0, 0));
+    for (int i = 0; i < 50; ++i) truth.push_back(p = p + CPose3D(0.02, 0, 0, 0, 0, 0));
+    return truth;
+  }
+
+  // Odometry that drifts like a slipping Nao: 8 % short, 2 cm/m to the left, 3°/m yaw.
+  static std::vector<CPose3D> driftingOdometry(const std::vector<CPose3D>& truth) {
+    std::vector<CPose3D> odo{CPose3D(0, 0, kTorsoHeight, 0, 0, 0)};
+    for (size_t i = 1; i < truth.size(); ++i) {
+      const CPose3D u = truth[i] - truth[i - 1];
+      const double d = std::hypot(u.x(), u.y());
+      odo.push_back(odo.back() + CPose3D(0.92 * u.x(), u.y() + 0.02 * d, 0, u.yaw() + 0.052 * d, 0, 0));
+    }
+    return odo;
+  }
+
+  struct RunResult {
+    double max_xy_error = 0, max_yaw_error = 0, final_xy_error = 0;
+    double walked_until_converged = -1;  // [m], -1 if never within 10 cm
+    int updates = 0;
+  };
+
+  static RunResult run(Localizer& localizer, const std::vector<CPose3D>& truth, const std::vector<CPose3D>& odo,
+                       const hmcl::observation::BeamFilter& filter, size_t skip_checks = 0,
+                       const std::vector<CPose3D>* true_for_scan = nullptr) {
+    hmcl::testing::PlanarLaser laser;
+    mrpt::random::CRandomGenerator rng(11);
+    Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+    laser_in_torso.translation() = kLaserInTorso;
+    RunResult result;
+    double walked = 0;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      if (i > 0) walked += std::hypot(truth[i].x() - truth[i - 1].x(), truth[i].y() - truth[i - 1].y());
+      const CPose3D& scan_pose = true_for_scan ? (*true_for_scan)[i] : truth[i];
+      const auto ranges = laser.scan(world_, toIsometry(scan_pose) * laser_in_torso, rng);
+      const auto beams = hmcl::observation::beamsFromPlanarScan(ranges, static_cast<float>(laser.rad0()),
+                                                                static_cast<float>(laser.radstep()), filter);
+      Measurement m;
+      m.utime = static_cast<int64_t>(i) * 100000;
+      m.odometry = odo[i];
+      m.sensor_in_torso = laser_in_torso;
+      m.beams = &beams;
+      m.torso_height = kTorsoHeight + 0.002 * rng.drawGaussian1D_normalized();
+      m.roll_pitch = Eigen::Vector2d(0.005 * rng.drawGaussian1D_normalized(), 0.005 * rng.drawGaussian1D_normalized());
+      const auto report = localizer.update(m);
+      if (!report) continue;
+      ++result.updates;
+      EXPECT_FALSE(report->all_unlikely) << "update at " << i;
+      const PoseEstimate e = localizer.estimate();
+      if (std::getenv("HMCL_TEST_VERBOSE"))
+        std::printf("%zu z %.4f (true %.4f) roll %.4f pitch %.4f std z %.4f ess %.1f\n", i, e.mean.z(), scan_pose.z(),
+                    e.mean.roll(), e.mean.pitch(), std::sqrt(e.covariance(2, 2)), report->effective_sample_size);
+      const double xy = std::hypot(e.mean.x() - scan_pose.x(), e.mean.y() - scan_pose.y());
+      if (result.walked_until_converged < 0 && xy < 0.10 && localizer.mode() == Mode::Tracking)
+        result.walked_until_converged = walked;
+      result.final_xy_error = xy;
+      if (i < skip_checks) continue;
+      result.max_xy_error = std::max(result.max_xy_error, xy);
+      result.max_yaw_error = std::max(result.max_yaw_error, yawError(e.mean, scan_pose));
+    }
+    std::printf("updates %d, max xy error %.4f m, max yaw error %.3f deg, final xy error %.4f m, converged after %.2f m\n",
+                result.updates, result.max_xy_error, result.max_yaw_error * 180 / M_PI, result.final_xy_error,
+                result.walked_until_converged);
+    return result;
+  }
+
+  static LocalizerParams params(size_t particles) {
+    LocalizerParams p;
+    p.num_particles = particles;
+    p.seed = 42;
+    p.threads = 2;
+    return p;
+  }
+
+  static hmcl::observation::BeamFilter beamFilter(int beams) {
+    hmcl::observation::BeamFilter f = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString("{}"));
+    f.max_beams = beams;
+    return f;
+  }
+
+  static inline std::vector<Box> world_;
+  static inline std::unique_ptr<hmcl::map::OccupancyMap> map_;
+  static inline std::unique_ptr<hmcl::observation::EndpointModel> endpoint_;
+  static inline std::unique_ptr<hmcl::observation::RaycastModel> raycast_;
+  static inline std::unique_ptr<hmcl::observation::HeightModel> height_;
+  static inline std::unique_ptr<hmcl::observation::AttitudeModel> attitude_;
+};
+
+Matrix6d initialCovariance() {
+  Matrix6d cov = Matrix6d::Zero();
+  cov.diagonal() << 0.05 * 0.05, 0.05 * 0.05, 0.01 * 0.01, 0.01 * 0.01, 0.01 * 0.01, 0.05 * 0.05;
+  return cov;
+}
+
+TEST_F(SyntheticWorld, RaycastingTracksDriftingOdometryWithin5cmAnd3deg) {
+  const auto truth = walk();
+  Localizer localizer(params(500), MotionModel(), raycast_.get(), height_.get(), attitude_.get());
+  localizer.initializeGaussian(truth[0], initialCovariance());
+  const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(100));
+  EXPECT_GT(r.updates, 50);
+  EXPECT_LT(r.max_xy_error, 0.05);
+  EXPECT_LT(r.max_yaw_error, 3.0 * M_PI / 180.0);
+  const PoseEstimate e = localizer.estimate();
+  EXPECT_NEAR(e.mean.z(), hmcl::testing::kFaceOffset + kTorsoHeight, 0.03);
+  EXPECT_GT(e.covariance(0, 0), 0.0);  // a real covariance, not zero
+}
+
+TEST_F(SyntheticWorld, EndpointTracksDriftingOdometryWithin5cmAnd3deg) {
+  const auto truth = walk();
+  Localizer localizer(params(500), MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+  localizer.initializeGaussian(truth[0], initialCovariance());
+  const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(100));
+  EXPECT_LT(r.max_xy_error, 0.05);
+  EXPECT_LT(r.max_yaw_error, 3.0 * M_PI / 180.0);
+}
+
+TEST_F(SyntheticWorld, SameSeedGivesIdenticalResultsForOneAndTwoThreads) {
+  const auto truth = walk();
+  const auto odo = driftingOdometry(truth);
+  std::vector<double> xs;
+  for (int threads : {1, 2}) {
+    LocalizerParams p = params(300);
+    p.threads = threads;
+    Localizer localizer(p, MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+    localizer.initializeGaussian(truth[0], initialCovariance());
+    run(localizer, std::vector<CPose3D>(truth.begin(), truth.begin() + 80),
+        std::vector<CPose3D>(odo.begin(), odo.begin() + 80), beamFilter(60));
+    xs.push_back(localizer.estimate().mean.x());
+    xs.push_back(localizer.estimate().mean.yaw());
+  }
+  EXPECT_EQ(xs[0], xs[2]);
+  EXPECT_EQ(xs[1], xs[3]);
+}
+
+TEST_F(SyntheticWorld, GlobalLocalizationConvergesWithin3m) {
+  const auto truth = walk();
+  LocalizerParams p = params(1000);
+  p.global_num_particles = 30000;
+  Localizer localizer(p, MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+  localizer.initializeGlobal(kTorsoHeight, 0.0, 0.0);
+  EXPECT_EQ(localizer.mode(), Mode::Global);
+  EXPECT_EQ(localizer.particles().size(), 30000u);
+  const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(60), truth.size());
+  ASSERT_GE(r.walked_until_converged, 0.0) << "never converged";
+  EXPECT_LE(r.walked_until_converged, 3.0);
+  EXPECT_LT(r.final_xy_error, 0.10);
+  EXPECT_EQ(localizer.particles().size(), 1000u);  // reduced once converged
+}
+
+TEST_F(SyntheticWorld, KidnappedRobotIsRecovered) {
+  // After 1.6 m the robot is carried 1.2 m sideways and turned; odometry does not see it.
+  const auto truth = walk();
+  const size_t kidnap_at = 80;
+  const CPose3D jump(0.0, 1.2, 0.0, 0.5, 0, 0);
+  std::vector<CPose3D> kidnapped = truth;
+  for (size_t i = kidnap_at; i < truth.size(); ++i) kidnapped[i] = (truth[kidnap_at] + jump) + (truth[i] - truth[kidnap_at]);
+  LocalizerParams p = params(2000);
+  Localizer localizer(p, MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+  localizer.initializeGaussian(truth[0], initialCovariance());
+  const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(60), truth.size(), &kidnapped);
+  EXPECT_LT(r.final_xy_error, 0.10) << "not recovered";
+}
+
+// A range model that explains nothing (every likelihood non-finite or vanishing).
+class HopelessModel : public hmcl::observation::RangeModel {
+ public:
+  void logLikelihoods(const Eigen::Isometry3f*, size_t n, const hmcl::observation::Beams&, double* out) const override {
+    for (size_t i = 0; i < n; ++i) out[i] = i % 2 ? -INFINITY : NAN;
+  }
+};
+
+TEST_F(SyntheticWorld, UpdateThatExplainsNoParticleKeepsParticlesAndReportsIt) {
+  HopelessModel hopeless;
+  Localizer localizer(params(100), MotionModel(), &hopeless, nullptr, nullptr);
+  localizer.initializeGaussian(CPose3D(2, 2, kTorsoHeight, 0, 0, 0), initialCovariance());
+  hmcl::observation::Beams beams = hmcl::observation::beamsFromPlanarScan({1.0f, 2.0f}, 0.0f, 0.1f, beamFilter(0));
+  Measurement m;
+  m.utime = 0;
+  m.beams = &beams;
+  const auto before = localizer.particles().pose(17);
+  const auto report = localizer.update(m);
+  ASSERT_TRUE(report);
+  EXPECT_TRUE(report->all_unlikely);
+  EXPECT_EQ(localizer.mode(), Mode::Lost);
+  EXPECT_EQ(localizer.particles().size(), 100u);
+  EXPECT_EQ(localizer.particles().pose(17).x(), before.x());
+  for (size_t i = 0; i < localizer.particles().size(); ++i) ASSERT_TRUE(std::isfinite(localizer.particles().logWeight(i)));
+  EXPECT_NEAR(report->effective_sample_size, 100.0, 1e-9);
+}
+
+}  // namespace
