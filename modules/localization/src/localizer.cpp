@@ -104,6 +104,7 @@ void Localizer::initializeGlobal(double torso_height, double roll, double pitch)
   for (auto& pose : poses) pose = randomStandablePose(torso_height, roll, pitch);
   particles_.assign(poses);
   mode_ = Mode::Global;
+  converged_streak_ = 0;
   last_odometry_.reset();
   w_slow_ = w_fast_ = 0;
 }
@@ -231,7 +232,10 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     if (mode_ == Mode::Global) {
       const PoseEstimate e = estimate();
       const double xy_std = std::sqrt(std::max(e.covariance(0, 0), e.covariance(1, 1)));
-      if (xy_std < params_.converged_xy_stddev) {
+      // Converged only when it stays so: right after the first updates the weights may sit on a
+      // single particle by chance.
+      converged_streak_ = xy_std < params_.converged_xy_stddev ? converged_streak_ + 1 : 0;
+      if (converged_streak_ >= 3) {
         mode_ = Mode::Tracking;
         if (particles_.size() > params_.num_particles) particles_.reduceTo(params_.num_particles, rng_);
       }

@@ -118,6 +118,7 @@ class Localizer {
   std::optional<mrpt::poses::CPose3D> last_odometry_;
   int64_t last_update_utime_ = 0;
   double w_slow_ = 0, w_fast_ = 0;
+  int converged_streak_ = 0;
   std::vector<Eigen::Vector3d> standable_cells_;
   std::vector<Eigen::Isometry3f> sensor_poses_;  // scratch
 };
