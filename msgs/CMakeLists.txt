@@ -22,6 +22,9 @@ add_dependencies(hmcl_msgs hmcl_msgs_cpp)
 # SYSTEM: generated code is not ours to keep warning-free.
 target_include_directories(hmcl_msgs SYSTEM INTERFACE "${HMCL_MSGS_CPP_DIR}")
 target_link_libraries(hmcl_msgs INTERFACE PkgConfig::LCM)
+# lcm_coretypes.h decodes float/double fields through int32_t*/int64_t* casts, which breaks strict
+# aliasing: at -O3 g++ 12 then reads a value-initialized message's float fields back as 0.
+target_compile_options(hmcl_msgs INTERFACE -fno-strict-aliasing)
 add_library(hmcl::msgs ALIAS hmcl_msgs)
 
 # Java jar of the types for lcm-spy, when a JDK and lcm.jar are present.

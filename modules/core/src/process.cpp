@@ -79,7 +79,7 @@ int ModuleProcess::runLive(Bus& bus, Module& module) {
   const bool from_file = lcm_url_.rfind("file://", 0) == 0;
   while (!g_stop) {
     if (lcm.handleTimeout(100) >= 0) continue;
-    if (from_file) break;
+    if (from_file || g_stop) break;  // a signal interrupts the wait (EINTR): a normal shutdown
     throw std::runtime_error("LCM receive failed");
   }
   module.finish();
