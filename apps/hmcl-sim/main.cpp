@@ -15,7 +15,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 namespace {
@@ -28,6 +30,56 @@ std::string runLogPath(const std::string& out, int run, int runs) {
   return (p.parent_path() / (p.stem().string() + suffix + p.extension().string())).string();
 }
 
+// Forwards to the log and keeps the ground-truth track for pictures.
+class TrackingSink : public hmcl::sim::SimSink {
+ public:
+  explicit TrackingSink(hmcl::sim::SimSink& inner) : inner_(inner) {}
+  void groundTruth(int64_t utime, const hmcl::sim::TruthSample& truth) override {
+    if (count_++ % 10 == 0) track.push_back(truth.torso.translation());
+    inner_.groundTruth(utime, truth);
+  }
+  void jointState(int64_t utime, const hmcl::sim::JointSample& j) override { inner_.jointState(utime, j); }
+  void imu(int64_t utime, const hmcl::sim::ImuSample& i) override { inner_.imu(utime, i); }
+  void footContact(int64_t utime, const hmcl::sim::ContactSample& c) override { inner_.footContact(utime, c); }
+  void laserScan(int64_t utime, const hmcl::sim::LaserScan& s) override { inner_.laserScan(utime, s); }
+  void depthPoints(int64_t utime, const std::vector<Eigen::Vector3f>& p) override { inner_.depthPoints(utime, p); }
+  std::vector<Eigen::Vector3d> track;
+
+ private:
+  hmcl::sim::SimSink& inner_;
+  int64_t count_ = 0;
+};
+
+// Data files and a gnuplot script drawing the world from above with the walked path.
+void writeRender(const std::string& prefix, const hmcl::sim::World& world, const std::vector<Eigen::Vector3d>& track,
+                 const std::vector<Eigen::Isometry3d>& steps, const std::string& title) {
+  const auto box = world.bounds();
+  const double cell = std::max(0.025, std::max(box.sizes().x(), box.sizes().y()) / 800.0);
+  hmcl::sim::writeHeightMap(hmcl::sim::topView(world, cell, std::min(box.max().z() - 0.05, 2.2)), prefix + "_height.dat");
+  std::ofstream path(prefix + "_path.dat");
+  for (const auto& p : track) path << p.x() << ' ' << p.y() << '\n';
+  std::ofstream feet(prefix + "_steps.dat");
+  for (const auto& s : steps) {
+    const Eigen::Vector3d f = s.linear().col(0) * 0.06;
+    feet << s.translation().x() << ' ' << s.translation().y() << ' ' << f.x() << ' ' << f.y() << '\n';
+  }
+  const std::string name = std::filesystem::path(prefix).filename().string();
+  std::ofstream gp(prefix + ".gp");
+  const double aspect = box.sizes().y() / box.sizes().x();
+  gp << "# gnuplot " << name << ".gp (run in its folder) -> " << name << ".png\n"
+     << "set terminal pngcairo size 1200," << static_cast<int>(std::clamp(1200 * aspect, 300.0, 1200.0) + 60) << " font 'Sans,11'\n"
+     << "set output '" << name << ".png'\nset size ratio -1\nset title '" << title << "' noenhanced\n"
+     << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset cblabel 'surface height below 2.2 m [m]'\n"
+     << "set palette defined (0 '#f4f4f4', 0.05 '#d8d8d8', 0.4 '#8fb3d9', 1.0 '#375a8c', 2.5 '#1a1a1a')\n"
+     << "set xrange [" << box.min().x() << ":" << box.max().x() << "]\nset yrange [" << box.min().y() << ":" << box.max().y() << "]\n"
+     << "plot '" << name << "_height.dat' using 1:2:3 with image notitle";
+  if (!track.empty()) {
+    gp << ", '" << name << "_steps.dat' using 1:2:3:4 with vectors lc rgb '#2ca02c' lw 1 notitle"
+       << ", '" << name << "_path.dat' using 1:2 with lines lc rgb '#d62728' lw 2 title 'torso (ground truth)'";
+  }
+  gp << "\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,6 +90,7 @@ int main(int argc, char** argv) {
   int runs = 1;
   double map_resolution = 0.0;
   bool quiet = false;
+  std::string render;
   app.add_option("--world", world_path, "world file (config/worlds/*.yaml)")->required()->check(CLI::ExistingFile);
   app.add_option("--path", path_path, "path file (config/paths/*.yaml)")->check(CLI::ExistingFile);
   app.add_option("--seed", seed, "random seed (same seed, same log)");
@@ -49,10 +102,13 @@ int main(int argc, char** argv) {
   app.add_option("--runs", runs, "N runs with seeds seed..seed+N-1, written as <out>_00 ... (random paths differ per seed)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", quiet, "no progress bar");
+  app.add_option("--render", render, "write PREFIX.gp + data: a top view of the world (and the walked path); run gnuplot on it");
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (out.empty() && map_out.empty() && cloud_out.empty()) throw CLI::ValidationError("give --out, --map-out or --cloud-out");
+    if (out.empty() && map_out.empty() && cloud_out.empty() && render.empty()) {
+      throw CLI::ValidationError("give --out, --map-out, --cloud-out or --render");
+    }
     if (!out.empty() && path_path.empty()) throw CLI::ValidationError("--out needs --path");
     const hmcl::Config config = hmcl::Config::load(config_path);
     const hmcl::sim::SimParams params = hmcl::sim::SimParams::fromConfig(config);
@@ -72,7 +128,10 @@ int main(int argc, char** argv) {
       const size_t n = hmcl::sim::writeSurfaceCloud(*world, params.cloud_spacing, cloud_out);
       std::cerr << "cloud: " << cloud_out << " (" << n << " points, " << params.cloud_spacing << " m spacing)\n";
     }
-    if (out.empty()) return 0;
+    if (out.empty()) {
+      if (!render.empty()) writeRender(render, *world, {}, {}, world->name());
+      return 0;
+    }
 
     const hmcl::Config robot_file = hmcl::Config::load(params.robot_config_path);
     const auto robot = hmcl::kinematics::RobotConfig::fromConfig(robot_file);
@@ -88,10 +147,11 @@ int main(int argc, char** argv) {
       const std::string path_name = plan.name;
       hmcl::sim::Simulation simulation(*world, model, robot, std::move(plan), params, run_seed);
       hmcl::sim::SimLogWriter writer(log_path, channels);
+      TrackingSink sink(writer);
       hmcl::sim::SimSummary summary;
       {
         hmcl::Progress progress("hmcl-sim " + log_path, 1.0);
-        summary = simulation.run(writer, [&](double f) {
+        summary = simulation.run(sink, [&](double f) {
           if (!quiet) progress.update(f);
         });
         progress.finish();
@@ -114,6 +174,10 @@ int main(int argc, char** argv) {
       record.map_path = map_out;
       record.cloud_path = cloud_out;
       hmcl::sim::writeManifest(hmcl::sim::manifestPathFor(log_path), record, params);
+      if (!render.empty()) {
+        writeRender(runs == 1 ? render : runLogPath(render, run, runs), *world, sink.track, simulation.walker().touchdowns(),
+                    world->name() + ": " + path_name + " (seed " + std::to_string(run_seed) + ")");
+      }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       std::fprintf(stderr, "hmcl-sim: %s: %s, seed %llu, %d steps, %.2f m planned, %.1f s simulated in %.2f s (%lld scans, %lld depth frames)\n",
                    log_path.c_str(), path_name.c_str(), static_cast<unsigned long long>(run_seed), summary.steps,

@@ -199,7 +199,7 @@ std::string BoxWorld::description() const {
 
 // ---- OctoMapWorld -------------------------------------------------------------------------
 
-OctoMapWorld::OctoMapWorld(const std::string& bt_path) : path_(bt_path) {
+OctoMapWorld::OctoMapWorld(const std::string& bt_path, double floor_z) : path_(bt_path), floor_z_(floor_z) {
   if (!std::filesystem::is_regular_file(bt_path)) throw ConfigError(bt_path + ": no such OctoMap file");
   tree_ = std::make_unique<octomap::OcTree>(0.1);
   if (!tree_->readBinary(bt_path)) throw ConfigError(bt_path + ": not a readable binary OctoMap (.bt)");
@@ -207,6 +207,14 @@ OctoMapWorld::OctoMapWorld(const std::string& bt_path) : path_(bt_path) {
 }
 
 OctoMapWorld::~OctoMapWorld() = default;
+
+std::optional<double> OctoMapWorld::groundHeight(double x, double y, double z_from, double max_drop) const {
+  const auto z = World::groundHeight(x, y, z_from, max_drop);
+  if (std::isnan(floor_z_) || z_from < floor_z_) return z;
+  const double res = tree_->getResolution();
+  if (!z || (*z > floor_z_ - 2.5 * res && *z < floor_z_ + 0.5 * res) || *z < floor_z_) return floor_z_;
+  return z;
+}
 
 double OctoMapWorld::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range) const {
   const octomap::point3d o(origin.x(), origin.y(), origin.z()), d(direction.x(), direction.y(), direction.z());
@@ -347,8 +355,9 @@ std::unique_ptr<World> loadWorld(const Config& world_file) {
   if (world.has("octomap")) {
     const std::string path = world.getPath("octomap");
     world.get<std::string>("name", "");
-    world.requireAllKeysUsed();
-    return std::make_unique<OctoMapWorld>(path);
+    const double floor_z = world.get<double>("floor_z", std::numeric_limits<double>::quiet_NaN());
+    world_file.requireAllKeysUsed();
+    return std::make_unique<OctoMapWorld>(path, floor_z);
   }
   const std::string name = world.get<std::string>("name");
   const double wall_height = world.getInRange<double>("wall_height", 0.1, 20.0, 2.5);

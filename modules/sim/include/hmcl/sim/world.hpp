@@ -36,7 +36,7 @@ class World {
   virtual std::string name() const = 0;
 
   // Height of the first surface below (x, y), searching down from z_from by at most max_drop.
-  std::optional<double> groundHeight(double x, double y, double z_from, double max_drop = 3.0) const;
+  virtual std::optional<double> groundHeight(double x, double y, double z_from, double max_drop = 3.0) const;
 };
 
 // A solid box: center, half extents along its own axes, rotated by yaw about z.
@@ -84,7 +84,10 @@ class BoxWorld : public World {
 // An existing OctoMap as the world: rays end on the faces of occupied voxels.
 class OctoMapWorld : public World {
  public:
-  explicit OctoMapWorld(const std::string& bt_path);
+  // floor_z: the known height of a flat floor (NaN: none). Real maps have voxel noise and holes
+  // in the floor; with floor_z set, ground found within a voxel or two of it (or none at all
+  // below it) is that floor, so footsteps stay on the plane the robot really walks on.
+  explicit OctoMapWorld(const std::string& bt_path, double floor_z = std::numeric_limits<double>::quiet_NaN());
   ~OctoMapWorld() override;
 
   double castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range) const override;
@@ -92,10 +95,12 @@ class OctoMapWorld : public World {
   Eigen::AlignedBox3d bounds() const override;
   std::string description() const override;
   std::string name() const override { return name_; }
+  std::optional<double> groundHeight(double x, double y, double z_from, double max_drop = 3.0) const override;
   const octomap::OcTree& tree() const { return *tree_; }
 
  private:
   std::string path_, name_;
+  double floor_z_;
   std::unique_ptr<octomap::OcTree> tree_;
 };
 

@@ -1,0 +1,130 @@
+# A large floor of 32 m x 16 m: a 2 m wide east-west corridor (y = 7 .. 9) with four rooms of
+# 8 m x 7 m on each side, each with a 1 m door onto the corridor, furniture in the rooms, and an
+# open lobby (the north room at x = 8 .. 16 has no corridor wall). Generated once, then kept as is.
+world:
+  name: large_floor
+  wall_height: 2.5
+  wall_thickness: 0.12
+  floors:
+    - {name: floor, min: [-0.5, -0.5], max: [32.5, 16.5], z: 0.0, thickness: 0.1}
+  walls:
+    - {name: outer_s, from: [0.0, 0.0], to: [32.0, 0.0]}
+    - {name: outer_e, from: [32.0, 0.0], to: [32.0, 16.0]}
+    - {name: outer_n, from: [32.0, 16.0], to: [0.0, 16.0]}
+    - {name: outer_w, from: [0.0, 16.0], to: [0.0, 0.0]}
+    - {name: corridor_s, from: [0.0, 7.0], to: [3.5, 7.0]}
+    - {name: corridor_s, from: [4.5, 7.0], to: [11.5, 7.0]}
+    - {name: corridor_s, from: [12.5, 7.0], to: [19.5, 7.0]}
+    - {name: corridor_s, from: [20.5, 7.0], to: [27.5, 7.0]}
+    - {name: corridor_s, from: [28.5, 7.0], to: [32.0, 7.0]}
+    - {name: corridor_n, from: [0.0, 9.0], to: [3.5, 9.0]}
+    - {name: corridor_n, from: [4.5, 9.0], to: [8.0, 9.0]}
+    - {name: corridor_n, from: [16.0, 9.0], to: [19.5, 9.0]}
+    - {name: corridor_n, from: [20.5, 9.0], to: [27.5, 9.0]}
+    - {name: corridor_n, from: [28.5, 9.0], to: [32.0, 9.0]}
+    - {name: divider_s, from: [8.0, 0.0], to: [8.0, 7.0]}
+    - {name: divider_s, from: [16.0, 0.0], to: [16.0, 7.0]}
+    - {name: divider_s, from: [24.0, 0.0], to: [24.0, 7.0]}
+    - {name: divider_n, from: [24.0, 9.0], to: [24.0, 16.0]}
+    - {name: divider_n, from: [16.0, 9.0], to: [16.0, 16.0]}
+  boxes:
+    - {name: room_s0_cabinet0, center: [3.31, 1.24, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_s0_desk1_top, min: [0.73, 3.45, 0.71], max: [2.33, 4.25, 0.75]}
+    - {name: room_s0_desk1_leg0, min: [0.73, 3.45, 0.0], max: [0.78, 3.50, 0.71]}
+    - {name: room_s0_desk1_leg1, min: [2.28, 3.45, 0.0], max: [2.33, 3.50, 0.71]}
+    - {name: room_s0_desk1_leg2, min: [0.73, 4.20, 0.0], max: [0.78, 4.25, 0.71]}
+    - {name: room_s0_desk1_leg3, min: [2.28, 4.20, 0.0], max: [2.33, 4.25, 0.71]}
+    - {name: room_s0_table2_top, min: [6.26, 0.63, 0.70], max: [7.46, 1.83, 0.74]}
+    - {name: room_s0_table2_leg0, min: [6.26, 0.63, 0.0], max: [6.31, 0.68, 0.70]}
+    - {name: room_s0_table2_leg1, min: [7.41, 0.63, 0.0], max: [7.46, 0.68, 0.70]}
+    - {name: room_s0_table2_leg2, min: [6.26, 1.78, 0.0], max: [6.31, 1.83, 0.70]}
+    - {name: room_s0_table2_leg3, min: [7.41, 1.78, 0.0], max: [7.46, 1.83, 0.70]}
+    - {name: room_s0_desk3_top, min: [3.87, 3.08, 0.71], max: [5.47, 3.88, 0.75]}
+    - {name: room_s0_desk3_leg0, min: [3.87, 3.08, 0.0], max: [3.92, 3.13, 0.71]}
+    - {name: room_s0_desk3_leg1, min: [5.42, 3.08, 0.0], max: [5.47, 3.13, 0.71]}
+    - {name: room_s0_desk3_leg2, min: [3.87, 3.83, 0.0], max: [3.92, 3.88, 0.71]}
+    - {name: room_s0_desk3_leg3, min: [5.42, 3.83, 0.0], max: [5.47, 3.88, 0.71]}
+    - {name: room_s0_crate4, center: [1.14, 1.87, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 0}
+    - {name: room_n0_desk0_top, min: [0.74, 9.40, 0.71], max: [1.54, 11.00, 0.75]}
+    - {name: room_n0_desk0_leg0, min: [0.74, 9.40, 0.0], max: [0.79, 9.45, 0.71]}
+    - {name: room_n0_desk0_leg1, min: [1.49, 9.40, 0.0], max: [1.54, 9.45, 0.71]}
+    - {name: room_n0_desk0_leg2, min: [0.74, 10.95, 0.0], max: [0.79, 11.00, 0.71]}
+    - {name: room_n0_desk0_leg3, min: [1.49, 10.95, 0.0], max: [1.54, 11.00, 0.71]}
+    - {name: room_n0_shelf1, center: [7.05, 13.00, 0.95], size: [0.40, 1.80, 1.90], yaw_deg: 0}
+    - {name: room_n0_cabinet2, center: [4.68, 12.37, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_n0_crate3, center: [1.65, 13.90, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 0}
+    - {name: room_n0_table4_top, min: [3.08, 14.09, 0.70], max: [4.28, 15.29, 0.74]}
+    - {name: room_n0_table4_leg0, min: [3.08, 14.09, 0.0], max: [3.13, 14.14, 0.70]}
+    - {name: room_n0_table4_leg1, min: [4.23, 14.09, 0.0], max: [4.28, 14.14, 0.70]}
+    - {name: room_n0_table4_leg2, min: [3.08, 15.24, 0.0], max: [3.13, 15.29, 0.70]}
+    - {name: room_n0_table4_leg3, min: [4.23, 15.24, 0.0], max: [4.28, 15.29, 0.70]}
+    - {name: room_s1_cabinet0, center: [11.11, 2.10, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_s1_cabinet1, center: [14.68, 4.74, 0.50], size: [1.20, 0.60, 1.00], yaw_deg: 0}
+    - {name: room_s1_shelf2, center: [8.79, 3.90, 0.95], size: [0.40, 1.80, 1.90], yaw_deg: 0}
+    - {name: room_s1_cabinet3, center: [13.74, 2.63, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_s1_table4_top, min: [8.47, 0.70, 0.70], max: [9.67, 1.90, 0.74]}
+    - {name: room_s1_table4_leg0, min: [8.47, 0.70, 0.0], max: [8.52, 0.75, 0.70]}
+    - {name: room_s1_table4_leg1, min: [9.62, 0.70, 0.0], max: [9.67, 0.75, 0.70]}
+    - {name: room_s1_table4_leg2, min: [8.47, 1.85, 0.0], max: [8.52, 1.90, 0.70]}
+    - {name: room_s1_table4_leg3, min: [9.62, 1.85, 0.0], max: [9.67, 1.90, 0.70]}
+    - {name: room_n1_cabinet0, center: [9.36, 11.09, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_n1_crate1, center: [12.11, 12.30, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 15}
+    - {name: room_n1_shelf2, center: [14.93, 10.63, 0.95], size: [0.40, 1.80, 1.90], yaw_deg: 0}
+    - {name: room_n1_desk3_top, min: [11.75, 13.78, 0.71], max: [12.55, 15.38, 0.75]}
+    - {name: room_n1_desk3_leg0, min: [11.75, 13.78, 0.0], max: [11.80, 13.83, 0.71]}
+    - {name: room_n1_desk3_leg1, min: [12.50, 13.78, 0.0], max: [12.55, 13.83, 0.71]}
+    - {name: room_n1_desk3_leg2, min: [11.75, 15.33, 0.0], max: [11.80, 15.38, 0.71]}
+    - {name: room_n1_desk3_leg3, min: [12.50, 15.33, 0.0], max: [12.55, 15.38, 0.71]}
+    - {name: room_n1_crate4, center: [9.75, 15.02, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 15}
+    - {name: room_s2_crate0, center: [17.63, 2.63, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 0}
+    - {name: room_s2_desk1_top, min: [16.41, 4.45, 0.71], max: [18.01, 5.25, 0.75]}
+    - {name: room_s2_desk1_leg0, min: [16.41, 4.45, 0.0], max: [16.46, 4.50, 0.71]}
+    - {name: room_s2_desk1_leg1, min: [17.96, 4.45, 0.0], max: [18.01, 4.50, 0.71]}
+    - {name: room_s2_desk1_leg2, min: [16.41, 5.20, 0.0], max: [16.46, 5.25, 0.71]}
+    - {name: room_s2_desk1_leg3, min: [17.96, 5.20, 0.0], max: [18.01, 5.25, 0.71]}
+    - {name: room_s2_crate2, center: [22.81, 4.69, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 0}
+    - {name: room_s2_table3_top, min: [20.72, 0.65, 0.70], max: [21.92, 1.85, 0.74]}
+    - {name: room_s2_table3_leg0, min: [20.72, 0.65, 0.0], max: [20.77, 0.70, 0.70]}
+    - {name: room_s2_table3_leg1, min: [21.87, 0.65, 0.0], max: [21.92, 0.70, 0.70]}
+    - {name: room_s2_table3_leg2, min: [20.72, 1.80, 0.0], max: [20.77, 1.85, 0.70]}
+    - {name: room_s2_table3_leg3, min: [21.87, 1.80, 0.0], max: [21.92, 1.85, 0.70]}
+    - {name: room_s2_cabinet4, center: [20.83, 3.64, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_n2_crate0, center: [17.44, 10.09, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 30}
+    - {name: room_n2_table1_top, min: [17.97, 13.35, 0.70], max: [19.17, 14.55, 0.74]}
+    - {name: room_n2_table1_leg0, min: [17.97, 13.35, 0.0], max: [18.02, 13.40, 0.70]}
+    - {name: room_n2_table1_leg1, min: [19.12, 13.35, 0.0], max: [19.17, 13.40, 0.70]}
+    - {name: room_n2_table1_leg2, min: [17.97, 14.50, 0.0], max: [18.02, 14.55, 0.70]}
+    - {name: room_n2_table1_leg3, min: [19.12, 14.50, 0.0], max: [19.17, 14.55, 0.70]}
+    - {name: room_n2_cabinet2, center: [22.53, 12.38, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
+    - {name: room_n2_shelf3, center: [22.10, 10.23, 0.95], size: [1.80, 0.40, 1.90], yaw_deg: 0}
+    - {name: room_n2_crate4, center: [17.10, 11.90, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 0}
+    - {name: room_s3_desk0_top, min: [29.62, 2.18, 0.71], max: [31.22, 2.98, 0.75]}
+    - {name: room_s3_desk0_leg0, min: [29.62, 2.18, 0.0], max: [29.67, 2.23, 0.71]}
+    - {name: room_s3_desk0_leg1, min: [31.17, 2.18, 0.0], max: [31.22, 2.23, 0.71]}
+    - {name: room_s3_desk0_leg2, min: [29.62, 2.93, 0.0], max: [29.67, 2.98, 0.71]}
+    - {name: room_s3_desk0_leg3, min: [31.17, 2.93, 0.0], max: [31.22, 2.98, 0.71]}
+    - {name: room_s3_shelf1, center: [28.17, 3.36, 0.95], size: [0.40, 1.80, 1.90], yaw_deg: 0}
+    - {name: room_s3_cabinet2, center: [25.65, 1.14, 0.50], size: [1.20, 0.60, 1.00], yaw_deg: 0}
+    - {name: room_s3_desk3_top, min: [25.90, 2.59, 0.71], max: [26.70, 4.19, 0.75]}
+    - {name: room_s3_desk3_leg0, min: [25.90, 2.59, 0.0], max: [25.95, 2.64, 0.71]}
+    - {name: room_s3_desk3_leg1, min: [26.65, 2.59, 0.0], max: [26.70, 2.64, 0.71]}
+    - {name: room_s3_desk3_leg2, min: [25.90, 4.14, 0.0], max: [25.95, 4.19, 0.71]}
+    - {name: room_s3_desk3_leg3, min: [26.65, 4.14, 0.0], max: [26.70, 4.19, 0.71]}
+    - {name: room_s3_shelf4, center: [29.82, 0.85, 0.95], size: [1.80, 0.40, 1.90], yaw_deg: 0}
+    - {name: room_n3_crate0, center: [28.71, 13.26, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 0}
+    - {name: room_n3_crate1, center: [26.14, 11.94, 0.30], size: [0.60, 0.60, 0.60], yaw_deg: 30}
+    - {name: room_n3_desk2_top, min: [25.23, 13.64, 0.71], max: [26.03, 15.24, 0.75]}
+    - {name: room_n3_desk2_leg0, min: [25.23, 13.64, 0.0], max: [25.28, 13.69, 0.71]}
+    - {name: room_n3_desk2_leg1, min: [25.98, 13.64, 0.0], max: [26.03, 13.69, 0.71]}
+    - {name: room_n3_desk2_leg2, min: [25.23, 15.19, 0.0], max: [25.28, 15.24, 0.71]}
+    - {name: room_n3_desk2_leg3, min: [25.98, 15.19, 0.0], max: [26.03, 15.24, 0.71]}
+    - {name: room_n3_desk3_top, min: [30.68, 11.66, 0.71], max: [31.48, 13.26, 0.75]}
+    - {name: room_n3_desk3_leg0, min: [30.68, 11.66, 0.0], max: [30.73, 11.71, 0.71]}
+    - {name: room_n3_desk3_leg1, min: [31.43, 11.66, 0.0], max: [31.48, 11.71, 0.71]}
+    - {name: room_n3_desk3_leg2, min: [30.68, 13.21, 0.0], max: [30.73, 13.26, 0.71]}
+    - {name: room_n3_desk3_leg3, min: [31.43, 13.21, 0.0], max: [31.48, 13.26, 0.71]}
+    - {name: room_n3_cabinet4, center: [30.80, 14.57, 0.50], size: [1.20, 0.60, 1.00], yaw_deg: 0}
+    - {name: corridor_column, min: [5.85, 7.06, 0.0], max: [6.15, 7.36, 2.5]}
+    - {name: corridor_column, min: [13.85, 7.06, 0.0], max: [14.15, 7.36, 2.5]}
+    - {name: corridor_column, min: [21.85, 7.06, 0.0], max: [22.15, 7.36, 2.5]}
+    - {name: corridor_column, min: [29.85, 7.06, 0.0], max: [30.15, 7.36, 2.5]}
