@@ -1,0 +1,50 @@
+// Shared setup for the simulator tests: the project's robot, default sim parameters, worlds and
+// paths from config/, temporary files.
+#pragma once
+
+#include "hmcl/core/config.hpp"
+#include "hmcl/kinematics/robot_config.hpp"
+#include "hmcl/sim/footsteps.hpp"
+#include "hmcl/sim/simulation.hpp"
+#include "hmcl/sim/world.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace hmcl::sim::testing {
+
+inline std::string sourcePath(const std::string& relative) { return std::string(HMCL_SOURCE_DIR) + "/" + relative; }
+
+inline std::string tempPath(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "hmcl_test_sim";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+inline std::string writeTemp(const std::string& name, const std::string& text) {
+  const std::string path = tempPath(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+struct Robot {
+  kinematics::RobotConfig config;
+  std::optional<kinematics::RobotModel> model;
+  Robot() {
+    config = kinematics::RobotConfig::fromConfig(Config::load(sourcePath("config/robots/nao/robot.yaml")));
+    model.emplace(config.loadModel());
+  }
+};
+
+inline SimParams defaultParams() { return SimParams::fromConfig(Config::load(sourcePath("config/sim/default.yaml"))); }
+
+inline std::unique_ptr<World> loadWorldFile(const std::string& path) { return loadWorld(Config::load(path)); }
+
+inline FootstepPlan planFile(const std::string& path, const World& world, const SimParams& params, uint64_t seed = 1) {
+  return planFootsteps(Config::load(path), params.gait, world, seed);
+}
+
+}  // namespace hmcl::sim::testing
