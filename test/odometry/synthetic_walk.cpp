@@ -70,7 +70,9 @@ class LegIk {
       x_ -= jac.colPivHouseholderQr().solve(r);
       r = residual(x_, torso_guess, left_sole, right_sole);
     }
-    if (!(r.norm() <= 1e-10)) throw std::runtime_error("synthetic walk IK did not converge: |r| = " + std::to_string(r.norm()));
+    if (!(r.norm() <= 1e-10)) {
+      throw std::runtime_error("synthetic walk IK did not converge: |r| = " + std::to_string(r.norm()));
+    }
     return torso(x_, torso_guess);
   }
   double solution(size_t i) const { return x_[static_cast<int>(i)]; }
@@ -127,7 +129,9 @@ std::vector<WalkSample> simulateWalk(const kinematics::RobotModel& model, const 
     for (size_t i = 0; i < ik.joints().size(); ++i) s.q[ik.joints()[i]] = ik.solution(i);
     if (s.q.count("LHipYawPitch") && model.hasJoint("RHipYawPitch")) s.q["RHipYawPitch"] = s.q["LHipYawPitch"];
     s.support = support;
-    s.left_force_n = support == odometry::Support::Right ? 0.0 : support == odometry::Support::Left ? p.weight_n : 0.5 * p.weight_n;
+    s.left_force_n = support == odometry::Support::Right  ? 0.0
+                     : support == odometry::Support::Left ? p.weight_n
+                                                          : 0.5 * p.weight_n;
     s.right_force_n = p.weight_n - s.left_force_n;
     if (!samples.empty()) walked += (s.torso_in_world.translation() - last_torso).norm();
     last_torso = s.torso_in_world.translation();

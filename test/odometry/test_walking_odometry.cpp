@@ -101,6 +101,14 @@ TEST_P(SyntheticWalk, ContactDrivenOdometryReproducesTheTrueTorsoTrajectory) {
   WalkingOdometry odometry(model_, robot_, config);
   const auto est = run(odometry, walk, {});
   const Errors e = compare(walk, est);
+  // Auto (the shipped config) uses the contacts as soon as they arrive: the same result.
+  WalkingOdometry auto_odometry(model_, robot_, OdometryConfig{});
+  const auto auto_est = run(auto_odometry, walk, {});
+  for (size_t i = 0; i < walk.size(); ++i) {
+    ASSERT_TRUE(auto_est[i] && est[i]);
+    ASSERT_EQ(auto_est[i]->support, est[i]->support) << "sample " << i;
+    ASSERT_TRUE(auto_est[i]->torso_in_odom.isApprox(est[i]->torso_in_odom, 1e-12)) << "sample " << i;
+  }
   std::cout << GetParam().name << ": " << walk.size() << " samples, " << walk.back().walked_m
             << " m walked; max torso error " << e.max_position * 1e3 << " mm (" << e.max_position_per_m * 1e3
             << " mm/m), final " << e.final_position * 1e3 << " mm, max rotation error " << e.max_rotation << " rad\n";
@@ -143,11 +151,11 @@ TEST_P(SyntheticWalk, KinematicSupportDetectionWithoutContactSensors) {
   const Errors all = compare(walk, est);
   const Errors in_double = compare(walk, est, true);
   std::cout << GetParam().name << " (kinematic support): max torso error " << all.max_position * 1e3
-            << " mm, in double support " << in_double.max_position * 1e3 << " mm (" << in_double.max_position_per_m * 1e3
-            << " mm/m), final " << all.final_position * 1e3 << " mm\n";
-  // While the old support foot rises inside the double-support band the torso follows it, by about
-  // band + hysteresis; once both feet are down again the error is gone.
-  // band + hysteresis (3 mm), and the foot also moves forward while it rises: 3.2 mm seen.
+            << " mm, in double support " << in_double.max_position * 1e3 << " mm ("
+            << in_double.max_position_per_m * 1e3 << " mm/m), final " << all.final_position * 1e3 << " mm\n";
+  // While the old support foot rises inside the double-support band the torso follows it: by about
+  // band + hysteresis (3 mm), and the foot also moves forward while it rises (3.2 mm seen). Once both
+  // feet are down again the error is gone.
   EXPECT_LT(all.max_position, 0.005);
   EXPECT_LT(in_double.max_position_per_m, 1e-3);
   EXPECT_LT(all.final_position, 1e-6);

@@ -84,7 +84,9 @@ RobotModel RobotModel::fromUrdfFile(const std::string& path) {
 
 RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& origin) {
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) throw KinematicsError("invalid URDF '" + origin + "' (urdfdom could not parse it; see its message above)");
+  if (!model) {
+    throw KinematicsError("invalid URDF '" + origin + "' (urdfdom could not parse it; see its message above)");
+  }
   if (!model->getRoot()) throw KinematicsError("invalid URDF '" + origin + "': no root link");
   return RobotModel(model, origin);
 }
