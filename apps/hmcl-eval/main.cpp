@@ -1,0 +1,270 @@
+// hmcl-eval: errors of a localization result log against its ground truth, as CSV, TUM
+// trajectories, a machine-readable summary and PNG plots. Wiring only: the log is read here, the
+// evaluation lives in modules/eval.
+#include "hmcl/core/channels.hpp"
+#include "hmcl/core/config.hpp"
+#include "hmcl/core/diagnostics.hpp"
+#include "hmcl/core/lcm_log.hpp"
+#include "hmcl/eval/evaluation.hpp"
+#include "hmcl/eval/plots.hpp"
+#include "hmcl/eval/report.hpp"
+#include "hmcl/eval/trajectory.hpp"
+#include "hmcl/map/occupancy_map.hpp"
+
+#include <hmcl/localization_status_t.hpp>
+#include <hmcl/odometry_t.hpp>
+#include <hmcl/particle_cloud_t.hpp>
+#include <hmcl/pose_cov_t.hpp>
+#include <hmcl/pose_t.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+
+namespace {
+
+using hmcl::eval::StampedPose;
+using hmcl::eval::Trajectory;
+
+struct Options {
+  std::string log, map, report, config, label;
+  bool quiet = false, no_plots = false;
+  int snapshots = 4;
+  double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+};
+
+StampedPose stamped(int64_t utime, const double pos[3], const double quat_wxyz[4]) {
+  StampedPose p;
+  p.utime = utime;
+  p.position = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  p.orientation = Eigen::Quaterniond(quat_wxyz[0], quat_wxyz[1], quat_wxyz[2], quat_wxyz[3]);
+  return p;
+}
+
+const char* modeName(int8_t mode) {
+  switch (mode) {
+    case hmcl::localization_status_t::TRACKING: return "TRACKING";
+    case hmcl::localization_status_t::GLOBAL: return "GLOBAL";
+    case hmcl::localization_status_t::LOST: return "LOST";
+    case hmcl::localization_status_t::UNINITIALIZED: return "UNINITIALIZED";
+    default: return "OTHER";
+  }
+}
+
+// Everything hmcl-eval needs from a result log, read in one pass.
+struct ResultLog {
+  std::vector<StampedPose> estimates, truth, odometry;
+  std::vector<double> torso_heights;  // per odometry message
+  std::vector<hmcl::eval::ParticleSnapshot> particles;
+  std::vector<hmcl::localization_status_t> status;
+  std::map<std::string, int64_t> events_per_channel, decode_errors;
+};
+
+ResultLog readResultLog(const std::string& path, const hmcl::Channels& ch, bool show_progress) {
+  ResultLog log;
+  hmcl::LogReader reader(path);
+  std::unique_ptr<hmcl::Progress> progress;
+  if (show_progress) progress = std::make_unique<hmcl::Progress>("hmcl-eval reading " + path, double(reader.size()));
+  int64_t events = 0;
+  auto decode = [&](auto& msg, const lcm::LogEvent& e) {
+    if (msg.decode(e.data, 0, static_cast<int>(e.datalen)) >= 0) return true;
+    ++log.decode_errors[e.channel];
+    return false;
+  };
+  while (const lcm::LogEvent* e = reader.next()) {
+    ++log.events_per_channel[e->channel];
+    if (e->channel == ch.pose_estimate) {
+      hmcl::pose_cov_t m;
+      if (decode(m, *e)) log.estimates.push_back(stamped(m.utime, m.pos, m.orientation));
+    } else if (e->channel == ch.ground_truth) {
+      hmcl::pose_t m;
+      if (decode(m, *e)) log.truth.push_back(stamped(m.utime, m.pos, m.orientation));
+    } else if (e->channel == ch.odometry) {
+      hmcl::odometry_t m;
+      if (decode(m, *e)) {
+        log.odometry.push_back(stamped(m.utime, m.pos, m.orientation));
+        log.torso_heights.push_back(m.torso_height);
+      }
+    } else if (e->channel == ch.particles) {
+      hmcl::particle_cloud_t m;
+      if (decode(m, *e)) {
+        hmcl::eval::ParticleSnapshot s;
+        s.utime = m.utime;
+        for (int i = 0; i < m.num_particles; ++i) {
+          s.positions.emplace_back(m.pos[i][0], m.pos[i][1], m.pos[i][2]);
+          const auto& q = m.orientation[i];
+          s.yaws.push_back(std::atan2(2.f * (q[0] * q[3] + q[1] * q[2]), 1.f - 2.f * (q[2] * q[2] + q[3] * q[3])));
+          s.log_weights.push_back(m.log_weight[i]);
+        }
+        log.particles.push_back(std::move(s));
+      }
+    } else if (e->channel == ch.localization_status) {
+      hmcl::localization_status_t m;
+      if (decode(m, *e)) log.status.push_back(m);
+    }
+    if (progress && ++events % 2000 == 0) progress->update(double(reader.position()));
+  }
+  if (progress) progress->finish();
+  for (const auto& [channel, count] : log.decode_errors)
+    std::cerr << "warning: " << path << ": " << count << " undecodable events on " << channel << "\n";
+  return log;
+}
+
+std::string channelsSeen(const ResultLog& log) {
+  std::ostringstream out;
+  for (const auto& [channel, count] : log.events_per_channel) out << (out.tellp() > 0 ? ", " : "") << channel << " (" << count << ")";
+  return log.events_per_channel.empty() ? "the log is empty" : "channels in the log: " + out.str();
+}
+
+std::optional<hmcl::eval::FilterStats> filterStats(const std::vector<hmcl::localization_status_t>& status) {
+  if (status.empty()) return std::nullopt;
+  hmcl::eval::FilterStats f;
+  std::vector<double> ms, neff;
+  for (const auto& s : status) {
+    ms.push_back(s.update_ms);
+    neff.push_back(s.effective_sample_size);
+    ++f.modes[modeName(s.mode)];
+  }
+  f.updates = status.size();
+  f.update_ms = hmcl::eval::computeStats(ms);
+  f.effective_sample_size = hmcl::eval::computeStats(neff);
+  f.num_particles = status.back().num_particles;
+  return f;
+}
+
+// The nearest pose in time (a trajectory's end when t lies outside it).
+std::optional<StampedPose> nearest(const Trajectory& t, int64_t utime) {
+  if (t.empty()) return std::nullopt;
+  if (auto p = t.interpolate(utime)) return p;
+  return utime < t.front().utime ? t.front() : t.back();
+}
+
+int run(const Options& opt) {
+  const hmcl::Config config = opt.config.empty() ? hmcl::Config::fromString("{}") : hmcl::Config::load(opt.config);
+  const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
+  // Only the eval section is hmcl-eval's: the file may be a whole localizer config.
+  const hmcl::Config eval_config = config.sectionOrEmpty("eval");
+  hmcl::eval::EvaluationParams params;
+  params.convergence_xy = eval_config.getInRange<double>("convergence_xy", 1e-6, 1e6, opt.convergence_xy);
+  params.max_gap_us = static_cast<int64_t>(
+      std::llround(1e6 * eval_config.getInRange<double>("max_gap_s", 1e-6, 1e9, opt.max_gap_s)));
+  const int snapshots = eval_config.getInRange<int>("particle_snapshots", 0, 12, opt.snapshots);
+  const std::vector<double> band = eval_config.has("floor_band") ? eval_config.getVector("floor_band", 2)
+                                                                  : std::vector<double>{opt.floor_min, opt.floor_max};
+  eval_config.requireAllKeysUsed();
+
+  const ResultLog log = readResultLog(opt.log, channels, !opt.quiet);
+  if (log.truth.empty())
+    throw std::runtime_error("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) + ")");
+  if (log.estimates.empty())
+    throw std::runtime_error("no " + channels.pose_estimate + " messages in " + opt.log + " (" + channelsSeen(log) + ")");
+  const Trajectory estimate(log.estimates), truth(log.truth), odometry(log.odometry);
+  if (!opt.quiet && log.odometry.empty())
+    std::cerr << "hmcl-eval: no " << channels.odometry << " messages in " << opt.log << ": no odometry comparison\n";
+
+  const hmcl::eval::EvaluationResult result = [&] {
+    try {
+      return hmcl::eval::evaluate(estimate, truth, odometry, params);
+    } catch (const hmcl::eval::EvalError& e) {
+      throw std::runtime_error(opt.log + ": " + channels.pose_estimate + " vs " + channels.ground_truth + ": " + e.what());
+    }
+  }();
+
+  const std::filesystem::path dir(opt.report);
+  std::filesystem::create_directories(dir);
+  hmcl::eval::RunInfo info;
+  info.log_path = opt.log;
+  info.map_path = opt.map;
+  info.label = opt.label;
+  info.filter = filterStats(log.status);
+  info.particle_messages = log.particles.size();
+
+  hmcl::eval::writeErrorsCsv((dir / "errors.csv").string(), result);
+  hmcl::eval::writeTum((dir / "estimate.tum").string(), estimate, {"hmcl-eval: " + channels.pose_estimate + " of " + opt.log + ", torso in map"});
+  hmcl::eval::writeTum((dir / "ground_truth.tum").string(), truth, {"hmcl-eval: " + channels.ground_truth + " of " + opt.log + ", torso in map"});
+  info.outputs = {"errors.csv", "summary.yaml", "summary.txt", "estimate.tum", "ground_truth.tum"};
+  if (result.has_odometry) {
+    const Eigen::Vector3d t = result.map_from_odom.translation();
+    const Eigen::Vector3d rpy = hmcl::eval::rollPitchYaw(Eigen::Quaterniond(result.map_from_odom.rotation()));
+    std::ostringstream how;
+    how << "aligned to map with T_map_odom = GT(t0)*odo(t0)^-1, t0 = utime " << result.alignment_utime
+        << ", T_map_odom xyz rpy = " << t.transpose() << " " << rpy.transpose();
+    hmcl::eval::writeTum((dir / "odometry.tum").string(), result.odometry_in_map,
+                         {"hmcl-eval: " + channels.odometry + " of " + opt.log + ", torso " + how.str()});
+    info.outputs.push_back("odometry.tum");
+  }
+
+  if (!opt.no_plots) {
+    hmcl::eval::PlotInputs plot;
+    plot.title = std::filesystem::path(opt.log).filename().string() + (opt.label.empty() ? "" : " [" + opt.label + "]");
+    plot.result = &result;
+    plot.truth = &truth;
+    plot.convergence_xy = params.convergence_xy;
+    if (!opt.map.empty()) {
+      const hmcl::map::OccupancyMap map = hmcl::map::OccupancyMap::load(opt.map);
+      // Heights are above the floor the robot starts on: ground-truth torso minus its height.
+      double floor_z = 0;
+      if (result.has_odometry) {
+        const StampedPose& first = result.rows.front().truth;
+        const auto it = std::lower_bound(log.odometry.begin(), log.odometry.end(), first.utime,
+                                         [](const StampedPose& p, int64_t t) { return p.utime < t; });
+        const size_t k = std::min<size_t>(static_cast<size_t>(it - log.odometry.begin()), log.odometry.size() - 1);
+        floor_z = first.position.z() - log.torso_heights[k];
+      }
+      plot.floor = hmcl::eval::floorPlan(map.occupiedPoints(), map.resolution(), floor_z + band[0], floor_z + band[1]);
+    }
+    for (size_t i : hmcl::eval::pickSnapshots(log.particles.size(), static_cast<size_t>(snapshots))) {
+      hmcl::eval::ParticleSnapshot s = log.particles[i];
+      s.truth = truth.interpolate(s.utime, params.max_gap_us);
+      s.estimate = nearest(estimate, s.utime);
+      plot.snapshots.push_back(std::move(s));
+    }
+    for (const std::string& png : hmcl::eval::writePlots(dir.string(), plot)) info.outputs.push_back(png);
+  }
+
+  const std::string summary = hmcl::eval::formatSummary(result, params, info);
+  hmcl::eval::writeSummaryYaml((dir / "summary.yaml").string(), result, params, info);
+  std::ofstream(dir / "summary.txt") << summary;
+  if (!opt.quiet) std::cout << summary << "  in " << dir.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "hmcl-eval: errors of a localization result log (POSE_ESTIMATE, ODOMETRY, GROUND_TRUTH, PARTICLES,\n"
+      "LOCALIZATION_STATUS) against ground truth. Writes errors.csv, summary.yaml, summary.txt,\n"
+      "estimate.tum, ground_truth.tum, odometry.tum (aligned to the map), trajectory.png, errors.png\n"
+      "and particles.png into the report directory.",
+      "hmcl-eval"};
+  Options opt;
+  app.add_option("--log", opt.log, "Result log (.lcmlog) with estimates and ground truth")->required()->check(CLI::ExistingFile);
+  app.add_option("--report", opt.report, "Directory for the outputs (created)")->required();
+  app.add_option("--map", opt.map, "Map (.bt/.ot/.pcd/.ply) whose floor plan the top views are drawn over")->check(CLI::ExistingFile);
+  app.add_option("--config", opt.config, "YAML with an optional channels: section and eval: section "
+                                         "(convergence_xy, max_gap_s, particle_snapshots, floor_band)")->check(CLI::ExistingFile);
+  app.add_option("--label", opt.label, "Free text shown in plot titles and the summary (e.g. the configuration)");
+  app.add_option("--convergence-xy", opt.convergence_xy, "Converged once the xy error stays below this [m]")->capture_default_str();
+  app.add_option("--max-gap", opt.max_gap_s, "Do not interpolate across ground-truth gaps longer than this [s]")->capture_default_str();
+  app.add_option("--snapshots", opt.snapshots, "Particle-cloud snapshots to draw (0: none)")->capture_default_str()->check(CLI::Range(0, 12));
+  app.add_option("--floor-min", opt.floor_min, "Floor plan: lowest height above the start floor [m]")->capture_default_str();
+  app.add_option("--floor-max", opt.floor_max, "Floor plan: highest height above the start floor [m]")->capture_default_str();
+  app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
+  app.add_flag("-q,--quiet", opt.quiet, "No progress and no summary on the terminal (files only)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(opt);
+  } catch (const std::exception& e) {
+    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
+    return 1;
+  }
+}

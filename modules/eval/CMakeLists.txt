@@ -1,0 +1,9 @@
+add_library(hmcl_eval
+  src/trajectory.cpp
+  src/evaluation.cpp
+  src/report.cpp
+  src/plots.cpp)
+add_library(hmcl::eval ALIAS hmcl_eval)
+target_include_directories(hmcl_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hmcl_eval PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+hmcl_target_warnings(hmcl_eval)
