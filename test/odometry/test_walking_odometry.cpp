@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 
 namespace {
@@ -282,3 +283,26 @@ TEST(OdometryConfig, ReadsTheNaoOdometryYaml) {
 }
 
 }  // namespace
+
+// Another robot description by configuration alone: the nao_robot package's URDF (root base_link,
+// finger joints, no laser or depth camera), named only in a robot section.
+TEST(OtherRobotByConfig, ThirdPartyNaoUrdfNeedsNoCodeChange) {
+  const std::string urdf = std::string(HMCL_SHARED_DATA_DIR) + "/robots/nao/naoV50.urdf";
+  if (!std::filesystem::exists(urdf)) GTEST_SKIP() << "third-party Nao URDF not found at " << urdf;
+  const auto config = hmcl::Config::fromString("robot:\n  urdf: " + urdf +
+                                               "\n  torso_link: torso\n  left_sole_link: l_sole\n"
+                                               "  right_sole_link: r_sole\n  imu_frame: ImuTorsoGyrometer_frame\n"
+                                               "  head_joints: HeadYaw, HeadPitch\n");
+  const RobotConfig robot = RobotConfig::fromConfig(config);
+  const RobotModel model = robot.loadModel();
+  EXPECT_EQ(model.rootLink(), "base_link");
+  const auto walk = hmcl::test::simulateWalk(model, robot, hmcl::test::arc(1.0, 0.5, 0.05));
+  OdometryConfig odometry_config;
+  WalkingOdometry odometry(model, robot, odometry_config);
+  const auto est = run(odometry, walk, {});
+  const Errors e = compare(walk, est);
+  std::cout << "naoV50.urdf, " << walk.back().walked_m << " m arc: max torso error " << e.max_position * 1e3
+            << " mm\n";
+  EXPECT_LT(e.max_position_per_m, 1e-3);
+  EXPECT_EQ(est.back()->step_count, trueStepCount(walk));
+}
