@@ -45,6 +45,10 @@ std::string shellQuote(const std::string& s) {
 std::string gpString(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
     if (c == '"' || c == '\\') out += '\\';
     out += c;
   }
@@ -165,13 +169,17 @@ std::string trajectoryPlot(const std::filesystem::path& dir, const PlotInputs& i
   const Box2 view = box.padded(1.0, 3.0);
   writeFloor(dir / "gnuplot" / "floor.dat", in.floor, view);
   std::ostringstream gp;
-  gp << terminal(1100, 1000, "trajectory.png");
+  // Canvas shaped like the view (equal aspect), plus room for the title, labels and key.
+  const double aspect = (view.max_y - view.min_y) / (view.max_x - view.min_x);
+  const int width = aspect > 1.2 ? 900 : 1100;
+  const int height = static_cast<int>(std::clamp((width - 120) * aspect + 200, 450.0, 1500.0));
+  gp << terminal(width, height, "trajectory.png");
   gp << "set title " << gpString(in.title + " — top view") << " noenhanced\n";
   gp << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n" << range(view);
   gp << "set key below horizontal box opaque\n";
   gp << "plot ";
   if (!in.floor.cells.empty()) gp << floorPlot("gnuplot/floor.dat") << ", \\\n  ";
-  gp << "'gnuplot/truth.dat' using 1:2 with lines lw 2.5 lc rgb 'black' title 'ground truth', \\\n"
+  gp << "'gnuplot/truth.dat' using 1:2 with lines lw 1.5 lc rgb 'black' title 'ground truth', \\\n"
      << "  'gnuplot/odometry.dat' using 1:2 with lines lw 1.8 dt 2 lc rgb '#d62728' title 'odometry (aligned at t0)', \\\n"
      << "  'gnuplot/estimate.dat' using 1:2 with lines lw 1.8 lc rgb '#1f77b4' title 'estimate', \\\n"
      << "  'gnuplot/start.dat' using 1:2:3:4 with vectors lw 2.5 lc rgb '#2ca02c' title 'start (heading)', \\\n"
@@ -194,8 +202,8 @@ std::string errorsPlot(const std::filesystem::path& dir, const PlotInputs& in) {
   gp << terminal(1100, 1200, "errors.png");
   gp << "set multiplot layout 4,1 title " << gpString(in.title + " — error over time (estimate − ground truth)")
      << " noenhanced\n";
-  gp << "set key top right box opaque\nset xrange [0:" << std::max(r.duration_s, 1e-3) << "]\n";
-  gp << "set lmargin 12\n";
+  gp << "set key outside right top vertical\nset xrange [0:" << std::max(r.duration_s, 1e-3) << "]\n";
+  gp << "set lmargin at screen 0.08\nset rmargin at screen 0.76\n";
   char conv[200] = "";
   if (r.convergence.converged && r.convergence.time_s > 0)
     std::snprintf(conv, sizeof conv, "set arrow 1 from %.6g, graph 0 to %.6g, graph 1 nohead dt 3 lc rgb '#2ca02c'\n",
@@ -210,8 +218,8 @@ std::string errorsPlot(const std::filesystem::path& dir, const PlotInputs& in) {
   };
   gp << conv << "set ylabel 'xy error [cm]'\nset yrange [0:*]\n";
   char threshold[160];
-  std::snprintf(threshold, sizeof threshold, "%.6g with lines dt 3 lc rgb '#2ca02c' title 'convergence threshold', \\\n  ",
-                100 * in.convergence_xy);
+  std::snprintf(threshold, sizeof threshold, "%.6g with lines dt 3 lc rgb '#2ca02c' title 'convergence (%.3g cm)', \\\n  ",
+                100 * in.convergence_xy, 100 * in.convergence_xy);
   gp << "plot " << threshold << two(2, 7);
   gp << "set yrange [*:*]\nset ylabel 'z error [cm]'\nplot " << two(3, 8);
   gp << "set ylabel 'yaw error [deg]'\nplot " << two(6, 11);
@@ -231,49 +239,67 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
   const int cols = n <= 3 ? static_cast<int>(n) : (n == 4 ? 2 : 3);
   const int rows = static_cast<int>((n + cols - 1) / cols);
   std::ostringstream gp;
-  gp << terminal(560 * cols, 540 * rows + 40, "particles.png");
-  gp << "set multiplot layout " << rows << "," << cols << " title " << gpString(in.title + " — particle cloud")
+  gp << terminal(520 * cols, 500 * rows + 90, "particles.png");
+  gp << "set multiplot layout " << rows << "," << cols << " title "
+     << gpString(in.title +
+                 " — particle cloud\ndots + heading lines: particles (dark = heavy); black arrow: ground truth; "
+                 "red arrow: estimate; grey: map")
      << " noenhanced\n";
-  gp << "set size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset key below horizontal\n"
-     << "set palette defined (0 '#c6dbef', 1 '#08306b')\nset cbrange [0:1]\nunset colorbox\n";
+  gp << "set size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nunset key\n"
+     << "set palette defined (0 '#9ecae1', 1 '#08306b')\nset cbrange [0:1]\nunset colorbox\n";
   const int64_t t0 = in.result->rows.front().estimate.utime;
   for (size_t i = 0; i < n; ++i) {
     const ParticleSnapshot& s = in.snapshots[i];
     Box2 box;
+    for (const Eigen::Vector3f& p : s.positions) box.extend(p.x(), p.y());
+    for (const auto& p : {s.truth, s.estimate})
+      if (p) box.extend(p->position.x(), p->position.y());
+    if (!box.valid()) box.extend(0, 0);
+    const Box2 view = box.padded(0.3, 1.2);
+    const double arrow = 0.04 * std::max(view.max_x - view.min_x, view.max_y - view.min_y);
+
+    // Weighted spread of the cloud, for the title.
     const float max_lw = s.log_weights.empty() ? 0.f : *std::max_element(s.log_weights.begin(), s.log_weights.end());
+    std::vector<double> w(s.positions.size(), 1.0);
+    for (size_t k = 0; k < w.size() && k < s.log_weights.size(); ++k) w[k] = std::exp(double(s.log_weights[k]) - max_lw);
+    double sum_w = 0;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (size_t k = 0; k < w.size(); ++k) sum_w += w[k], mean += w[k] * s.positions[k].head<2>().cast<double>();
+    double var = 0;
+    if (sum_w > 0) {
+      mean /= sum_w;
+      for (size_t k = 0; k < w.size(); ++k) var += w[k] * (s.positions[k].head<2>().cast<double>() - mean).squaredNorm();
+      var /= sum_w;
+    }
+
     const std::string name = "particles_" + std::to_string(i);
     DataFile data(dir / "gnuplot" / (name + ".dat"));
     for (size_t k = 0; k < s.positions.size(); ++k) {
-      const double x = s.positions[k].x(), y = s.positions[k].y(), yaw = k < s.yaws.size() ? s.yaws[k] : 0.0;
-      const double w = k < s.log_weights.size() ? std::exp(double(s.log_weights[k]) - max_lw) : 1.0;
-      data.row(x, y, 0.12 * std::cos(yaw), 0.12 * std::sin(yaw), w);
-      box.extend(x, y);
+      const double yaw = k < s.yaws.size() ? s.yaws[k] : 0.0;
+      data.row(s.positions[k].x(), s.positions[k].y(), arrow * std::cos(yaw), arrow * std::sin(yaw), w[k]);
     }
     data.row(NAN, NAN, NAN, NAN, NAN);
     data.close();
-    DataFile poses(dir / "gnuplot" / (name + "_poses.dat"));
-    for (const auto& p : {s.truth, s.estimate}) {
-      if (p) {
-        const double yaw = rollPitchYaw(p->orientation)[2];
-        poses.row(p->position.x(), p->position.y(), 0.35 * std::cos(yaw), 0.35 * std::sin(yaw));
-        box.extend(p->position.x(), p->position.y());
-      } else {
-        poses.row(NAN, NAN, NAN, NAN);
+    for (const auto& [suffix, pose] : {std::pair{"_truth", s.truth}, std::pair{"_estimate", s.estimate}}) {
+      DataFile f(dir / "gnuplot" / (name + suffix + ".dat"));
+      if (pose) {
+        const double yaw = rollPitchYaw(pose->orientation)[2];
+        f.row(pose->position.x(), pose->position.y(), 3 * arrow * std::cos(yaw), 3 * arrow * std::sin(yaw));
       }
-      poses.row(NAN, NAN, NAN, NAN);  // blank-free separator: index by `every ::0::0` / `::2::2`
+      f.row(NAN, NAN, NAN, NAN);
+      f.close();
     }
-    poses.close();
-    if (!box.valid()) box.extend(0, 0);
-    const Box2 view = box.padded(0.5, 2.0);
     writeFloor(dir / "gnuplot" / (name + "_floor.dat"), in.floor, view);
-    char title[160];
-    std::snprintf(title, sizeof title, "t = %.1f s, %zu particles", static_cast<double>(s.utime - t0) * 1e-6,
-                  s.positions.size());
-    gp << "set title '" << title << "'\n" << range(view) << "plot ";
+    char title[200];
+    std::snprintf(title, sizeof title, "t = %.1f s: %zu particles, spread (weighted xy std) %.1f cm",
+                  static_cast<double>(s.utime - t0) * 1e-6, s.positions.size(), 100 * std::sqrt(var));
+    gp << "set title '" << title << "'\n" << range(view);
+    gp << "plot ";
     if (!in.floor.cells.empty()) gp << floorPlot("gnuplot/" + name + "_floor.dat") << ", \\\n  ";
-    gp << "'gnuplot/" << name << ".dat' using 1:2:3:4:5 with vectors head size 0.04,25 filled lc palette title 'particles', \\\n"
-       << "  'gnuplot/" << name << "_poses.dat' every ::0::0 using 1:2:3:4 with vectors lw 3 lc rgb 'black' title 'ground truth', \\\n"
-       << "  'gnuplot/" << name << "_poses.dat' every ::2::2 using 1:2:3:4 with vectors lw 2 lc rgb '#d62728' title 'estimate'\n";
+    gp << "'gnuplot/" << name << ".dat' using 1:2:3:4:5 with vectors nohead lw 1 lc palette notitle, \\\n"
+       << "  'gnuplot/" << name << ".dat' using 1:2:5 with points pt 7 ps 0.35 lc palette title 'particles (heading; dark = heavy)', \\\n"
+       << "  'gnuplot/" << name << "_truth.dat' using 1:2:3:4 with vectors lw 2.5 lc rgb 'black' title 'ground truth', \\\n"
+       << "  'gnuplot/" << name << "_estimate.dat' using 1:2:3:4 with vectors lw 2 lc rgb '#d62728' title 'estimate'\n";
   }
   gp << "unset multiplot\n";
   writeScript(dir / "gnuplot" / "particles.gp", gp.str());
