@@ -49,7 +49,7 @@ struct RayHit {
 // One bit per cell (1 = occupied). 100 m x 100 m x 5 m at 5 cm is 50 MB.
 class OccupancyGrid {
  public:
-  explicit OccupancyGrid(const OccupancyMap& map, int margin_cells = 1);
+  explicit OccupancyGrid(const OccupancyMap& map, int margin_cells = 1, int64_t cell_distance_max_cells = int64_t(1) << 28);
 
   const GridGeometry& geometry() const { return geometry_; }
   bool occupied(const Eigen::Vector3i& c) const {
@@ -59,22 +59,28 @@ class OccupancyGrid {
   }
   bool occupiedAt(const Eigen::Vector3f& p) const { return occupied(geometry_.cellOf(p)); }
 
-  // Walks the cells along the ray (Amanatides & Woo 3D DDA), skipping empty 4x4x4 bricks.
+  // Walks the cells along the ray (Amanatides & Woo 3D DDA). Empty space is skipped with a
+  // chessboard distance map: from a cell (or, for grids above `cell_distance_max_cells`, a 4x4x4
+  // brick) k cells (bricks) away from the nearest occupied one, the ray leaves the empty cube
+  // around it in one jump; a second map within each z layer lets nearly level rays (planar
+  // lasers) leave the empty square of their layer instead, which is usually much larger.
   // `direction` must be a unit vector. A ray starting inside an occupied cell hits at range 0.
   RayHit castRay(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const;
 
-  size_t memoryBytes() const { return bits_.size() * sizeof(uint64_t) + bricks_.size() * sizeof(uint64_t); }
+  size_t memoryBytes() const {
+    return bits_.size() * sizeof(uint64_t) + brick_distance_.size() + cell_distance_.size();
+  }
 
  private:
-  bool brickOccupied(int bx, int by, int bz) const {
-    const int64_t i = bx + int64_t(brick_size_.x()) * (by + int64_t(brick_size_.y()) * bz);
-    return (bricks_[size_t(i >> 6)] >> (i & 63)) & 1u;
-  }
+  RayHit castRayCells(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const;
 
   GridGeometry geometry_;
   std::vector<uint64_t> bits_;
-  Eigen::Vector3i brick_size_;    // number of 4x4x4 bricks per axis
-  std::vector<uint64_t> bricks_;  // 1 bit per brick: any cell occupied
+  Eigen::Vector3i brick_size_;           // number of 4x4x4 bricks per axis
+  std::vector<uint8_t> brick_distance_;  // chessboard distance (in bricks) to the nearest non-empty brick
+  // Per cell, chessboard distance (in cells, capped at 15) to the nearest occupied cell (low
+  // nibble) and the same within the cell's z layer (high nibble); empty for very large grids.
+  std::vector<uint8_t> cell_distance_;
 };
 
 }  // namespace hmcl::map

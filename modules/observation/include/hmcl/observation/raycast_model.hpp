@@ -1,0 +1,43 @@
+// Beam (ray-casting) model: measured vs expected range in the map, Thrun/Burgard/Fox ch. 6.
+#pragma once
+
+#include "hmcl/core/config.hpp"
+#include "hmcl/map/occupancy_grid.hpp"
+#include "hmcl/map/occupancy_map.hpp"
+#include "hmcl/observation/range_model.hpp"
+
+#include <memory>
+
+namespace hmcl::observation {
+
+struct RaycastParams {
+  double sigma_hit = 0.05;    // std. dev. of the measured around the expected range [m]
+  double lambda_short = 1.0;  // rate of the exponential for unexpected short readings [1/m]
+  double z_hit = 0.8, z_short = 0.1, z_max = 0.05, z_rand = 0.05;  // mixture weights (normalized to sum 1)
+  double max_range = 5.6;     // [m]: rays are cast this far; readings at max_range are "max" readings
+  // Reads the `raycast:` section of `config` if it has one, else `config` itself is the section.
+  static RaycastParams fromConfig(const hmcl::Config& config);
+};
+
+// p(z | z*) = z_hit N(z; z*, sigma_hit) + z_short lambda e^(-lambda z) / (1 - e^(-lambda z*)) [z <= z*]
+//           + z_max [z is a max-range reading] + z_rand / max_range [z < max_range],
+// z* = range to the first occupied cell along the beam (max_range if none), from a DDA over the
+// map's occupancy bit grid.
+class RaycastModel : public RangeModel {
+ public:
+  RaycastModel(const map::OccupancyMap& map, const RaycastParams& params);
+
+  void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
+                      double* out) const override;
+  // log p(z | z*) for one beam.
+  double logLikelihoodOfRange(float measured, bool is_max_range, float expected) const;
+
+  const map::OccupancyGrid& grid() const { return *grid_; }
+  const RaycastParams& params() const { return params_; }
+
+ private:
+  RaycastParams params_;
+  std::shared_ptr<const map::OccupancyGrid> grid_;
+};
+
+}  // namespace hmcl::observation

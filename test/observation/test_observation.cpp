@@ -1,0 +1,336 @@
+// Beams, the endpoint and ray-casting models on synthetic scans of a known map, the height model
+// on a staircase, the attitude model.
+#include "hmcl/observation/observation.hpp"
+#include "synthetic_world.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+namespace {
+
+using namespace hmcl::observation;
+using hmcl::map::OccupancyMap;
+using hmcl::testing::BoxWorld;
+using hmcl::testing::pose6;
+
+constexpr float kMaxRange = 5.6f;
+
+// ---------------------------------------------------------------- beams
+
+TEST(BeamsTest, InvalidReturnsAreRemovedBeforeSubsampling) {
+  const float nan = std::nanf(""), inf = std::numeric_limits<float>::infinity();
+  BeamFilter filter;
+  filter.min_range = 0.1f, filter.max_range = 5.f, filter.every_kth = 2;
+  const std::vector<float> ranges = {nan, 1.f, 0.05f, 2.f, inf, 3.f, 9.f, 4.f, -1.f, 5.f, 4.5f};
+  Beams b = beamsFromPlanarScan(ranges, 0.f, 0.1f, filter);
+  // valid: 1 (i=1), 2 (3), 3 (5), 4 (7), 4.5 (10) -> every 2nd: 1, 3, 4.5
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b.ranges, (std::vector<float>{1.f, 3.f, 4.5f}));
+  EXPECT_TRUE(b.directions[1].isApprox(Eigen::Vector3f(std::cos(0.5f), std::sin(0.5f), 0)));
+  EXPECT_EQ(b.max_range, (std::vector<uint8_t>{0, 0, 0}));
+
+  // A fixed beam count is met exactly although 60 % of the returns are invalid.
+  std::vector<float> sparse(1000, nan);
+  for (size_t i = 0; i < sparse.size(); i += 5) sparse[i] = 1.f, sparse[i + 1] = 2.f;
+  filter.every_kth = 1, filter.max_beams = 100;
+  b = beamsFromPlanarScan(sparse, -1.f, 0.002f, filter);
+  EXPECT_EQ(b.size(), 100u);
+  EXPECT_THAT(b.ranges, ::testing::Each(::testing::AnyOf(1.f, 2.f)));
+
+  // Max-range readings kept, flagged, at max range, for models that use them.
+  filter.max_beams = 0, filter.every_kth = 2, filter.keep_max_range = true;
+  b = beamsFromPlanarScan(ranges, 0.f, 0.1f, filter);
+  // valid now: 1, 2, inf (max), 3, 9 (max), 4, 5 (max: >= max_range), 4.5 -> every 2nd
+  EXPECT_EQ(b.ranges, (std::vector<float>{1.f, 5.f, 5.f, 5.f}));
+  EXPECT_EQ(b.max_range, (std::vector<uint8_t>{0, 1, 1, 1}));
+}
+
+TEST(BeamsTest, KeepMaxRangeFlagsThem) {
+  BeamFilter filter;
+  filter.min_range = 0.1f, filter.max_range = 5.f, filter.keep_max_range = true;
+  const std::vector<float> ranges = {1.f, std::numeric_limits<float>::infinity(), 7.f, std::nanf(""), 2.f};
+  const Beams b = beamsFromPlanarScan(ranges, 0.f, 0.1f, filter);
+  EXPECT_EQ(b.ranges, (std::vector<float>{1.f, 5.f, 5.f, 2.f}));
+  EXPECT_EQ(b.max_range, (std::vector<uint8_t>{0, 1, 1, 0}));
+}
+
+TEST(BeamsTest, PointCloudsVoxelGridAndSubsampling) {
+  BeamFilter filter;
+  filter.min_range = 0.2f, filter.max_range = 5.f, filter.voxel_size = 0.1f;
+  std::vector<Eigen::Vector3f> points = {{1.01f, 0.01f, 0.01f}, {1.03f, 0.05f, 0.07f}, {1.09f, 0.09f, 0.03f},
+                                         {2.05f, 0.f, 0.f},     {std::nanf(""), 0, 0},  {0.1f, 0.f, 0.f},
+                                         {9.f, 0.f, 0.f}};
+  Beams b = beamsFromPoints(points, filter);
+  ASSERT_EQ(b.size(), 2u);
+  const Eigen::Vector3f centroid(1.0433333f, 0.05f, 0.0366667f);
+  EXPECT_NEAR(b.ranges[0], centroid.norm(), 1e-5);
+  EXPECT_TRUE(b.directions[0].isApprox(centroid.normalized(), 1e-5f));
+  EXPECT_NEAR(b.directions[1].norm(), 1.f, 1e-6);
+  filter.voxel_size = 0, filter.max_beams = 3;
+  b = beamsFromPoints(points, filter);
+  EXPECT_EQ(b.size(), 3u);  // of the 4 valid points
+}
+
+TEST(BeamsTest, FilterFromConfig) {
+  const auto c = hmcl::Config::fromString("beams: {min_range: 0.2, max_range: 4.0, every_kth: 3, max_beams: 50}\n");
+  const BeamFilter f = BeamFilter::fromConfig(c);
+  EXPECT_FLOAT_EQ(f.min_range, 0.2f);
+  EXPECT_FLOAT_EQ(f.max_range, 4.f);
+  EXPECT_EQ(f.every_kth, 3);
+  EXPECT_EQ(f.max_beams, 50);
+  EXPECT_FALSE(f.keep_max_range);
+  EXPECT_TRUE(c.unknownKeys().empty());
+  EXPECT_THROW(BeamFilter::fromConfig(hmcl::Config::fromString("every_kth: 0\n")), hmcl::ConfigError);
+  EXPECT_THROW(EndpointParams::fromConfig(hmcl::Config::fromString("endpoint: {sigma: 0.5, max_distance: 1.0}\n")),
+               hmcl::ConfigError);
+  const auto p = EndpointParams::fromConfig(hmcl::Config::fromString("endpoint: {sigma: 0.1, z_hit: 0.8, z_rand: 0.2}\n"));
+  EXPECT_DOUBLE_EQ(p.sigma, 0.1);
+  EXPECT_DOUBLE_EQ(p.z_rand, 0.2);
+  const auto r = RaycastParams::fromConfig(hmcl::Config::fromString("sigma_hit: 0.1\nz_short: 0\n"));
+  EXPECT_DOUBLE_EQ(r.sigma_hit, 0.1);
+  EXPECT_DOUBLE_EQ(r.z_short, 0);
+}
+
+// ---------------------------------------------------------------- range models on synthetic scans
+
+class RoomTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    world_ = new BoxWorld(BoxWorld::room());
+    map_ = new OccupancyMap(world_->surfaceMap(0.025));  // pose grid steps are 2 cells
+    endpoint_ = new EndpointModel(*map_, EndpointParams{});
+    raycast_ = new RaycastModel(*map_, RaycastParams{});
+  }
+  static void TearDownTestSuite() {
+    delete raycast_, delete endpoint_, delete map_, delete world_;
+  }
+
+  // Simulated sensor readings: exact ranges to the boxes, inf where nothing is hit in range.
+  static std::vector<float> laserScan(const Eigen::Isometry3f& sensor, int n, float rad0, float radstep) {
+    std::vector<float> ranges;
+    for (int i = 0; i < n; ++i) {
+      const float a = rad0 + float(i) * radstep;
+      const float r = world_->range(sensor.translation(), sensor.linear() * Eigen::Vector3f(std::cos(a), std::sin(a), 0));
+      ranges.push_back(r < kMaxRange ? r : std::numeric_limits<float>::infinity());
+    }
+    return ranges;
+  }
+  static std::vector<Eigen::Vector3f> depthCloud(const Eigen::Isometry3f& sensor, int w, int h) {
+    std::vector<Eigen::Vector3f> points;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {  // x forward, 58 x 45 degree field of view
+        const Eigen::Vector3f d = Eigen::Vector3f(1.f, std::tan(0.5f) * (2.f * u / (w - 1) - 1),
+                                                  std::tan(0.39f) * (2.f * v / (h - 1) - 1)).normalized();
+        const float r = world_->range(sensor.translation(), sensor.linear() * d);
+        points.push_back(r < kMaxRange ? Eigen::Vector3f(r * d) : Eigen::Vector3f::Constant(std::nanf("")));
+      }
+    return points;
+  }
+
+  // Evaluates the model on a grid of poses around `truth` (translation steps `step`, yaw steps
+  // 0.05 rad); returns the best pose's offset in steps.
+  struct Offset {
+    int dx, dy, dz, dyaw;
+  };
+  static Offset argmaxAround(const RangeModel& model, const Eigen::Isometry3f& truth, const Beams& beams, int dz_steps,
+                             float step) {
+    std::vector<Eigen::Isometry3f> poses;
+    std::vector<Offset> offsets;
+    for (int dx = -3; dx <= 3; ++dx)
+      for (int dy = -3; dy <= 3; ++dy)
+        for (int dz = -dz_steps; dz <= dz_steps; ++dz)
+          for (int dyaw = -3; dyaw <= 3; ++dyaw) {
+            Eigen::Isometry3f p = truth;
+            p.translation() += Eigen::Vector3f(step * dx, step * dy, step * dz);
+            p.linear() = Eigen::AngleAxisf(0.05f * dyaw, Eigen::Vector3f::UnitZ()) * truth.linear();
+            poses.push_back(p);
+            offsets.push_back({dx, dy, dz, dyaw});
+          }
+    std::vector<double> ll(poses.size());
+    model.logLikelihoods(poses.data(), poses.size(), beams, ll.data());
+    for (double v : ll) EXPECT_TRUE(std::isfinite(v));
+    return offsets[size_t(std::max_element(ll.begin(), ll.end()) - ll.begin())];
+  }
+
+  static BoxWorld* world_;
+  static OccupancyMap* map_;
+  static EndpointModel* endpoint_;
+  static RaycastModel* raycast_;
+};
+BoxWorld* RoomTest::world_ = nullptr;
+OccupancyMap* RoomTest::map_ = nullptr;
+EndpointModel* RoomTest::endpoint_ = nullptr;
+RaycastModel* RoomTest::raycast_ = nullptr;
+
+#define EXPECT_AT_TRUTH(o) \
+  EXPECT_TRUE(o.dx == 0 && o.dy == 0 && o.dz == 0 && o.dyaw == 0) << o.dx << " " << o.dy << " " << o.dz << " " << o.dyaw
+
+TEST_F(RoomTest, LaserScanPeaksAtTruePose) {
+  BeamFilter filter;
+  filter.max_range = kMaxRange, filter.keep_max_range = true;
+  for (const auto& truth : {pose6(2.f, 1.5f, 0.4f, 0, 0, 0.3f), pose6(3.6f, 2.8f, 0.5f, 0, 0, -2.0f),
+                            pose6(1.2f, 1.1f, 0.6f, 0.02f, -0.03f, 1.4f)}) {
+    const Beams beams = beamsFromPlanarScan(laserScan(truth, 240, -2.1f, 4.2f / 240), -2.1f, 4.2f / 240, filter);
+    ASSERT_GT(beams.size(), 200u);
+    EXPECT_AT_TRUTH(argmaxAround(*endpoint_, truth, beams, 0, 0.05f));
+    EXPECT_AT_TRUTH(argmaxAround(*raycast_, truth, beams, 0, 0.05f));
+  }
+}
+
+TEST_F(RoomTest, DepthCloudPeaksAtTruePose) {
+  BeamFilter filter;
+  filter.max_range = kMaxRange, filter.voxel_size = 0.05f;
+  for (const auto& truth : {pose6(2.f, 1.5f, 0.5f, 0, 0.2f, 0.8f), pose6(4.2f, 3.4f, 0.45f, 0, 0.15f, 0.7f)}) {
+    const Beams beams = beamsFromPoints(depthCloud(truth, 24, 18), filter);
+    ASSERT_GT(beams.size(), 150u);
+    EXPECT_AT_TRUTH(argmaxAround(*endpoint_, truth, beams, 1, 0.05f));
+    EXPECT_AT_TRUTH(argmaxAround(*raycast_, truth, beams, 1, 0.05f));
+  }
+}
+
+TEST_F(RoomTest, FastEndpointPathMatchesExactKdTreePath) {
+  const Eigen::Isometry3f truth = pose6(2.f, 1.5f, 0.4f, 0, 0, 0.3f);
+  BeamFilter filter;
+  const Beams beams = beamsFromPlanarScan(laserScan(truth, 100, -2.f, 0.04f), -2.f, 0.04f, filter);
+  std::mt19937 rng(1);
+  std::normal_distribution<float> n(0, 0.1f);
+  std::vector<Eigen::Isometry3f> poses;
+  for (int i = 0; i < 200; ++i) poses.push_back(pose6(2.f + n(rng), 1.5f + n(rng), 0.4f, 0, 0, 0.3f + n(rng)));
+  std::vector<double> fast(poses.size()), exact(poses.size());
+  endpoint_->logLikelihoods(poses.data(), poses.size(), beams, fast.data());
+  endpoint_->logLikelihoodsExact(poses.data(), poses.size(), beams, exact.data());
+  // Per beam the two differ only by the field's cell size: compare the per-beam mean.
+  for (size_t i = 0; i < poses.size(); ++i) EXPECT_NEAR(fast[i] / beams.size(), exact[i] / beams.size(), 0.5) << i;
+  // The ranking of poses is preserved: best pose of one is near the top of the other.
+  const size_t best_fast = size_t(std::max_element(fast.begin(), fast.end()) - fast.begin());
+  const int better = int(std::count_if(exact.begin(), exact.end(), [&](double v) { return v > exact[best_fast]; }));
+  EXPECT_LE(better, 5);
+  // Splitting particles over calls (as the filter's threads do) gives identical sums.
+  std::vector<double> split(poses.size());
+  endpoint_->logLikelihoods(poses.data(), 77, beams, split.data());
+  endpoint_->logLikelihoods(poses.data() + 77, poses.size() - 77, beams, split.data() + 77);
+  EXPECT_EQ(split, fast);
+}
+
+TEST_F(RoomTest, EndpointInsideObstacleGetsBestLikelihood) {
+  const double best = endpoint_->logLikelihoodOfDistance(0);
+  Beams beams;
+  beams.add(Eigen::Vector3f::UnitX(), 1.71f, false);  // from x=0.5: ends at x=2.21, in the cell of the table's face
+  const Eigen::Isometry3f sensor = pose6(0.5f, 3.6f, 0.3f, 0, 0, 0);
+  double ll = 0;
+  endpoint_->logLikelihoods(&sensor, 1, beams, &ll);
+  EXPECT_DOUBLE_EQ(ll, float(best));
+  const Eigen::Isometry3f beyond = pose6(0.95f, 3.6f, 0.3f, 0, 0, 0);
+  endpoint_->logLikelihoods(&beyond, 1, beams, &ll);  // ends at x=2.65, 45 cm beyond the table: the floor value
+  EXPECT_NEAR(ll, std::log(0.1 / 5.6), 1e-3);
+  EXPECT_GT(best, ll + 5);
+}
+
+TEST_F(RoomTest, LikelihoodsStayFinite) {
+  Beams beams;
+  for (int k = 0; k < 50; ++k) beams.add(Eigen::Vector3f(std::cos(k * 0.1f), std::sin(k * 0.1f), 0), 0.3f + 0.1f * k, k % 7 == 0);
+  const float nan = std::nanf("");
+  std::vector<Eigen::Isometry3f> poses = {pose6(100.f, -50.f, 30.f, 0, 0, 0), pose6(0.05f, 0.05f, -0.05f, 0, 0, 0),
+                                          pose6(nan, 0, 0, 0, 0, 0), pose6(3.f, 2.f, 0.3f, 3.f, 1.5f, -3.f)};
+  std::vector<double> a(poses.size()), b(poses.size());
+  endpoint_->logLikelihoods(poses.data(), poses.size(), beams, a.data());
+  raycast_->logLikelihoods(poses.data(), poses.size(), beams, b.data());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_TRUE(std::isfinite(a[i])) << i;
+    EXPECT_TRUE(std::isfinite(b[i])) << i;
+  }
+  RaycastParams no_rand;
+  no_rand.z_rand = 0, no_rand.z_short = 0, no_rand.z_max = 0;
+  const RaycastModel strict(*map_, no_rand);
+  EXPECT_TRUE(std::isfinite(strict.logLikelihoodOfRange(0.5f, false, 5.6f)));
+  EXPECT_GT(strict.logLikelihoodOfRange(0.5f, false, 0.5f), strict.logLikelihoodOfRange(0.5f, false, 0.6f));
+}
+
+TEST_F(RoomTest, BeamMixtureMatchesThrun) {
+  // Hand-computed mixture for the default parameters.
+  const RaycastParams p;
+  const double z = 1.0, zs = 1.2;
+  const double hit = std::exp(-0.5 * std::pow((z - zs) / p.sigma_hit, 2)) / (std::sqrt(2 * M_PI) * p.sigma_hit);
+  const double shrt = p.lambda_short * std::exp(-p.lambda_short * z) / (1 - std::exp(-p.lambda_short * zs));
+  EXPECT_NEAR(raycast_->logLikelihoodOfRange(float(z), false, float(zs)),
+              std::log(p.z_hit * hit + p.z_short * shrt + p.z_rand / p.max_range), 1e-6);
+  EXPECT_NEAR(raycast_->logLikelihoodOfRange(5.6f, true, 5.6f),
+              std::log(p.z_hit / (std::sqrt(2 * M_PI) * p.sigma_hit) + p.z_max), 1e-6);
+}
+
+// ---------------------------------------------------------------- height and attitude
+
+TEST(HeightModelTest, StaircasePicksTheRightLevel) {
+  // Floor at z=0 for x<0.3; treads of 0.3 m rising 0.1 m each up to x=1.5; a landing slab at z=2.0..2.05 above x<0.6.
+  BoxWorld stairs;
+  for (int i = 0; i < 5; ++i) {
+    stairs.boxes.emplace_back(Eigen::Vector3f(0.3f * i, 0.f, -0.05f), Eigen::Vector3f(0.3f * (i + 1), 1.f, 0.1f * i));
+  }
+  stairs.boxes.emplace_back(Eigen::Vector3f(0.f, 0.f, 1.95f), Eigen::Vector3f(0.6f, 1.f, 2.05f));
+  const OccupancyMap map = stairs.map(0.05);
+  HeightParams params;
+  params.hole_fill_radius = 0;
+  const HeightModel model(map, params);
+  EXPECT_THAT(model.groundLevels(0.15, 0.5), ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6),
+                                                                     ::testing::DoubleNear(0.0, 1e-6)));
+  EXPECT_THAT(model.groundLevels(0.45, 0.5), ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6),
+                                                                     ::testing::DoubleNear(0.1, 1e-6)));
+  EXPECT_THAT(model.groundLevels(1.35, 0.5), ::testing::ElementsAre(::testing::DoubleNear(0.4, 1e-6)));
+  EXPECT_TRUE(model.groundLevels(9.0, 0.5).empty());
+  const double torso = 0.33;
+  for (int i = 0; i < 5; ++i) {
+    const double x = 0.3 * i + 0.15, tread = 0.1 * i;
+    // Over each tread the likelihood over torso z peaks at tread + torso height, not at a neighbour's.
+    double best_z = 0, best = -1e300;
+    for (double z = tread - 0.05; z <= tread + 0.6; z += 0.01) {
+      const double ll = model.logLikelihood({x, 0.5, z}, torso);
+      ASSERT_TRUE(std::isfinite(ll));
+      if (ll > best) best = ll, best_z = z;
+    }
+    EXPECT_NEAR(best_z, tread + torso, 0.006) << "tread " << i;
+    EXPECT_GT(model.logLikelihood({x, 0.5, tread + torso}, torso), model.logLikelihood({x, 0.5, tread + torso + 0.1}, torso) + 10);
+  }
+  // On the landing above: measured from the landing, not the floor below it.
+  EXPECT_NEAR(model.logLikelihood({0.15, 0.5, 2.05 + torso}, torso), logGaussian(0, params.sigma), 1e-9);
+  // Below all ground: a finite, bad score.
+  EXPECT_NEAR(model.logLikelihood({0.15, 0.5, -1.0}, torso), logGaussian(5 * params.sigma, params.sigma), 1e-9);
+  EXPECT_TRUE(std::isfinite(model.logLikelihood({std::nan(""), 0.5, 0.3}, torso)));
+  // Standable cells: every tread and the landing, but not under the landing with 2.5 m clearance.
+  const auto cells = model.standableCells(0.1, 0.5);
+  EXPECT_TRUE(std::any_of(cells.begin(), cells.end(), [](const Eigen::Vector3d& c) { return std::abs(c.z() - 2.05) < 1e-6; }));
+  EXPECT_TRUE(std::any_of(cells.begin(), cells.end(), [](const Eigen::Vector3d& c) { return std::abs(c.z() - 0.4) < 1e-6; }));
+  const auto tall = model.standableCells(0.1, 2.5);
+  EXPECT_FALSE(std::any_of(tall.begin(), tall.end(), [](const Eigen::Vector3d& c) { return c.x() < 0.6 && c.z() < 1.0; }));
+  EXPECT_TRUE(std::any_of(tall.begin(), tall.end(), [](const Eigen::Vector3d& c) { return c.x() > 0.6 && c.z() > 0.15; }));
+}
+
+TEST(HeightModelTest, HolesInTheFloorBorrowNearbyGround) {
+  BoxWorld floor;
+  floor.boxes.emplace_back(Eigen::Vector3f(0, 0, -0.05f), Eigen::Vector3f(2, 2, 0));
+  std::vector<Eigen::Vector3f> points;
+  for (const auto& p : floor.cellCentres(0.05))
+    if ((p - Eigen::Vector3f(1, 1, p.z())).norm() > 0.12f) points.push_back(p);  // a hole of ~12 cm radius
+  const OccupancyMap map = OccupancyMap::fromPoints(points, 0.05);
+  const HeightModel model(map, HeightParams{});
+  EXPECT_THAT(model.groundLevels(1.01, 1.01), ::testing::ElementsAre(::testing::DoubleNear(0.0, 1e-6)));
+  HeightParams no_fill;
+  no_fill.hole_fill_radius = 0;
+  EXPECT_TRUE(HeightModel(map, no_fill).groundLevels(1.01, 1.01).empty());
+}
+
+TEST(AttitudeModelTest, PeaksAtMeasurementAndWraps) {
+  const AttitudeModel model(AttitudeParams{});
+  const double best = model.logLikelihood(0.1, -0.2, 0.1, -0.2);
+  EXPECT_NEAR(best, 2 * logGaussian(0, 0.05), 1e-12);
+  EXPECT_LT(model.logLikelihood(0.15, -0.2, 0.1, -0.2), best);
+  EXPECT_NEAR(model.logLikelihood(0.15, -0.2, 0.1, -0.2), logGaussian(0.05, 0.05) + logGaussian(0, 0.05), 1e-9);
+  EXPECT_NEAR(model.logLikelihood(M_PI - 0.01, 0, -M_PI + 0.01, 0), logGaussian(0.02, 0.05) + logGaussian(0, 0.05), 1e-9);
+  EXPECT_TRUE(std::isfinite(model.logLikelihood(std::nan(""), 0, 0, 0)));
+  EXPECT_TRUE(std::isfinite(model.logLikelihood(1e300, 0, 0, 0)));
+}
+
+}  // namespace
