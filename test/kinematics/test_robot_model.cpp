@@ -21,10 +21,11 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 // base ─ j_rev (z, at x=1) ─ a ─ j_pri (x, at z=0.5) ─ b ─ j_fix (y=1, yaw 90°) ─ c
-//  └──── j_mim (y axis, at y=-1; = 2·j_rev + 0.1) ─ d ─ j_cont (z, at z=1, roll 90°) ─ e
+//  ├──── j_mim (y axis, at y=-1; = 2·j_rev + 0.1) ─ d ─ j_cont (z, at z=1, roll 90°) ─ e
+//  └──── j_mim2 (prismatic z; = 3·j_mim - 0.2 = 6·j_rev + 0.1) ─ f
 const char* kTestUrdf = R"(<?xml version="1.0"?>
 <robot name="test_robot">
-  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/>
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="f"/>
   <joint name="j_rev" type="revolute">
     <parent link="base"/><child link="a"/><origin xyz="1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
     <limit lower="-1.5" upper="2.5" effort="1" velocity="1"/>
@@ -43,6 +44,11 @@ const char* kTestUrdf = R"(<?xml version="1.0"?>
   </joint>
   <joint name="j_cont" type="continuous">
     <parent link="d"/><child link="e"/><origin xyz="0 0 1" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="j_mim2" type="prismatic">
+    <parent link="base"/><child link="f"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-9" upper="9" effort="1" velocity="1"/>
+    <mimic joint="j_mim" multiplier="3" offset="-0.2"/>
   </joint>
 </robot>
 )";
@@ -84,6 +90,21 @@ TEST_F(TestUrdf, MimicAndContinuousJoints) {
                  rotY(alpha) * rotX(M_PI / 2) * rotZ(phi_));
 }
 
+TEST_F(TestUrdf, MimicOfAMimicResolvesToTheIndependentJoint) {
+  const auto chain = model_.chain("base", "f");
+  EXPECT_THAT(chain.jointNames(), ElementsAre("j_rev"));
+  expectPoseNear(chain.pose(q_), Eigen::Vector3d(0, 0, 6 * theta_ + 0.1), Eigen::Matrix3d::Identity());
+  const auto mimics = model_.mimicJoints();
+  ASSERT_EQ(mimics.size(), 2u);
+  EXPECT_EQ(mimics[1].joint, "j_mim2");
+  EXPECT_EQ(mimics[1].source, "j_rev");
+  EXPECT_DOUBLE_EQ(mimics[1].multiplier, 6.0);
+  EXPECT_NEAR(mimics[1].offset, 0.1, 1e-15);
+  const JointPositions full = model_.withMimicJoints(q_);
+  EXPECT_NEAR(full.at("j_mim"), 2 * theta_ + 0.1, 1e-15);
+  EXPECT_NEAR(full.at("j_mim2"), 6 * theta_ + 0.1, 1e-15);
+}
+
 TEST_F(TestUrdf, ChainUpAndDownTheTreeIsTheRelativePose) {
   const auto up_down = model_.chain("c", "e");
   EXPECT_THAT(up_down.jointNames(), ElementsAre("j_pri", "j_rev", "j_cont"));
@@ -102,7 +123,7 @@ TEST_F(TestUrdf, ModelQueries) {
   EXPECT_TRUE(std::isinf(model_.jointLimits("j_cont").second));
   EXPECT_THROW(model_.jointLimits("j_fix"), KinematicsError);
   EXPECT_TRUE(model_.hasLink("e"));
-  EXPECT_FALSE(model_.hasLink("f"));
+  EXPECT_FALSE(model_.hasLink("g"));
   EXPECT_EQ(model_.rootLink(), "base");
 }
 

@@ -136,7 +136,8 @@ KinematicChain RobotModel::chain(const std::string& from_link, const std::string
         throw KinematicsError("URDF '" + source_ + "': joint '" + j->name + "' mimics unknown joint '" +
                               j->mimic->joint_name + "'");
       }
-      offset = j->mimic->multiplier * offset + j->mimic->offset;
+      // value = k·j + c and j = m·source + o, so value = k·m·source + k·o + c
+      offset = multiplier * j->mimic->offset + offset;
       multiplier *= j->mimic->multiplier;
       j = source.get();
     }
@@ -189,6 +190,35 @@ std::vector<std::string> RobotModel::movableJointNames() const {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+std::vector<MimicJoint> RobotModel::mimicJoints() const {
+  std::vector<MimicJoint> mimics;
+  for (const auto& [name, joint] : model_->joints_) {
+    if (!joint->mimic || !isMoving(*joint)) continue;
+    MimicJoint m{name, joint->mimic->joint_name, joint->mimic->multiplier, joint->mimic->offset};
+    for (int depth = 0;; ++depth) {
+      const urdf::JointConstSharedPtr source = model_->getJoint(m.source);
+      if (!source || depth > 32) {
+        throw KinematicsError("URDF '" + source_ + "': joint '" + name + "' mimics unknown joint '" + m.source + "'");
+      }
+      if (!source->mimic) break;
+      m.offset = m.multiplier * source->mimic->offset + m.offset;
+      m.multiplier *= source->mimic->multiplier;
+      m.source = source->mimic->joint_name;
+    }
+    mimics.push_back(m);
+  }
+  return mimics;  // std::map order: sorted by name
+}
+
+JointPositions RobotModel::withMimicJoints(const JointPositions& q) const {
+  JointPositions out = q;
+  for (const MimicJoint& m : mimicJoints()) {
+    const auto it = q.find(m.source);
+    if (it != q.end()) out[m.joint] = m.multiplier * it->second + m.offset;
+  }
+  return out;
 }
 
 std::pair<double, double> RobotModel::jointLimits(const std::string& name) const {

@@ -60,6 +60,12 @@ class KinematicChain {
   std::vector<JointMotion> motions_;
 };
 
+// A joint that follows another: position = multiplier · source + offset.
+struct MimicJoint {
+  std::string joint, source;
+  double multiplier, offset;
+};
+
 class RobotModel {
  public:
   // KinematicsError naming the file when it is missing or not a valid URDF.
@@ -77,6 +83,10 @@ class RobotModel {
   KinematicChain chain(const std::string& from_link, const std::string& to_link) const;
   // All non-fixed, non-mimic joints, sorted by name.
   std::vector<std::string> movableJointNames() const;
+  // All mimic joints, resolved to their independent source (chains of mimics folded), sorted by name.
+  std::vector<MimicJoint> mimicJoints() const;
+  // `q` plus the position of every mimic joint whose source is in `q` (e.g. for a joint_state).
+  JointPositions withMimicJoints(const JointPositions& q) const;
   // Joint limits (lower, upper) in rad or m; ±infinity for continuous joints. KinematicsError for an
   // unknown or fixed joint.
   std::pair<double, double> jointLimits(const std::string& joint) const;
