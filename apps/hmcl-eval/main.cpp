@@ -35,7 +35,7 @@ using hmcl::eval::StampedPose;
 using hmcl::eval::Trajectory;
 
 struct Options {
-  std::string log, map, report, config, label;
+  std::string log, map, report, config, label, append_csv;
   bool quiet = false, no_plots = false;
   int snapshots = 4;
   double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
@@ -233,6 +233,7 @@ int run(const Options& opt) {
   const std::string summary = hmcl::eval::formatSummary(result, params, info);
   hmcl::eval::writeSummaryYaml((dir / "summary.yaml").string(), result, params, info);
   std::ofstream(dir / "summary.txt") << summary;
+  if (!opt.append_csv.empty()) hmcl::eval::appendRunCsv(opt.append_csv, result, info);
   if (!opt.quiet) std::cout << summary << "  in " << dir.string() << "\n";
   return 0;
 }
@@ -258,6 +259,8 @@ int main(int argc, char** argv) {
   app.add_option("--snapshots", opt.snapshots, "Particle-cloud snapshots to draw (0: none)")->capture_default_str()->check(CLI::Range(0, 12));
   app.add_option("--floor-min", opt.floor_min, "Floor plan: lowest height above the start floor [m]")->capture_default_str();
   app.add_option("--floor-max", opt.floor_max, "Floor plan: highest height above the start floor [m]")->capture_default_str();
+  app.add_option("--append-csv", opt.append_csv,
+                 "Append this run's one-line summary to a CSV (header when new), for experiment tables");
   app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
   app.add_flag("-q,--quiet", opt.quiet, "No progress and no summary on the terminal (files only)");
   CLI11_PARSE(app, argc, argv);

@@ -1,5 +1,6 @@
 // hmcl-eval end to end: a result log written here (known errors) -> the app's files and summary.
 #include "hmcl/core/lcm_log.hpp"
+#include "hmcl/eval/report.hpp"
 #include "hmcl/eval/trajectory.hpp"
 
 #include <hmcl/localization_status_t.hpp>
@@ -233,6 +234,27 @@ TEST_F(EvalApp, ChannelsComeFromTheConfig) {
   EXPECT_EQ(s["estimates"]["matched"].as<int>(), 51);
   EXPECT_FALSE(s["convergence"]["converged"].as<bool>());  // 5 cm never below 4 cm
   EXPECT_NEAR(s["convergence"]["threshold_xy"].as<double>(), 0.04, 1e-12);
+}
+
+TEST_F(EvalApp, AppendsOneCsvLinePerRunForExperimentTables) {
+  writeLog();
+  const std::string table = (dir_ / "runs.csv").string();
+  for (const char* label : {"first", "second, with comma"})
+    ASSERT_EQ(runEval("--log " + log_ + " --report " + (dir_ / "r").string() + " -q --no-plots --append-csv " + table +
+                      " --label '" + label + "'"),
+              0)
+        << err_;
+  std::ifstream in(table);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0], hmcl::eval::runCsvHeader());
+  EXPECT_THAT(lines[0], ::testing::StartsWith("label,log,matched,unmatched,duration_s,distance_m,est_xy_mean,"));
+  EXPECT_THAT(lines[1], ::testing::StartsWith("first," + log_ + ",51,0,5,1,0.05,"));
+  EXPECT_THAT(lines[2], ::testing::StartsWith("\"second, with comma\"," + log_ + ",51,"));
+  EXPECT_THAT(lines[2], ::testing::EndsWith(",51,2,2,50"));  // updates, update_ms mean and max, particles
+  // As many fields as header columns (the label's comma is quoted).
+  EXPECT_EQ(std::count(lines[1].begin(), lines[1].end(), ','), std::count(lines[0].begin(), lines[0].end(), ','));
 }
 
 TEST_F(EvalApp, NamesTheMissingChannelAndTheLog) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -156,6 +157,68 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
   y << YAML::EndMap;
   if (!y.good()) throw EvalError("cannot format " + path + ": " + y.GetLastError());
   writeFile(path, std::string(y.c_str()) + "\n");
+}
+
+namespace {
+
+// CSV field: quoted when it holds a comma, quote or newline.
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string numOrEmpty(double v) { return std::isfinite(v) ? num(v) : ""; }
+
+const std::vector<std::pair<const char*, ErrorStats PoseErrorStats::*>> kQuantities = {
+    {"xy", &PoseErrorStats::xy},       {"z", &PoseErrorStats::z},     {"roll", &PoseErrorStats::roll},
+    {"pitch", &PoseErrorStats::pitch}, {"yaw", &PoseErrorStats::yaw}, {"angle", &PoseErrorStats::angle}};
+
+}  // namespace
+
+std::string runCsvHeader() {
+  std::string h = "label,log,matched,unmatched,duration_s,distance_m";
+  for (const char* who : {"est", "odo"})
+    for (const auto& [name, member] : kQuantities)
+      for (const char* stat : {"mean", "std", "rmse", "max"}) h += std::string(",") + who + "_" + name + "_" + stat;
+  h += ",converged,convergence_time_s,convergence_distance_m,after_convergence_xy_mean,after_convergence_yaw_mean,"
+       "final_xy,final_z,final_yaw,updates,update_ms_mean,update_ms_max,num_particles";
+  return h;
+}
+
+std::string runCsvRow(const EvaluationResult& r, const RunInfo& info) {
+  std::ostringstream out;
+  out << csvField(info.label) << ',' << csvField(info.log_path) << ',' << r.rows.size() << ',' << r.estimates_unmatched
+      << ',' << num(r.duration_s) << ',' << num(r.distance_m);
+  for (const PoseErrorStats* who : {&r.estimate, &r.odometry})
+    for (const auto& [name, member] : kQuantities) {
+      const ErrorStats& e = who->*member;
+      out << ',' << numOrEmpty(e.mean) << ',' << numOrEmpty(e.stddev) << ',' << numOrEmpty(e.rmse) << ','
+          << numOrEmpty(e.max);
+    }
+  const Convergence& c = r.convergence;
+  out << ',' << (c.converged ? 1 : 0) << ',' << (c.converged ? num(c.time_s) : "") << ','
+      << (c.converged ? num(c.distance_m) : "") << ',' << numOrEmpty(r.after_convergence.xy.mean) << ','
+      << numOrEmpty(r.after_convergence.yaw.mean);
+  const PoseError& last = r.rows.back().error;
+  out << ',' << num(last.xy) << ',' << num(last.z) << ',' << num(last.yaw);
+  if (info.filter)
+    out << ',' << info.filter->updates << ',' << numOrEmpty(info.filter->update_ms.mean) << ','
+        << numOrEmpty(info.filter->update_ms.max) << ',' << info.filter->num_particles;
+  else
+    out << ",,,,";
+  return out.str();
+}
+
+void appendRunCsv(const std::string& path, const EvaluationResult& result, const RunInfo& info) {
+  const bool fresh = !std::filesystem::exists(path) || std::filesystem::file_size(path) == 0;
+  // One write per call, so runs appending to the same file from parallel processes stay whole lines.
+  const std::string text = (fresh ? runCsvHeader() + "\n" : "") + runCsvRow(result, info) + "\n";
+  std::ofstream out(path, std::ios::app);
+  out << text;
+  out.flush();
+  if (!out) throw EvalError("cannot append to " + path);
 }
 
 std::string formatSummary(const EvaluationResult& r, const EvaluationParams& params, const RunInfo& info) {

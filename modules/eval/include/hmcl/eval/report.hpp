@@ -35,6 +35,12 @@ struct RunInfo {
 void writeErrorsCsv(const std::string& path, const EvaluationResult& result);
 void writeSummaryYaml(const std::string& path, const EvaluationResult& result, const EvaluationParams& params,
                       const RunInfo& info);
+// One line per run for experiment tables: label, log, counts, mean/std/rmse/max of every estimate
+// and odometry quantity, convergence, final error, filter timing (SI units; empty when unknown).
+// Appends to `path`, writing the header first when the file is new or empty.
+std::string runCsvHeader();
+std::string runCsvRow(const EvaluationResult& result, const RunInfo& info);
+void appendRunCsv(const std::string& path, const EvaluationResult& result, const RunInfo& info);
 // About 20 lines: counts, the estimate vs odometry table (cm, deg), convergence, filter stats.
 std::string formatSummary(const EvaluationResult& result, const EvaluationParams& params, const RunInfo& info);
 
