@@ -50,7 +50,7 @@ endfunction()
 add_subdirectory(msgs)
 
 # Modules in dependency order; a module may only use modules listed before it.
-set(HMCL_MODULES core kinematics odometry map observation sim localization calibration eval)
+set(HMCL_MODULES core kinematics odometry map observation sim localization calibration eval launch)
 foreach(module IN LISTS HMCL_MODULES)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/modules/${module}/CMakeLists.txt")
     add_subdirectory(modules/${module})

@@ -3,6 +3,7 @@ add_library(hmcl_core
   src/channels.cpp
   src/config.cpp
   src/diagnostics.cpp
+  src/gaps.cpp
   src/lcm_log.cpp
   src/process.cpp)
 add_library(hmcl::core ALIAS hmcl_core)

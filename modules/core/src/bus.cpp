@@ -30,6 +30,11 @@ void Bus::decodeFailed(const std::string& channel, const char* type_name) {
   decode_errors_->report("channel " + channel + " is not a valid " + type_name);
 }
 
+GapCounter* Bus::newGapCounter(const std::string& channel) {
+  auto [it, inserted] = gaps_.try_emplace(channel);
+  return inserted ? &it->second : nullptr;
+}
+
 std::string formatCounts(const std::map<std::string, int64_t>& counts) {
   std::string out;
   for (const auto& kv : counts) out += (out.empty() ? "" : ", ") + kv.first + " " + std::to_string(kv.second);

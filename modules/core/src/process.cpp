@@ -122,7 +122,8 @@ std::string ModuleProcess::summaryLine(const Bus& bus, const Module& module, dou
     std::snprintf(timing, sizeof timing, "ran %.1f s", wall_s);
   }
   std::string line = "in: " + formatCounts(bus.receivedCounts()) + "; out: " + formatCounts(bus.publishedCounts()) +
-                     "; " + std::to_string(bus.decodeErrors()) + " undecodable; " + timing;
+                     "; " + std::to_string(bus.decodeErrors()) + " undecodable; " + timing +
+                     "; gaps: " + formatGaps(bus.gapCounters());
   const std::string extra = module.summary();
   if (!extra.empty()) line += "; " + extra;
   return line;

@@ -2,19 +2,28 @@
 #pragma once
 
 #include "hmcl/core/diagnostics.hpp"
+#include "hmcl/core/gaps.hpp"
 
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace hmcl {
+namespace detail {
+template <class Msg, class = void>
+struct HasUtime : std::false_type {};
+template <class Msg>
+struct HasUtime<Msg, std::void_t<decltype(std::declval<Msg>().utime)>> : std::true_type {};
+}  // namespace detail
 
 // The message bus a module talks to. Runners (live LCM or batch log) feed raw messages into
 // `dispatch` and carry published bytes out through the sink. A message that fails to decode is
-// counted and reported (rate-limited), never fatal.
+// counted and reported (rate-limited), never fatal. Messages with a utime also feed a GapCounter
+// per channel (the first typed subscriber of a channel), so every module can report the loss it saw.
 class Bus {
  public:
   using RawHandler = std::function<void(const void* data, int size)>;
@@ -27,11 +36,15 @@ class Bus {
   // Calls `handler(const Msg&)` for every message of type Msg on `channel`.
   template <class Msg, class Handler>
   void subscribe(const std::string& channel, Handler handler) {
-    subscribeRaw(channel, [this, channel, handler](const void* data, int size) {
+    GapCounter* gaps = detail::HasUtime<Msg>::value ? newGapCounter(channel) : nullptr;
+    subscribeRaw(channel, [this, channel, handler, gaps](const void* data, int size) {
       Msg msg{};
       if (msg.decode(data, 0, size) < 0) {
         decodeFailed(channel, Msg::getTypeName());
         return;
+      }
+      if constexpr (detail::HasUtime<Msg>::value) {
+        if (gaps) gaps->add(static_cast<int64_t>(msg.utime));
       }
       handler(msg);
     });
@@ -58,12 +71,17 @@ class Bus {
   const std::map<std::string, int64_t>& receivedCounts() const { return received_; }
   const std::map<std::string, int64_t>& publishedCounts() const { return published_; }
   int64_t decodeErrors() const { return decode_errors_ ? decode_errors_->count() : 0; }
+  // Loss seen per subscribed channel whose messages carry a utime.
+  const std::map<std::string, GapCounter>& gapCounters() const { return gaps_; }
 
  private:
   void decodeFailed(const std::string& channel, const char* type_name);
+  // The channel's counter if this is its first typed subscriber, else nullptr (count once).
+  GapCounter* newGapCounter(const std::string& channel);
 
   std::map<std::string, std::vector<RawHandler>> handlers_;
   std::map<std::string, int64_t> received_, published_;
+  std::map<std::string, GapCounter> gaps_;  // std::map: element addresses stay valid
   std::unique_ptr<RateLimitedWarning> decode_errors_;
   RawSink sink_;
   std::vector<uint8_t> buffer_;
