@@ -1,0 +1,272 @@
+// hmcl-localize end to end on simulator logs: the real binaries (hmcl-sim → hmcl-odometry →
+// hmcl-localize, batch mode), errors measured against the log's GROUND_TRUTH.
+#include "hmcl/core/lcm_log.hpp"
+#include "hmcl/localization/pose_conversions.hpp"
+
+#include <hmcl/foot_contact_t.hpp>
+#include <hmcl/ins_t.hpp>
+#include <hmcl/joint_state_t.hpp>
+#include <hmcl/localization_status_t.hpp>
+#include <hmcl/odometry_t.hpp>
+#include <hmcl/planar_lidar_t.hpp>
+#include <hmcl/point_cloud_t.hpp>
+#include <hmcl/pose_cov_t.hpp>
+#include <hmcl/pose_t.hpp>
+
+#include <mrpt/math/wrap2pi.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+using hmcl::localization::toPose;
+using mrpt::poses::CPose3D;
+
+const std::string kSource = HMCL_SOURCE_DIR;
+
+struct Cmd {
+  int rc;
+  std::string output;
+};
+
+Cmd run(const std::string& command) {
+  const std::string full = command + " 2>&1";
+  FILE* pipe = popen(full.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WEXITSTATUS(status), out};
+}
+
+struct Errors {
+  size_t estimates = 0;
+  double max_xy = 0, max_yaw = 0, final_xy = 0, max_z = 0;
+  double walked_until_converged = -1;  // first estimate after which xy error stays < 10 cm
+};
+
+// Ground truth interpolated at each POSE_ESTIMATE.
+Errors evaluate(const std::string& result_log, double skip_until_s = 0) {
+  const auto gt = hmcl::readChannel<hmcl::pose_t>(result_log, "GROUND_TRUTH");
+  const auto est = hmcl::readChannel<hmcl::pose_cov_t>(result_log, "POSE_ESTIMATE");
+  Errors e;
+  e.estimates = est.size();
+  if (gt.empty() || est.empty()) return e;
+  std::vector<double> walked(gt.size(), 0.0);
+  for (size_t i = 1; i < gt.size(); ++i)
+    walked[i] = walked[i - 1] + std::hypot(gt[i].pos[0] - gt[i - 1].pos[0], gt[i].pos[1] - gt[i - 1].pos[1]);
+  size_t g = 0;
+  double last_bad_walked = 0;
+  bool ever_bad = false;
+  for (const auto& p : est) {
+    while (g + 1 < gt.size() && gt[g + 1].utime <= p.utime) ++g;
+    const size_t h = std::min(g + 1, gt.size() - 1);
+    const double s = gt[h].utime == gt[g].utime ? 0.0
+                                                : double(p.utime - gt[g].utime) / double(gt[h].utime - gt[g].utime);
+    const double x = gt[g].pos[0] + s * (gt[h].pos[0] - gt[g].pos[0]);
+    const double y = gt[g].pos[1] + s * (gt[h].pos[1] - gt[g].pos[1]);
+    const double z = gt[g].pos[2] + s * (gt[h].pos[2] - gt[g].pos[2]);
+    const double yaw = toPose(gt[g].pos, gt[g].orientation).yaw();
+    const double xy = std::hypot(p.pos[0] - x, p.pos[1] - y);
+    const double yaw_err = std::abs(mrpt::math::wrapToPi(toPose(p.pos, p.orientation).yaw() - yaw));
+    if (xy >= 0.10) last_bad_walked = walked[g], ever_bad = true;
+    e.final_xy = xy;
+    if (double(p.utime - gt.front().utime) * 1e-6 < skip_until_s) continue;
+    e.max_xy = std::max(e.max_xy, xy);
+    e.max_yaw = std::max(e.max_yaw, yaw_err);
+    e.max_z = std::max(e.max_z, std::abs(p.pos[2] - z));
+  }
+  e.walked_until_converged = e.final_xy < 0.10 ? (ever_bad ? last_bad_walked : 0.0) : -1;
+  std::printf("%s: %zu estimates, max xy %.4f m, max yaw %.3f deg, max z %.4f m, final xy %.4f m, converged after %.2f m\n",
+              fs::path(result_log).filename().c_str(), e.estimates, e.max_xy, e.max_yaw * 180 / M_PI, e.max_z,
+              e.final_xy, e.walked_until_converged);
+  return e;
+}
+
+std::string initialPoseArg(const std::string& log) {
+  const auto gt = hmcl::readChannel<hmcl::pose_t>(log, "GROUND_TRUTH");
+  const CPose3D p = toPose(gt.front().pos, gt.front().orientation);
+  std::ostringstream s;
+  s << p.x() << "," << p.y() << "," << p.z() << "," << p.roll() << "," << p.pitch() << "," << p.yaw();
+  return s.str();
+}
+
+class LocalizeSim : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("hmcl_localize_sim_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    for (const std::string path : {"office_5m", "office_tour"}) {
+      const std::string log = (dir_ / (path + ".lcmlog")).string();
+      const Cmd sim = run(std::string(HMCL_SIM_EXE) + " --quiet --world " + kSource + "/config/worlds/office.yaml --path " +
+                          kSource + "/config/paths/" + path + ".yaml --seed 3 --out " + log + " --map-out " +
+                          (dir_ / "office.bt").string());
+      ASSERT_EQ(sim.rc, 0) << sim.output;
+      const Cmd odo = run(std::string(HMCL_ODOMETRY_EXE) + " --config " + kSource +
+                          "/config/robots/nao/odometry.yaml --log " + log + " --out " + odoLog(path));
+      ASSERT_EQ(odo.rc, 0) << odo.output;
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static std::string odoLog(const std::string& path) { return (dir_ / (path + "_odo.lcmlog")).string(); }
+  static std::string map() { return (dir_ / "office.bt").string(); }
+
+  static Cmd localize(const std::string& config, const std::string& in, const std::string& out, const std::string& init) {
+    return run(std::string(HMCL_LOCALIZE_EXE) + " --config " + kSource + "/config/localization/" + config +
+               " --map " + map() + " --log " + in + " --out " + out + " " + init);
+  }
+
+  static inline fs::path dir_;
+};
+
+TEST_F(LocalizeSim, LaserRaycastingTracksThe5mOfficeWalkWithin5cmAnd3deg) {
+  const std::string in = odoLog("office_5m"), out = (dir_ / "raycast.lcmlog").string();
+  const Cmd r = localize("nao_laser.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("0 all-unlikely updates"));
+  const Errors e = evaluate(out);
+  EXPECT_GT(e.estimates, 80u);
+  EXPECT_LT(e.max_xy, 0.05);
+  EXPECT_LT(e.max_yaw, 3.0 * M_PI / 180);
+  EXPECT_LT(e.max_z, 0.08);
+  // Covariance is a real one: positive, and consistent in size with the errors.
+  const auto est = hmcl::readChannel<hmcl::pose_cov_t>(out, "POSE_ESTIMATE");
+  EXPECT_GT(est.back().covariance[0][0], 1e-6);
+  EXPECT_LT(std::sqrt(est.back().covariance[0][0]), 0.1);
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(out, "LOCALIZATION_STATUS");
+  ASSERT_EQ(status.size(), est.size());
+  EXPECT_EQ(status.back().mode, hmcl::localization_status_t::TRACKING);
+  EXPECT_EQ(status.back().num_particles, 500);
+  EXPECT_EQ(status.back().num_updates, static_cast<int64_t>(est.size()));
+  EXPECT_GT(status.back().effective_sample_size, 1.0f);
+}
+
+TEST_F(LocalizeSim, LaserEndpointTracksAndBatchRunsAreDeterministic) {
+  const std::string in = odoLog("office_5m");
+  const std::string a = (dir_ / "endpoint_a.lcmlog").string(), b = (dir_ / "endpoint_b.lcmlog").string();
+  const std::string init = "--initial-pose " + initialPoseArg(in);
+  ASSERT_EQ(localize("nao_laser_endpoint.yaml", in, a, init).rc, 0);
+  ASSERT_EQ(localize("nao_laser_endpoint.yaml", in, b, init).rc, 0);
+  const Errors e = evaluate(a);
+  EXPECT_LT(e.max_xy, 0.05);
+  EXPECT_LT(e.max_yaw, 3.0 * M_PI / 180);
+  const auto pa = hmcl::readChannel<hmcl::pose_cov_t>(a, "POSE_ESTIMATE");
+  const auto pb = hmcl::readChannel<hmcl::pose_cov_t>(b, "POSE_ESTIMATE");
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa[i].utime, pb[i].utime);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(pa[i].pos[k], pb[i].pos[k]) << i;
+  }
+}
+
+TEST_F(LocalizeSim, DepthCameraTracks) {
+  const std::string in = odoLog("office_5m"), out = (dir_ / "depth.lcmlog").string();
+  const Cmd r = localize("nao_depth.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e = evaluate(out);
+  EXPECT_GT(e.estimates, 80u);
+  EXPECT_LT(e.max_xy, 0.10);
+  EXPECT_LT(e.max_yaw, 3.0 * M_PI / 180);
+}
+
+TEST_F(LocalizeSim, GlobalLocalizationConvergesWithin10cmWithin3mOfWalking) {
+  const std::string in = odoLog("office_tour"), out = (dir_ / "global.lcmlog").string();
+  const Cmd r = localize("nao_laser_endpoint.yaml", in, out, "--global");
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e = evaluate(out);
+  ASSERT_GE(e.walked_until_converged, 0.0) << "did not converge";
+  EXPECT_LE(e.walked_until_converged, 3.0);
+  EXPECT_LT(e.final_xy, 0.10);
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(out, "LOCALIZATION_STATUS");
+  EXPECT_EQ(status.front().mode, hmcl::localization_status_t::GLOBAL);
+  EXPECT_EQ(status.front().num_particles, 20000);
+  EXPECT_EQ(status.back().mode, hmcl::localization_status_t::TRACKING);
+  EXPECT_EQ(status.back().num_particles, 500);
+}
+
+// Cuts [from_s, to_s) out of a log: the robot "teleports" from where it was at from_s to where it
+// was at to_s. Later events move back in time by the cut; odometry is rebased so that it stays
+// continuous (it does not see the teleport); GROUND_TRUTH jumps.
+void kidnap(const std::string& in, const std::string& out, double from_s, double to_s) {
+  hmcl::LogReader reader(in);
+  hmcl::LogWriter writer(out);
+  int64_t t0 = -1, cut_from = 0, cut_to = 0;
+  std::optional<CPose3D> odo_before, odo_after;
+  while (const auto* e = reader.next()) {
+    if (t0 < 0) {
+      t0 = e->timestamp;
+      cut_from = t0 + static_cast<int64_t>(from_s * 1e6);
+      cut_to = t0 + static_cast<int64_t>(to_s * 1e6);
+    }
+    const int size = static_cast<int>(e->datalen);
+    if (e->timestamp < cut_from) {
+      if (e->channel == "ODOMETRY") {
+        hmcl::odometry_t m;
+        m.decode(e->data, 0, size);
+        odo_before = toPose(m.pos, m.orientation);
+      }
+      writer.writeRaw(e->channel, e->timestamp, e->data, size);
+      continue;
+    }
+    if (e->timestamp < cut_to) continue;
+    const int64_t shift = cut_to - cut_from, t = e->timestamp - shift;
+    auto retime = [&](auto msg) {
+      msg.decode(e->data, 0, size);
+      msg.utime -= shift;
+      if constexpr (std::is_same_v<decltype(msg), hmcl::odometry_t>) {
+        const CPose3D now = toPose(msg.pos, msg.orientation);
+        if (!odo_after) odo_after = now;
+        hmcl::localization::toArrays(*odo_before + (now - *odo_after), msg.pos, msg.orientation);
+      }
+      writer.write(e->channel, t, msg);
+    };
+    if (e->channel == "ODOMETRY") retime(hmcl::odometry_t{});
+    else if (e->channel == "GROUND_TRUTH") retime(hmcl::pose_t{});
+    else if (e->channel == "JOINT_STATE") retime(hmcl::joint_state_t{});
+    else if (e->channel == "IMU") retime(hmcl::ins_t{});
+    else if (e->channel == "FOOT_CONTACT") retime(hmcl::foot_contact_t{});
+    else if (e->channel == "SCAN") retime(hmcl::planar_lidar_t{});
+    else if (e->channel == "DEPTH_POINTS") retime(hmcl::point_cloud_t{});
+  }
+}
+
+TEST_F(LocalizeSim, KidnappedRobotIsRecovered) {
+  // office_tour: cut 25 s of walking (about 2.5 m and a 90° turn) out of the middle.
+  const std::string in = (dir_ / "kidnapped.lcmlog").string(), out = (dir_ / "kidnapped_result.lcmlog").string();
+  kidnap(odoLog("office_tour"), in, 20.0, 45.0);
+  const Cmd r = localize("nao_laser_endpoint.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e = evaluate(out);
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(out, "LOCALIZATION_STATUS");
+  bool lost = false;
+  for (const auto& s : status) lost |= s.mode == hmcl::localization_status_t::LOST;
+  EXPECT_TRUE(lost) << "the kidnap was not noticed";
+  EXPECT_LT(e.final_xy, 0.10) << "not recovered";
+}
+
+TEST_F(LocalizeSim, InitialPoseOutsideTheMapIsAClearError) {
+  const Cmd r = localize("nao_laser.yaml", odoLog("office_5m"), (dir_ / "x.lcmlog").string(),
+                         "--initial-pose 50,50,0.3,0,0,0");
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_THAT(r.output, ::testing::HasSubstr("hmcl-localize: error: initial pose (50, 50, 0.3) is outside the map's bounds"));
+}
+
+TEST_F(LocalizeSim, UnknownModelNameIsAClearError) {
+  const std::string cfg = (dir_ / "bad.yaml").string();
+  std::ofstream(cfg) << "include: " << kSource << "/config/localization/nao_laser.yaml\nlocalization:\n  model: raycast\n";
+  const Cmd r = run(std::string(HMCL_LOCALIZE_EXE) + " --config " + cfg + " --map " + map() + " --log " +
+                    odoLog("office_5m") + " --out " + (dir_ / "y.lcmlog").string());
+  EXPECT_EQ(r.rc, 1);
+  EXPECT_THAT(r.output, ::testing::HasSubstr("key 'localization.model': 'raycast' is not one of: endpoint, raycasting"));
+}
+
+}  // namespace
