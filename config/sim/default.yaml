@@ -76,7 +76,7 @@ sim:
     accel_sigma: 0.05                # [m/s^2]
   encoders:
     sigma_deg: 0.05
-    backlash_deg: 0.1
+    backlash_deg: 0.05          # dead band width; see docs/simulator.md for its odometry drift
     resolution_deg: 0.087890625      # 12 bit
   contact:
     mass_kg: 5.2

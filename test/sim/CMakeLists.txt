@@ -1,3 +1,3 @@
 hmcl_add_test(test_sim
-  SOURCES test_world.cpp
-  LIBS hmcl::sim)
+  SOURCES test_world.cpp test_walk.cpp
+  LIBS hmcl::sim hmcl::odometry)

@@ -221,15 +221,21 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
       last_step = s.step;
     }
 
-    // Motion capture of the torso.
-    TruthSample truth;
-    truth.torso = noisyPose(s.torso, p.mocap.position_sigma, p.mocap.rotation_sigma_deg * kDeg, mocap_rng);
-    truth.velocity = i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((s.torso.translation() - torso_hist[0].translation()) / dt);
-    truth.rotation_rate = i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(rotationVector(torso_hist[0].linear().transpose() * s.torso.linear()) / dt);
-    truth.accel = i < 2 ? Eigen::Vector3d::Zero()
-                        : Eigen::Vector3d(s.torso.linear().transpose() *
-                                          ((s.torso.translation() - 2.0 * torso_hist[0].translation() + torso_hist[1].translation()) / (dt * dt)));
-    sink.groundTruth(utime, truth);
+    // Within a tick: IMU and foot contact first, so that a consumer of the joint state has them.
+    // IMU on the torso.
+    const Eigen::Isometry3d imu_pose = s.torso * imu_chain_.pose(s.joints);
+    if (i == 0) imu_hist[0] = imu_hist[1] = imu_pose;
+    sink.imu(utime, imu.sample(imu_pose, imu_hist[0], imu_hist[1], dt, imu_rng));
+    imu_hist[1] = imu_hist[0];
+    imu_hist[0] = imu_pose;
+
+    // Foot force sensors.
+    ContactSample contact;
+    contact.left_force = std::max(0.0, s.left_load * weight + p.contact.force_sigma * gauss(contact_rng));
+    contact.right_force = std::max(0.0, s.right_load * weight + p.contact.force_sigma * gauss(contact_rng));
+    contact.left_contact = contact.left_force > p.contact.threshold;
+    contact.right_contact = contact.right_force > p.contact.threshold;
+    sink.footContact(utime, contact);
 
     // Joint encoders.
     JointSample joints;
@@ -246,20 +252,15 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
     }
     sink.jointState(utime, joints);
 
-    // IMU on the torso.
-    const Eigen::Isometry3d imu_pose = s.torso * imu_chain_.pose(s.joints);
-    if (i == 0) imu_hist[0] = imu_hist[1] = imu_pose;
-    sink.imu(utime, imu.sample(imu_pose, imu_hist[0], imu_hist[1], dt, imu_rng));
-    imu_hist[1] = imu_hist[0];
-    imu_hist[0] = imu_pose;
-
-    // Foot force sensors.
-    ContactSample contact;
-    contact.left_force = std::max(0.0, s.left_load * weight + p.contact.force_sigma * gauss(contact_rng));
-    contact.right_force = std::max(0.0, s.right_load * weight + p.contact.force_sigma * gauss(contact_rng));
-    contact.left_contact = contact.left_force > p.contact.threshold;
-    contact.right_contact = contact.right_force > p.contact.threshold;
-    sink.footContact(utime, contact);
+    // Motion capture of the torso.
+    TruthSample truth;
+    truth.torso = noisyPose(s.torso, p.mocap.position_sigma, p.mocap.rotation_sigma_deg * kDeg, mocap_rng);
+    truth.velocity = i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((s.torso.translation() - torso_hist[0].translation()) / dt);
+    truth.rotation_rate = i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(rotationVector(torso_hist[0].linear().transpose() * s.torso.linear()) / dt);
+    truth.accel = i < 2 ? Eigen::Vector3d::Zero()
+                        : Eigen::Vector3d(s.torso.linear().transpose() *
+                                          ((s.torso.translation() - 2.0 * torso_hist[0].translation() + torso_hist[1].translation()) / (dt * dt)));
+    sink.groundTruth(utime, truth);
 
     if (laser_every > 0 && i % laser_every == 0) {
       sink.laserScan(utime, simulateLaser(world_, s.torso * laser_chain_.pose(s.joints), p.laser, laser_rng));

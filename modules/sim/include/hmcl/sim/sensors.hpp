@@ -85,7 +85,7 @@ class ImuModel {
 // through the play), quantization and white noise.
 struct EncoderParams {
   double sigma_deg = 0.05;
-  double backlash_deg = 0.1;   // width of the dead band
+  double backlash_deg = 0.05;  // width of the dead band
   double resolution_deg = 360.0 / 4096.0;  // 12-bit magnetic rotary encoders; 0 = none
   void read(const Config& c);
 };
