@@ -39,6 +39,7 @@ struct Options {
   bool quiet = false, no_plots = false;
   int snapshots = 4;
   double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+  std::set<std::string> given;  // options set on the command line: they win over the config
 };
 
 StampedPose stamped(int64_t utime, const double pos[3], const double quat_wxyz[4]) {
@@ -152,13 +153,21 @@ int run(const Options& opt) {
   const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
   // Only the eval section is hmcl-eval's: the file may be a whole localizer config.
   const hmcl::Config eval_config = config.sectionOrEmpty("eval");
+  auto choose = [&](const std::string& option, auto command_line, auto from_config) {
+    return opt.given.count(option) ? command_line : from_config;
+  };
   hmcl::eval::EvaluationParams params;
-  params.convergence_xy = eval_config.getInRange<double>("convergence_xy", 1e-6, 1e6, opt.convergence_xy);
-  params.max_gap_us = static_cast<int64_t>(
-      std::llround(1e6 * eval_config.getInRange<double>("max_gap_s", 1e-6, 1e9, opt.max_gap_s)));
-  const int snapshots = eval_config.getInRange<int>("particle_snapshots", 0, 12, opt.snapshots);
-  const std::vector<double> band = eval_config.has("floor_band") ? eval_config.getVector("floor_band", 2)
-                                                                  : std::vector<double>{opt.floor_min, opt.floor_max};
+  params.convergence_xy = choose("--convergence-xy", opt.convergence_xy,
+                                 eval_config.getInRange<double>("convergence_xy", 1e-6, 1e6, opt.convergence_xy));
+  const double max_gap_s =
+      choose("--max-gap", opt.max_gap_s, eval_config.getInRange<double>("max_gap_s", 1e-6, 1e9, opt.max_gap_s));
+  params.max_gap_us = static_cast<int64_t>(std::llround(1e6 * max_gap_s));
+  const int snapshots =
+      choose("--snapshots", opt.snapshots, eval_config.getInRange<int>("particle_snapshots", 0, 12, opt.snapshots));
+  std::vector<double> band = eval_config.has("floor_band") ? eval_config.getVector("floor_band", 2)
+                                                            : std::vector<double>{opt.floor_min, opt.floor_max};
+  if (opt.given.count("--floor-min")) band[0] = opt.floor_min;
+  if (opt.given.count("--floor-max")) band[1] = opt.floor_max;
   eval_config.requireAllKeysUsed();
 
   const ResultLog log = readResultLog(opt.log, channels, !opt.quiet);
@@ -264,6 +273,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
   app.add_flag("-q,--quiet", opt.quiet, "No progress and no summary on the terminal (files only)");
   CLI11_PARSE(app, argc, argv);
+  for (const char* name : {"--convergence-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
+    if (app.count(name) > 0) opt.given.insert(name);
   try {
     return run(opt);
   } catch (const std::exception& e) {

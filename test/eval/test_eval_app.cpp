@@ -234,6 +234,12 @@ TEST_F(EvalApp, ChannelsComeFromTheConfig) {
   EXPECT_EQ(s["estimates"]["matched"].as<int>(), 51);
   EXPECT_FALSE(s["convergence"]["converged"].as<bool>());  // 5 cm never below 4 cm
   EXPECT_NEAR(s["convergence"]["threshold_xy"].as<double>(), 0.04, 1e-12);
+  // The command line wins over the config.
+  ASSERT_EQ(runEval("--log " + log_ + " --report " + (dir_ / "r").string() + " --no-plots --config " + config +
+                    " --convergence-xy 0.06"),
+            0)
+      << err_;
+  EXPECT_TRUE(YAML::LoadFile((dir_ / "r" / "summary.yaml").string())["convergence"]["converged"].as<bool>());
 }
 
 TEST_F(EvalApp, AppendsOneCsvLinePerRunForExperimentTables) {
