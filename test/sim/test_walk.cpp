@@ -261,3 +261,77 @@ TEST(Odometry, DriftsByTheConfiguredSlipWithin20Percent) {
 
 }  // namespace
 }  // namespace hmcl::sim
+
+namespace hmcl::sim {
+namespace {
+
+// What a localizer does with the log: torso pose ⊕ URDF chain over the published head joints ⊕
+// beam gives points that lie on the world's surfaces (noise-free sensors here).
+class EndpointSink : public SimSink {
+ public:
+  explicit EndpointSink(const BoxWorld& world)
+      : world_(world), laser_(robot().model->chain(robot().config.torso_link, robot().config.laser_frame)),
+        depth_(robot().model->chain(robot().config.torso_link, robot().config.depth_frame)) {}
+  void groundTruth(int64_t, const TruthSample& truth) override { torso_ = truth.torso; }
+  void jointState(int64_t, const JointSample& joints) override {
+    for (size_t i = 0; i < joints.names.size(); ++i) q_[joints.names[i]] = joints.positions[i];
+  }
+  void imu(int64_t, const ImuSample&) override {}
+  void footContact(int64_t, const ContactSample&) override {}
+  void laserScan(int64_t, const LaserScan& scan) override {
+    const Eigen::Isometry3d sensor = torso_ * laser_.pose(q_);
+    for (size_t i = 0; i < scan.ranges.size(); ++i) {
+      const float r = scan.ranges[i];
+      const double a = scan.angle0 + i * scan.angle_step;
+      if (r <= 0.02f || r >= 5.6f) continue;  // no return: written as (float) max_range or 0
+      worst = std::max(worst, distanceToSurface(sensor * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0)));
+      ++points;
+    }
+  }
+  void depthPoints(int64_t, const std::vector<Eigen::Vector3f>& cloud) override {
+    const Eigen::Isometry3d sensor = torso_ * depth_.pose(q_);
+    for (size_t i = 0; i < cloud.size(); i += 17) {
+      worst = std::max(worst, distanceToSurface(sensor * cloud[i].cast<double>()));
+      ++points;
+    }
+  }
+  double worst = 0.0;
+  int64_t points = 0;
+
+ private:
+  double distanceToSurface(const Eigen::Vector3d& p) const {
+    double best = 1e9;
+    for (const Box& b : world_.boxes()) {
+      const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+      const Eigen::Vector3d d = p - b.center;
+      const Eigen::Vector3d q = Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()).cwiseAbs() - b.half_size;
+      best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
+    }
+    return best;
+  }
+  const BoxWorld& world_;
+  kinematics::KinematicChain laser_, depth_;
+  Eigen::Isometry3d torso_ = Eigen::Isometry3d::Identity();
+  kinematics::JointPositions q_;
+};
+
+TEST(SimLog, SensorEndpointsThroughTheUrdfHeadChainLieOnSurfaces) {
+  const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
+  SimParams p = testing::defaultParams();
+  p.mocap.position_sigma = p.mocap.rotation_sigma_deg = 0.0;
+  p.encoders.sigma_deg = p.encoders.backlash_deg = p.encoders.resolution_deg = 0.0;
+  p.laser.range_sigma = p.laser.range_sigma_per_m = p.laser.dropout_probability = p.laser.max_range_probability = 0.0;
+  p.depth.depth_sigma_per_m2 = p.depth.dropout_probability = 0.0;
+  p.head.yaw_amplitude_deg = 40.0;  // a moving head
+  p.head.yaw_period_s = 3.0;
+  p.head.pitch_amplitude_deg = 10.0;
+  const std::string path = writeTemp("short2.yaml", "path:\n  start: {x: 0.9, y: 2.1}\n  segments:\n    - straight: 0.8\n    - turn: 45\n");
+  Simulation sim(*world, *robot().model, robot().config, testing::planFile(path, *world, p), p, 1);
+  EndpointSink sink(dynamic_cast<const BoxWorld&>(*world));
+  sim.run(sink);
+  EXPECT_GT(sink.points, 50000);
+  EXPECT_LT(sink.worst, 1e-4);  // float ranges and points
+}
+
+}  // namespace
+}  // namespace hmcl::sim
