@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -203,11 +204,13 @@ int run(const Options& opt) {
   if (result.has_odometry) {
     const Eigen::Vector3d t = result.map_from_odom.translation();
     const Eigen::Vector3d rpy = hmcl::eval::rollPitchYaw(Eigen::Quaterniond(result.map_from_odom.rotation()));
-    std::ostringstream how;
-    how << "aligned to map with T_map_odom = GT(t0)*odo(t0)^-1, t0 = utime " << result.alignment_utime
-        << ", T_map_odom xyz rpy = " << t.transpose() << " " << rpy.transpose();
+    char how[320];
+    std::snprintf(how, sizeof how,
+                  "aligned to map with T_map_odom = GT(t0)*odo(t0)^-1, t0 = utime %lld, T_map_odom x y z roll pitch "
+                  "yaw = %.6f %.6f %.6f %.6f %.6f %.6f",
+                  static_cast<long long>(result.alignment_utime), t.x(), t.y(), t.z(), rpy[0], rpy[1], rpy[2]);
     hmcl::eval::writeTum((dir / "odometry.tum").string(), result.odometry_in_map,
-                         {"hmcl-eval: " + channels.odometry + " of " + opt.log + ", torso " + how.str()});
+                         {"hmcl-eval: " + channels.odometry + " of " + opt.log + ", torso " + how});
     info.outputs.push_back("odometry.tum");
   }
 

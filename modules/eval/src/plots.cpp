@@ -337,6 +337,7 @@ std::vector<size_t> pickSnapshots(size_t num_messages, size_t count) {
 std::vector<std::string> writePlots(const std::string& dir_path, const PlotInputs& in) {
   if (!in.result || in.result->rows.empty()) throw EvalError("writePlots: nothing to plot (no matched estimates)");
   const std::filesystem::path dir(dir_path);
+  std::filesystem::remove_all(dir / "gnuplot");  // hmcl-eval's own folder: no stale data from an earlier run
   std::filesystem::create_directories(dir / "gnuplot");
   std::vector<std::string> scripts = {trajectoryPlot(dir, in), errorsPlot(dir, in)};
   if (!in.snapshots.empty()) scripts.push_back(particlesPlot(dir, in));
