@@ -255,6 +255,12 @@ FitParams FitParams::fromConfig(const Config& c) {
   p.loss = loss == "cauchy" ? RobustLoss::Cauchy : loss == "none" ? RobustLoss::None : RobustLoss::Huber;
   p.loss_scale = c.getInRange<double>("loss_scale", 0.1, 100.0, p.loss_scale);
   p.excitation_window = c.getInRange<int>("excitation_window", 1, 100000, p.excitation_window);
+  if (c.has("excitation_dead_band")) {
+    const auto v = c.getVector("excitation_dead_band", 3);
+    p.excitation_dead_band = {v[0], v[1], v[2]};
+    if ((p.excitation_dead_band.array() < 0).any())
+      throw ConfigError(c.file() + ": key '" + c.fullKey("excitation_dead_band") + "': entries must be >= 0");
+  }
   p.min_translation = c.getInRange<double>("min_translation", 0.0, 1e4, p.min_translation);
   p.min_rotation = c.getInRange<double>("min_rotation", 0.0, 1e4, p.min_rotation);
   p.min_singular_value = c.getInRange<double>("min_singular_value", 0.0, 1.0, p.min_singular_value);
@@ -278,7 +284,7 @@ Identifiability checkIdentifiability(const std::vector<Increment>& increments, c
   for (size_t start = 0; start < n; start += window) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (size_t k = start; k < std::min(n, start + window); ++k) sum += increments[k].odometryPlanar();
-    id.coherent_motion += sum.cwiseAbs();
+    id.coherent_motion += (sum.cwiseAbs() - params.excitation_dead_band).cwiseMax(0.0);
   }
   const double threshold[3] = {params.min_translation, params.min_translation, params.min_rotation};
   const char* unit[3] = {"m", "m", "rad"};

@@ -29,9 +29,11 @@ struct FitParams {
   RobustLoss loss = RobustLoss::Cauchy;
   double loss_scale = 2.0;  // on residuals divided by their standard deviation
   // Identifiability: the odometry must move coherently along an input axis for the column of M
-  // that multiplies it to be estimated. Coherent motion sums |Σ u_j| over windows of
-  // `excitation_window` increments, so that the torso's sway back and forth does not count.
+  // that multiplies it to be estimated. Coherent motion sums max(0, |Σ u_j| − dead band) over
+  // windows of `excitation_window` increments, so that the torso's sway back and forth (which
+  // leaves at most a few centimetres per window) does not count as travel.
   int excitation_window = 10;
+  Eigen::Vector3d excitation_dead_band{0.05, 0.05, 0.05};  // [m], [m], [rad] per window
   double min_translation = 0.5;  // [m] coherent travel along x (resp. y)
   double min_rotation = 0.5;     // [rad] coherent turning
   // Columns this collinear (smallest singular value of the column-normalized design) are not
