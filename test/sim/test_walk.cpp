@@ -140,10 +140,10 @@ void checkTouchdowns(bool slip_enabled) {
   }
 }
 
-TEST(Walker, GroundTruthSolesCoincideWithTheFootstepsWithoutSlip) { checkTouchdowns(false); }
-TEST(Walker, GroundTruthSolesAreTheFootstepsPlusSlip) { checkTouchdowns(true); }
+TEST(SimWalker, GroundTruthSolesCoincideWithTheFootstepsWithoutSlip) { checkTouchdowns(false); }
+TEST(SimWalker, GroundTruthSolesAreTheFootstepsPlusSlip) { checkTouchdowns(true); }
 
-TEST(Walker, ClimbsAndDescendsTheStaircase) {
+TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
   const auto world = loadWorldFile(sourcePath("config/worlds/two_level.yaml"));
   const SimParams params = testing::defaultParams();
   const FootstepPlan plan = testing::planFile(sourcePath("config/paths/two_level_stairs.yaml"), *world, params);
@@ -203,7 +203,7 @@ SimParams odometryParams(bool slip) {
   return p;
 }
 
-TEST(Odometry, MatchesGroundTruthWithin1mmPerMetreWithoutSlip) {
+TEST(SimOdometry, MatchesGroundTruthWithin1mmPerMetreWithoutSlip) {
   const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
   const SimParams params = odometryParams(false);
   FootstepPlan plan = testing::planFile(sourcePath("config/paths/office_5m.yaml"), *world, params);
@@ -227,7 +227,7 @@ TEST(Odometry, MatchesGroundTruthWithin1mmPerMetreWithoutSlip) {
   std::printf("no slip: final odometry error %.3e m over %.2f m (worst %.3e m)\n", final_error, length, worst);
 }
 
-TEST(Odometry, DriftsByTheConfiguredSlipWithin20Percent) {
+TEST(SimOdometry, DriftsByTheConfiguredSlipWithin20Percent) {
   const auto world = loadWorldFile(sourcePath("config/worlds/large_floor.yaml"));
   const SimParams params = odometryParams(true);
   const std::string path = writeTemp("straight5.yaml", "path:\n  start: {x: 2.0, y: 8.0}\n  segments:\n    - straight: 5.0\n");

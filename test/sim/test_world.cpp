@@ -43,7 +43,7 @@ Eigen::Isometry3d poseAt(double x, double y, double z, double yaw) {
   return p;
 }
 
-TEST(World, BvhRayCastingEqualsBruteForceOverAllBoxes) {
+TEST(SimWorld, BvhRayCastingEqualsBruteForceOverAllBoxes) {
   const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
   const auto& boxes = dynamic_cast<const BoxWorld&>(*world).boxes();
   std::mt19937_64 rng(7);
@@ -66,7 +66,7 @@ TEST(World, BvhRayCastingEqualsBruteForceOverAllBoxes) {
   EXPECT_GT(hits, 2000);  // walls and floor (no ceiling): most rays hit something
 }
 
-TEST(World, StaircaseStepsHaveTheConfiguredRiseAndRun) {
+TEST(SimWorld, StaircaseStepsHaveTheConfiguredRiseAndRun) {
   const auto world = loadWorldFile(sourcePath("config/worlds/two_level.yaml"));
   // Step i (1..8) spans x in [2.0 + (i-1)·0.14, 2.0 + i·0.14], top at i·0.04.
   for (int i = 1; i <= 8; ++i) {
@@ -79,7 +79,7 @@ TEST(World, StaircaseStepsHaveTheConfiguredRiseAndRun) {
   EXPECT_NEAR(*world->groundHeight(5.0, 2.5, 1.0), 0.32, 1e-9);
 }
 
-TEST(Laser, MeasuresTheKnownWallDistancesWithinNoise) {
+TEST(SimLaser, MeasuresTheKnownWallDistancesWithinNoise) {
   const auto room = knownRoom();
   LaserParams p;  // defaults: 683 beams over 240 deg, sigma 1 cm + 0.5 %/m, 1 % dropouts
   Rng rng(3);
@@ -119,7 +119,7 @@ TEST(Laser, MeasuresTheKnownWallDistancesWithinNoise) {
   }
 }
 
-TEST(Laser, BeyondMaxRangeGivesMaxRangeAndTooCloseGivesNoReturn) {
+TEST(SimLaser, BeyondMaxRangeGivesMaxRangeAndTooCloseGivesNoReturn) {
   const auto room = knownRoom();
   LaserParams p;
   p.dropout_probability = 0;
@@ -146,7 +146,7 @@ double distanceToNearestBoxSurface(const BoxWorld& world, const Eigen::Vector3d&
   return best;
 }
 
-TEST(Depth, PointsLieOnTheSurfaces) {
+TEST(SimDepth, PointsLieOnTheSurfaces) {
   const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
   const auto& boxes = dynamic_cast<const BoxWorld&>(*world);
   // Camera at head height near the table, looking at it and the far wall, slightly down.
@@ -175,7 +175,7 @@ TEST(Depth, PointsLieOnTheSurfaces) {
   }
 }
 
-TEST(Maps, OctoMapAndCloudCoverEverySurfaceSample) {
+TEST(SimMaps, OctoMapAndCloudCoverEverySurfaceSample) {
   const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
   const double resolution = 0.05;
   const auto tree = buildOctoMap(*world, resolution);
@@ -227,7 +227,7 @@ TEST(Maps, OctoMapAndCloudCoverEverySurfaceSample) {
   }
 }
 
-TEST(Maps, ExistingOctoMapWorldCastsRaysOnItsVoxels) {
+TEST(SimMaps, ExistingOctoMapWorldCastsRaysOnItsVoxels) {
   const std::string bt = std::string(HMCL_SHARED_DATA_DIR) + "/maps/geb079.bt";
   if (!std::filesystem::exists(bt)) GTEST_SKIP() << "third-party map " << bt << " not present";
   const auto world = loadWorldFile(sourcePath("config/worlds/geb079.yaml"));
@@ -251,7 +251,7 @@ TEST(Maps, ExistingOctoMapWorldCastsRaysOnItsVoxels) {
   EXPECT_NEAR(*world->groundHeight(-4.0, -0.6, 0.5), 0.0, 1e-9);  // the configured floor plane
 }
 
-TEST(Config, ErrorsNameTheFileAndKey) {
+TEST(SimConfig, ErrorsNameTheFileAndKey) {
   const std::string bad = writeTemp("bad_world.yaml", R"(
 world:
   name: bad
