@@ -193,7 +193,10 @@ void goTo(Planner& planner, const GaitParams& g, double x, double y, const std::
 bool legIsFree(const World& world, const Pose2& w, double z, double length, double clearance) {
   const double c = std::cos(w.yaw), s = std::sin(w.yaw);
   const Eigen::Vector3d dir(c, s, 0.0);
-  for (double lateral : {-clearance, 0.0, clearance}) {
+  // Rays 4 cm apart across the body width, so that thin obstacles (table legs) are not missed.
+  const int n = std::max(1, static_cast<int>(std::ceil(clearance / 0.04)));
+  for (int i = -n; i <= n; ++i) {
+    const double lateral = clearance * i / n;
     for (double h : {0.03, 0.3, 0.6}) {
       const Eigen::Vector3d o(w.x - s * lateral, w.y + c * lateral, z + h);
       if (world.castRay(o, dir, length + clearance) != kNoHit) return false;
