@@ -269,4 +269,112 @@ TEST_F(LocalizeSim, UnknownModelNameIsAClearError) {
   EXPECT_THAT(r.output, ::testing::HasSubstr("key 'localization.model': 'raycast' is not one of: endpoint, raycasting"));
 }
 
+// Copies a log, letting `edit` change, drop (return false) or keep each event.
+template <class Edit>
+void editLog(const std::string& in, const std::string& out, Edit edit) {
+  hmcl::LogReader reader(in);
+  hmcl::LogWriter writer(out);
+  while (const auto* e = reader.next()) {
+    std::vector<uint8_t> data(static_cast<const uint8_t*>(e->data), static_cast<const uint8_t*>(e->data) + e->datalen);
+    int64_t t = e->timestamp;
+    if (edit(e->channel, t, data)) writer.writeRaw(e->channel, t, data.data(), static_cast<int>(data.size()));
+  }
+}
+
+template <class Msg, class F>
+void modify(std::vector<uint8_t>& data, F f) {
+  Msg m{};
+  m.decode(data.data(), 0, static_cast<int>(data.size()));
+  f(m);
+  data.resize(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(data.data(), 0, static_cast<int>(data.size()));
+}
+
+std::vector<hmcl::pose_cov_t> estimates(const std::string& log) { return hmcl::readChannel<hmcl::pose_cov_t>(log, "POSE_ESTIMATE"); }
+
+TEST_F(LocalizeSim, ScansDelayedPastLaterOdometryGiveTheSameEstimates) {
+  // Every scan is written after the next few odometry messages (as a slow network would deliver
+  // it): the filter assembles by utime, so nothing changes.
+  const std::string in = odoLog("office_5m"), shuffled = (dir_ / "shuffled.lcmlog").string();
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> held;
+  {
+    hmcl::LogReader reader(in);
+    hmcl::LogWriter writer(shuffled);
+    int odometry_since_scan = 0;
+    while (const auto* e = reader.next()) {
+      std::vector<uint8_t> data(static_cast<const uint8_t*>(e->data), static_cast<const uint8_t*>(e->data) + e->datalen);
+      if (e->channel == "SCAN") {
+        held.emplace_back(e->channel, data);
+        odometry_since_scan = 0;
+        continue;
+      }
+      writer.writeRaw(e->channel, e->timestamp, data.data(), static_cast<int>(data.size()));
+      if (e->channel == "ODOMETRY" && ++odometry_since_scan == 3) {
+        for (auto& h : held) writer.writeRaw(h.first, e->timestamp, h.second.data(), static_cast<int>(h.second.size()));
+        held.clear();
+      }
+    }
+  }
+  const std::string init = "--initial-pose " + initialPoseArg(in);
+  const std::string a = (dir_ / "ordered_result.lcmlog").string(), b = (dir_ / "shuffled_result.lcmlog").string();
+  ASSERT_EQ(localize("nao_laser_endpoint.yaml", in, a, init).rc, 0);
+  ASSERT_EQ(localize("nao_laser_endpoint.yaml", shuffled, b, init).rc, 0);
+  const auto pa = estimates(a), pb = estimates(b);
+  ASSERT_EQ(pa.size(), pb.size());
+  ASSERT_GT(pa.size(), 80u);
+  for (size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa[i].utime, pb[i].utime);
+    ASSERT_EQ(pa[i].pos[0], pb[i].pos[0]) << i;
+  }
+}
+
+TEST_F(LocalizeSim, SensorDropoutOf10sIsBridgedByOdometry) {
+  const std::string in = (dir_ / "dropout.lcmlog").string(), out = (dir_ / "dropout_result.lcmlog").string();
+  int64_t t0 = -1;
+  int dropped = 0;
+  editLog(odoLog("office_5m"), in, [&](const std::string& channel, int64_t& t, std::vector<uint8_t>&) {
+    if (t0 < 0) t0 = t;
+    const bool drop = channel == "SCAN" && t - t0 > 15000000 && t - t0 < 25000000;
+    dropped += drop;
+    return !drop;
+  });
+  EXPECT_GT(dropped, 90);
+  const Cmd r = localize("nao_laser.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e = evaluate(out);
+  EXPECT_LT(e.max_xy, 0.15);  // about 1 m on drifting odometry alone
+  EXPECT_LT(e.final_xy, 0.05);
+}
+
+TEST_F(LocalizeSim, NaNRangesAreIgnored) {
+  const std::string in = (dir_ / "nan.lcmlog").string(), out = (dir_ / "nan_result.lcmlog").string();
+  editLog(odoLog("office_5m"), in, [&](const std::string& channel, int64_t&, std::vector<uint8_t>& data) {
+    if (channel == "SCAN")
+      modify<hmcl::planar_lidar_t>(data, [](hmcl::planar_lidar_t& m) {
+        for (size_t k = 0; k < m.ranges.size(); k += 3) m.ranges[k] = NAN;  // a third of every scan
+      });
+    return true;
+  });
+  const Cmd r = localize("nao_laser.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e = evaluate(out);
+  EXPECT_GT(e.estimates, 80u);
+  EXPECT_LT(e.max_xy, 0.05);
+}
+
+TEST_F(LocalizeSim, OdometryJumpIsReported) {
+  const std::string in = (dir_ / "jump.lcmlog").string(), out = (dir_ / "jump_result.lcmlog").string();
+  int64_t t0 = -1;
+  editLog(odoLog("office_5m"), in, [&](const std::string& channel, int64_t& t, std::vector<uint8_t>& data) {
+    if (t0 < 0) t0 = t;
+    if (channel == "ODOMETRY" && t - t0 > 20000000)
+      modify<hmcl::odometry_t>(data, [](hmcl::odometry_t& m) { m.pos[0] += 1.0; });  // a 1 m glitch, then offset
+    return true;
+  });
+  const Cmd r = localize("nao_laser_endpoint.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_THAT(r.output, ::testing::HasSubstr("1 odometry jumps"));
+  EXPECT_THAT(r.output, ::testing::HasSubstr("warning: odometry jump beyond filter.max_odometry_jump"));
+}
+
 }  // namespace
