@@ -2,10 +2,10 @@
 // when present (else the synthetic room). One core. Prints ns per particle-beam / per ray and the
 // ratios to the anchors of issue 5 (from CPU time, the machine being shared). Runs in well
 // under 2 minutes.
+#include "../observation/synthetic_world.hpp"
 #include "hmcl/map/distance_field.hpp"
 #include "hmcl/map/occupancy_grid.hpp"
 #include "hmcl/observation/observation.hpp"
-#include "../observation/synthetic_world.hpp"
 
 #include <benchmark/benchmark.h>
 #include <mrpt/maps/CSimplePointsMap.h>
@@ -39,7 +39,7 @@ struct Inputs {
   std::shared_ptr<const octomap::OcTree> octree;
   pcl::KdTreeFLANN<pcl::PointXYZ> pcl_tree;
   mrpt::maps::CSimplePointsMap mrpt_points;
-  observation::Beams beams;                        // kBeams beams of one scan at the true pose
+  observation::Beams beams;                         // kBeams beams of one scan at the true pose
   std::vector<Eigen::Isometry3f> tracking, global;  // kParticles sensor poses each
   std::vector<Eigen::Vector3f> ray_origins, ray_directions;
   double mean_ray_hit_range = 0;
@@ -91,11 +91,14 @@ Inputs& inputs() {
     Eigen::Isometry3f truth = Eigen::Isometry3f::Identity();
     size_t best_hits = 0;
     for (size_t i = 0; i < std::min<size_t>(cells.size(), 200); ++i) {
-      const Eigen::Isometry3f pose = pose6(float(cells[i].x()), float(cells[i].y()), float(cells[i].z() + 0.5), 0, 0, 1.0f);
+      const Eigen::Isometry3f pose =
+          pose6(float(cells[i].x()), float(cells[i].y()), float(cells[i].z() + 0.5), 0, 0, 1.0f);
       std::vector<float> ranges;
       for (int k = 0; k < 1081; ++k) {
         const float a = -2.356f + k * 0.004363f;
-        ranges.push_back(grid.castRay(pose.translation(), pose.linear() * Eigen::Vector3f(std::cos(a), std::sin(a), 0), kMaxRange).range);
+        ranges.push_back(
+            grid.castRay(pose.translation(), pose.linear() * Eigen::Vector3f(std::cos(a), std::sin(a), 0), kMaxRange)
+                .range);
       }
       observation::Beams beams = observation::beamsFromPlanarScan(ranges, -2.356f, 0.004363f, filter);
       if (beams.size() > best_hits) best_hits = beams.size(), in.beams = beams, truth = pose;
@@ -103,7 +106,8 @@ Inputs& inputs() {
     }
     std::normal_distribution<float> n(0, 1);
     for (int i = 0; i < kParticles; ++i) {  // tracking: a cloud of ~10 cm, ~3 degrees
-      in.tracking.push_back(truth * pose6(0.1f * n(rng), 0.1f * n(rng), 0.01f * n(rng), 0.01f * n(rng), 0.01f * n(rng), 0.05f * n(rng)));
+      in.tracking.push_back(
+          truth * pose6(0.1f * n(rng), 0.1f * n(rng), 0.01f * n(rng), 0.01f * n(rng), 0.01f * n(rng), 0.05f * n(rng)));
     }
     std::uniform_real_distribution<float> yaw(-float(M_PI), float(M_PI));
     for (int i = 0; i < kParticles; ++i) {  // global: uniform over the standable cells
@@ -197,7 +201,8 @@ void BM_OctomapCastRay(benchmark::State& state) {
       octomap::point3d end;
       const auto& o = in.ray_origins[i];
       const auto& d = in.ray_directions[i];
-      sum += in.octree->castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end, true, kMaxRange);
+      sum += in.octree->castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end, true,
+                                kMaxRange);
     }
     benchmark::DoNotOptimize(sum);
   }
@@ -209,7 +214,8 @@ void BM_HmclCastRay(benchmark::State& state) {
   const map::OccupancyGrid& grid = in.raycast->grid();
   for (auto _ : state) {
     double sum = 0;
-    for (size_t i = 0; i < in.ray_origins.size(); ++i) sum += grid.castRay(in.ray_origins[i], in.ray_directions[i], kMaxRange).range;
+    for (size_t i = 0; i < in.ray_origins.size(); ++i)
+      sum += grid.castRay(in.ray_origins[i], in.ray_directions[i], kMaxRange).range;
     benchmark::DoNotOptimize(sum);
   }
   state.counters["items"] = double(in.ray_origins.size());
@@ -254,8 +260,14 @@ void BM_LargeBuildingField(benchmark::State& state) {
 
 BENCHMARK(BM_PclKdTree)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 BENCHMARK(BM_MrptNanoflann)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
-BENCHMARK(BM_HmclEndpoint)->ArgNames({"global", "sparse"})->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})
-    ->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+BENCHMARK(BM_HmclEndpoint)
+    ->ArgNames({"global", "sparse"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(0.5);
 BENCHMARK(BM_OctomapCastRay)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 BENCHMARK(BM_HmclCastRay)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(BM_HmclRaycastModel)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(0.5);
@@ -285,10 +297,12 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const auto start = std::chrono::steady_clock::now();
   Inputs& in = inputs();
-  std::printf("map %s: %zu occupied cells at %.2f m; distance field (1 m) %s %.1f MiB built in %.2f s, block-sparse %.1f MiB in %.2f s (1 thread)\n",
-              in.map_name.c_str(), in.map->occupiedPoints().size(), in.map->resolution(),
-              in.dense_field->isDense() ? "dense" : "sparse", in.dense_field->memoryBytes() / 1048576.0, in.field_build_s,
-              in.sparse_field->memoryBytes() / 1048576.0, in.sparse_build_s);
+  std::printf(
+      "map %s: %zu occupied cells at %.2f m; distance field (1 m) %s %.1f MiB built in %.2f s, block-sparse %.1f MiB "
+      "in %.2f s (1 thread)\n",
+      in.map_name.c_str(), in.map->occupiedPoints().size(), in.map->resolution(),
+      in.dense_field->isDense() ? "dense" : "sparse", in.dense_field->memoryBytes() / 1048576.0, in.field_build_s,
+      in.sparse_field->memoryBytes() / 1048576.0, in.sparse_build_s);
   std::printf("scan: %zu beams; rays: %zu, %.1f m max range, mean hit range %.2f m\n", in.beams.size(),
               in.ray_origins.size(), kMaxRange, in.mean_ray_hit_range);
   SummaryReporter reporter;
@@ -299,28 +313,33 @@ int main(int argc, char** argv) {
   };
   const double pcl = ns("BM_PclKdTree/global:0"), nano = ns("BM_MrptNanoflann/global:0");
   const double track = ns("BM_HmclEndpoint/global:0/sparse:0"), glob = ns("BM_HmclEndpoint/global:1/sparse:0");
-  const double track_sparse = ns("BM_HmclEndpoint/global:0/sparse:1"), glob_sparse = ns("BM_HmclEndpoint/global:1/sparse:1");
+  const double track_sparse = ns("BM_HmclEndpoint/global:0/sparse:1"),
+               glob_sparse = ns("BM_HmclEndpoint/global:1/sparse:1");
   const double octo = ns("BM_OctomapCastRay"), dda = ns("BM_HmclCastRay");
   std::printf("\n=== summary (one core) ===\n");
   std::printf("endpoint, ns per particle-beam incl. 6D transform:\n");
   std::printf("  PCL KdTreeFLANN query   %8.1f ns   (issue anchor ~890 ns)\n", pcl);
   std::printf("  MRPT nanoflann query    %8.1f ns   (issue anchor ~480 ns)\n", nano);
-  std::printf("  hmcl field, tracking    %8.2f ns   target <= 5 ns: %s; %.0fx faster than PCL, %.0fx than nanoflann\n", track,
-              track <= 5 ? "MET" : "MISSED", pcl / track, nano / track);
+  std::printf("  hmcl field, tracking    %8.2f ns   target <= 5 ns: %s; %.0fx faster than PCL, %.0fx than nanoflann\n",
+              track, track <= 5 ? "MET" : "MISSED", pcl / track, nano / track);
   std::printf("  hmcl field, global      %8.2f ns   (spread-out particles)\n", glob);
   std::printf("  hmcl sparse field       %8.2f ns tracking, %.2f ns global\n", track_sparse, glob_sparse);
-  std::printf("  vs beluga 2D likelihood field 6.2-6.6 ns: %.2fx; vs MRPT CMonteCarloLocalization3D 190 ns: %.0fx; "
-              "vs dense grid anchor 12-19 ns: %.1fx\n", 6.4 / track, 190 / track, 15.5 / track);
-  std::printf("  1000 particles x %zu beams: %.3f ms tracking (target <= 0.5 ms: %s), %.3f ms global\n", in.beams.size(),
-              reporter.ms_per_iteration["BM_HmclEndpoint/global:0/sparse:0"],
+  std::printf(
+      "  vs beluga 2D likelihood field 6.2-6.6 ns: %.2fx; vs MRPT CMonteCarloLocalization3D 190 ns: %.0fx; "
+      "vs dense grid anchor 12-19 ns: %.1fx\n",
+      6.4 / track, 190 / track, 15.5 / track);
+  std::printf("  1000 particles x %zu beams: %.3f ms tracking (target <= 0.5 ms: %s), %.3f ms global\n",
+              in.beams.size(), reporter.ms_per_iteration["BM_HmclEndpoint/global:0/sparse:0"],
               reporter.ms_per_iteration["BM_HmclEndpoint/global:0/sparse:0"] <= 0.5 ? "MET" : "MISSED",
               reporter.ms_per_iteration["BM_HmclEndpoint/global:1/sparse:0"]);
   std::printf("ray casting, ns per ray (%.1f m max range, mean hit range %.2f m):\n", kMaxRange, in.mean_ray_hit_range);
   std::printf("  octomap OcTree::castRay %8.1f ns   (issue anchor 1800-2400 ns)\n", octo);
   std::printf("  hmcl DDA                %8.1f ns   target <= 100 ns: %s; %.1fx faster than castRay\n", dda,
               dda <= 100 ? "MET" : "MISSED", octo / dda);
-  std::printf("  hmcl beam model         %8.1f ns per particle-beam tracking, %.1f global (vs beluga beam model 344 ns: %.1fx)\n",
-              ns("BM_HmclRaycastModel/global:0"), ns("BM_HmclRaycastModel/global:1"), 344 / ns("BM_HmclRaycastModel/global:0"));
+  std::printf(
+      "  hmcl beam model         %8.1f ns per particle-beam tracking, %.1f global (vs beluga beam model 344 ns: "
+      "%.1fx)\n",
+      ns("BM_HmclRaycastModel/global:0"), ns("BM_HmclRaycastModel/global:1"), 344 / ns("BM_HmclRaycastModel/global:0"));
   std::printf("total benchmark time %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   benchmark::Shutdown();

@@ -12,8 +12,8 @@
 #include <pcl/point_types.h>
 
 #include <filesystem>
-#include <iostream>
 #include <fstream>
+#include <iostream>
 #include <random>
 
 namespace {
@@ -27,12 +27,11 @@ using ::testing::HasSubstr;
 
 const std::string kGeb079 = std::string(HMCL_SHARED_DATA_DIR) + "/maps/geb079.bt";
 
-class TempDir : public ::testing::Test {
+class MapFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hmcl_map_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = std::filesystem::temp_directory_path() / ("hmcl_map_test_" + std::to_string(::getpid()) + "_" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -80,7 +79,7 @@ TEST(OccupancyMapTest, LoadsRealOctoMap) {
   EXPECT_TRUE(map.bounds().contains(map.occupiedPoints().front().cast<double>()));
 }
 
-TEST_F(TempDir, PointCloudFilesAreVoxelized) {
+TEST_F(MapFileTest, PointCloudFilesAreVoxelized) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   cloud.push_back(pcl::PointXYZ(0.01f, 0.01f, 0.01f));
   cloud.push_back(pcl::PointXYZ(0.02f, 0.03f, 0.04f));  // same 5 cm cell
@@ -99,7 +98,7 @@ TEST_F(TempDir, PointCloudFilesAreVoxelized) {
   }
 }
 
-TEST_F(TempDir, OtFilesAndOcTreeRoundTrip) {
+TEST_F(MapFileTest, OtFilesAndOcTreeRoundTrip) {
   const OccupancyMap map = OccupancyMap::fromPoints({{0.1f, 0.2f, 0.3f}, {-1.f, 2.f, 0.f}}, 0.1);
   std::shared_ptr<octomap::OcTree> tree = map.toOcTree();
   ASSERT_TRUE(tree->write(path("m.ot")));
@@ -111,14 +110,17 @@ TEST_F(TempDir, OtFilesAndOcTreeRoundTrip) {
   }
 }
 
-TEST_F(TempDir, BadFilesGiveClearErrors) {
+TEST_F(MapFileTest, BadFilesGiveClearErrors) {
   EXPECT_EQ(loadError(path("none.bt")), path("none.bt") + ": map file not found");
   EXPECT_EQ(loadError(write("empty.bt", "")), path("empty.bt") + ": map file is empty (0 bytes)");
-  EXPECT_THAT(loadError(write("text.bt", "hello world\n")), HasSubstr(path("text.bt") + ": not an OctoMap binary (.bt) file"));
+  EXPECT_THAT(loadError(write("text.bt", "hello world\n")),
+              HasSubstr(path("text.bt") + ": not an OctoMap binary (.bt) file"));
   EXPECT_THAT(loadError(write("bad.ot", "garbage\n")), HasSubstr(path("bad.ot") + ": not an OctoMap (.ot) file"));
   EXPECT_THAT(loadError(write("m.xyz", "1 2 3\n")), HasSubstr("unknown map file extension '.xyz'"));
-  EXPECT_THAT(loadError(write("bad.pcd", "this is not a pcd\n")), HasSubstr(path("bad.pcd") + ": corrupt or unreadable pcd"));
-  EXPECT_EQ(loadError(write("bad.ply", "solid cube\n")), path("bad.ply") + ": not a PLY file (first line is not 'ply')");
+  EXPECT_THAT(loadError(write("bad.pcd", "this is not a pcd\n")),
+              HasSubstr(path("bad.pcd") + ": corrupt or unreadable pcd"));
+  EXPECT_EQ(loadError(write("bad.ply", "solid cube\n")),
+            path("bad.ply") + ": not a PLY file (first line is not 'ply')");
   EXPECT_EQ(loadError(dir_.string() + "/"), dir_.string() + "/: is a directory, not a map file");
   // A .bt with a valid header but no body / a truncated body.
   EXPECT_THAT(loadError(write("trunc.bt", "# Octomap OcTree binary file\nid OcTree\nsize 10\nres 0.1\ndata\n")),
@@ -164,7 +166,8 @@ void expectFieldMatchesKdTree(const OccupancyMap& map, const DistanceField& fiel
     within_half_voxel += std::abs(field.distance(p) - exact) <= 0.5 * res;
     // At the cell centre the field is the exact KD-tree distance up to quantization.
     const Eigen::Vector3f centre = field.geometry().centre(field.geometry().cellOf(p));
-    max_centre_error = std::max(max_centre_error, double(std::abs(field.codeDistance(code) - field.exactDistance(centre))));
+    max_centre_error =
+        std::max(max_centre_error, double(std::abs(field.codeDistance(code) - field.exactDistance(centre))));
   }
   EXPECT_GT(valued, samples / 10);
   EXPECT_LE(max_centre_error, field.quantum() / 2 + 1e-5);
@@ -191,7 +194,8 @@ TEST(DistanceFieldTest, SparseFieldEqualsDenseField) {
   const Eigen::AlignedBox3d box = geb079().bounds();
   std::uniform_real_distribution<float> u(0, 1);
   for (int i = 0; i < 50000; ++i) {
-    const Eigen::Vector3f p = (box.min() + (box.sizes().array() * Eigen::Array3d(u(rng), u(rng), u(rng))).matrix()).cast<float>();
+    const Eigen::Vector3f p =
+        (box.min() + (box.sizes().array() * Eigen::Array3d(u(rng), u(rng), u(rng))).matrix()).cast<float>();
     ASSERT_EQ(sparse.code(p), dense.code(p)) << p.transpose();
   }
   expectFieldMatchesKdTree(geb079(), sparse, 5000);
@@ -214,10 +218,13 @@ TEST(DistanceFieldTest, InsideAnObstacleIsDistanceZero) {
   EXPECT_DOUBLE_EQ(sum, 0 + field.code(Eigen::Vector3f(0.35f, 0.15f, 0.15f)) + 255);
 }
 
-TEST(OccupancyGridTest, CasterAgreesWithOctoMapCastRay) {
+class CasterTest : public ::testing::TestWithParam<bool> {};
+
+// Per-cell skipping (default) and the 4x4x4-brick skipping used for very large grids.
+TEST_P(CasterTest, AgreesWithOctoMapCastRay) {
   SKIP_WITHOUT_GEB079();
   const OccupancyMap& map = geb079();
-  const OccupancyGrid grid(map);
+  const OccupancyGrid grid(map, 1, GetParam() ? 0 : int64_t(1) << 28);
   const octomap::OcTree& tree = *map.sourceOcTree();
   std::mt19937 rng(3);
   const Eigen::AlignedBox3d box = map.bounds();
@@ -259,9 +266,9 @@ TEST(OccupancyGridTest, CasterAgreesWithOctoMapCastRay) {
             << " hits)\n";
 }
 
-TEST(OccupancyGridTest, AxisAlignedAndDegenerateRays) {
+TEST_P(CasterTest, AxisAlignedAndDegenerateRays) {
   const OccupancyMap map = OccupancyMap::fromPoints({{1.05f, 0.05f, 0.05f}, {0.05f, 0.05f, 2.05f}}, 0.1);
-  const OccupancyGrid grid(map);
+  const OccupancyGrid grid(map, 1, GetParam() ? 0 : int64_t(1) << 28);
   const auto hit = grid.castRay({0.05f, 0.05f, 0.05f}, {1, 0, 0}, 5.f);
   EXPECT_TRUE(hit.hit);
   EXPECT_NEAR(hit.range, 0.95f, 1e-5);
@@ -269,6 +276,7 @@ TEST(OccupancyGridTest, AxisAlignedAndDegenerateRays) {
   EXPECT_FALSE(grid.castRay({0.05f, 0.05f, 0.05f}, {0, 0, 1}, 1.5f).hit);
   EXPECT_FLOAT_EQ(grid.castRay({0.05f, 0.05f, 0.05f}, {0, 1, 0}, 5.f).range, 5.f);
   EXPECT_FALSE(grid.castRay({0.05f, 0.05f, 0.05f}, {-1, 0, 0}, 5.f).hit);
+  EXPECT_FALSE(grid.castRay({std::nanf(""), 0.05f, 0.05f}, {1, 0, 0}, 5.f).hit);
   // From outside the grid, towards it.
   const auto outside = grid.castRay({-3.05f, 0.05f, 0.05f}, {1, 0, 0}, 5.f);
   EXPECT_TRUE(outside.hit);
@@ -276,5 +284,8 @@ TEST(OccupancyGridTest, AxisAlignedAndDegenerateRays) {
   // Starting inside an occupied cell.
   EXPECT_FLOAT_EQ(grid.castRay({1.04f, 0.05f, 0.05f}, {0, 1, 0}, 5.f).range, 0.f);
 }
+
+INSTANTIATE_TEST_SUITE_P(SkipLevels, CasterTest, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "Bricks" : "Cells"; });
 
 }  // namespace

@@ -23,10 +23,10 @@ struct BoxWorld {
     w.boxes.emplace_back(Eigen::Vector3f(6.f, -0.05f, 0.f), Eigen::Vector3f(6.05f, 5.05f, 2.5f));       // wall x=6
     w.boxes.emplace_back(Eigen::Vector3f(-0.05f, -0.05f, 0.f), Eigen::Vector3f(6.05f, 0.f, 2.5f));      // wall y=0
     w.boxes.emplace_back(Eigen::Vector3f(-0.05f, 5.f, 0.f), Eigen::Vector3f(6.05f, 5.05f, 2.5f));       // wall y=5
-    w.boxes.emplace_back(Eigen::Vector3f(1.0f, 3.2f, 0.f), Eigen::Vector3f(2.2f, 4.0f, 0.75f));      // table
-    w.boxes.emplace_back(Eigen::Vector3f(4.3f, 0.6f, 0.f), Eigen::Vector3f(4.8f, 1.1f, 1.2f));       // cabinet
-    w.boxes.emplace_back(Eigen::Vector3f(3.4f, 3.5f, 0.f), Eigen::Vector3f(3.7f, 3.8f, 0.45f));      // box
-    w.boxes.emplace_back(Eigen::Vector3f(0.f, 1.8f, 0.f), Eigen::Vector3f(0.5f, 2.6f, 1.8f));        // shelf
+    w.boxes.emplace_back(Eigen::Vector3f(1.0f, 3.2f, 0.f), Eigen::Vector3f(2.2f, 4.0f, 0.75f));         // table
+    w.boxes.emplace_back(Eigen::Vector3f(4.3f, 0.6f, 0.f), Eigen::Vector3f(4.8f, 1.1f, 1.2f));          // cabinet
+    w.boxes.emplace_back(Eigen::Vector3f(3.4f, 3.5f, 0.f), Eigen::Vector3f(3.7f, 3.8f, 0.45f));         // box
+    w.boxes.emplace_back(Eigen::Vector3f(0.f, 1.8f, 0.f), Eigen::Vector3f(0.5f, 2.6f, 1.8f));           // shelf
     // Surfaces off the cell boundaries of any grid used in tests, as in real maps.
     for (auto& b : w.boxes) b.translate(Eigen::Vector3f(0.0131f, 0.0217f, 0.0113f));
     return w;

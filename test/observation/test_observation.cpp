@@ -62,7 +62,7 @@ TEST(BeamsTest, PointCloudsVoxelGridAndSubsampling) {
   BeamFilter filter;
   filter.min_range = 0.2f, filter.max_range = 5.f, filter.voxel_size = 0.1f;
   std::vector<Eigen::Vector3f> points = {{1.01f, 0.01f, 0.01f}, {1.03f, 0.05f, 0.07f}, {1.09f, 0.09f, 0.03f},
-                                         {2.05f, 0.f, 0.f},     {std::nanf(""), 0, 0},  {0.1f, 0.f, 0.f},
+                                         {2.05f, 0.f, 0.f},     {std::nanf(""), 0, 0}, {0.1f, 0.f, 0.f},
                                          {9.f, 0.f, 0.f}};
   Beams b = beamsFromPoints(points, filter);
   ASSERT_EQ(b.size(), 2u);
@@ -87,7 +87,8 @@ TEST(BeamsTest, FilterFromConfig) {
   EXPECT_THROW(BeamFilter::fromConfig(hmcl::Config::fromString("every_kth: 0\n")), hmcl::ConfigError);
   EXPECT_THROW(EndpointParams::fromConfig(hmcl::Config::fromString("endpoint: {sigma: 0.5, max_distance: 1.0}\n")),
                hmcl::ConfigError);
-  const auto p = EndpointParams::fromConfig(hmcl::Config::fromString("endpoint: {sigma: 0.1, z_hit: 0.8, z_rand: 0.2}\n"));
+  const auto p =
+      EndpointParams::fromConfig(hmcl::Config::fromString("endpoint: {sigma: 0.1, z_hit: 0.8, z_rand: 0.2}\n"));
   EXPECT_DOUBLE_EQ(p.sigma, 0.1);
   EXPECT_DOUBLE_EQ(p.z_rand, 0.2);
   const auto r = RaycastParams::fromConfig(hmcl::Config::fromString("sigma_hit: 0.1\nz_short: 0\n"));
@@ -105,16 +106,15 @@ class RoomTest : public ::testing::Test {
     endpoint_ = new EndpointModel(*map_, EndpointParams{});
     raycast_ = new RaycastModel(*map_, RaycastParams{});
   }
-  static void TearDownTestSuite() {
-    delete raycast_, delete endpoint_, delete map_, delete world_;
-  }
+  static void TearDownTestSuite() { delete raycast_, delete endpoint_, delete map_, delete world_; }
 
   // Simulated sensor readings: exact ranges to the boxes, inf where nothing is hit in range.
   static std::vector<float> laserScan(const Eigen::Isometry3f& sensor, int n, float rad0, float radstep) {
     std::vector<float> ranges;
     for (int i = 0; i < n; ++i) {
       const float a = rad0 + float(i) * radstep;
-      const float r = world_->range(sensor.translation(), sensor.linear() * Eigen::Vector3f(std::cos(a), std::sin(a), 0));
+      const float r =
+          world_->range(sensor.translation(), sensor.linear() * Eigen::Vector3f(std::cos(a), std::sin(a), 0));
       ranges.push_back(r < kMaxRange ? r : std::numeric_limits<float>::infinity());
     }
     return ranges;
@@ -123,8 +123,9 @@ class RoomTest : public ::testing::Test {
     std::vector<Eigen::Vector3f> points;
     for (int v = 0; v < h; ++v)
       for (int u = 0; u < w; ++u) {  // x forward, 58 x 45 degree field of view
-        const Eigen::Vector3f d = Eigen::Vector3f(1.f, std::tan(0.5f) * (2.f * u / (w - 1) - 1),
-                                                  std::tan(0.39f) * (2.f * v / (h - 1) - 1)).normalized();
+        const Eigen::Vector3f d =
+            Eigen::Vector3f(1.f, std::tan(0.5f) * (2.f * u / (w - 1) - 1), std::tan(0.39f) * (2.f * v / (h - 1) - 1))
+                .normalized();
         const float r = world_->range(sensor.translation(), sensor.linear() * d);
         points.push_back(r < kMaxRange ? Eigen::Vector3f(r * d) : Eigen::Vector3f::Constant(std::nanf("")));
       }
@@ -232,7 +233,8 @@ TEST_F(RoomTest, EndpointInsideObstacleGetsBestLikelihood) {
 
 TEST_F(RoomTest, LikelihoodsStayFinite) {
   Beams beams;
-  for (int k = 0; k < 50; ++k) beams.add(Eigen::Vector3f(std::cos(k * 0.1f), std::sin(k * 0.1f), 0), 0.3f + 0.1f * k, k % 7 == 0);
+  for (int k = 0; k < 50; ++k)
+    beams.add(Eigen::Vector3f(std::cos(k * 0.1f), std::sin(k * 0.1f), 0), 0.3f + 0.1f * k, k % 7 == 0);
   const float nan = std::nanf("");
   std::vector<Eigen::Isometry3f> poses = {pose6(100.f, -50.f, 30.f, 0, 0, 0), pose6(0.05f, 0.05f, -0.05f, 0, 0, 0),
                                           pose6(nan, 0, 0, 0, 0, 0), pose6(3.f, 2.f, 0.3f, 3.f, 1.5f, -3.f)};
@@ -275,10 +277,10 @@ TEST(HeightModelTest, StaircasePicksTheRightLevel) {
   HeightParams params;
   params.hole_fill_radius = 0;
   const HeightModel model(map, params);
-  EXPECT_THAT(model.groundLevels(0.15, 0.5), ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6),
-                                                                     ::testing::DoubleNear(0.0, 1e-6)));
-  EXPECT_THAT(model.groundLevels(0.45, 0.5), ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6),
-                                                                     ::testing::DoubleNear(0.1, 1e-6)));
+  EXPECT_THAT(model.groundLevels(0.15, 0.5),
+              ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6), ::testing::DoubleNear(0.0, 1e-6)));
+  EXPECT_THAT(model.groundLevels(0.45, 0.5),
+              ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6), ::testing::DoubleNear(0.1, 1e-6)));
   EXPECT_THAT(model.groundLevels(1.35, 0.5), ::testing::ElementsAre(::testing::DoubleNear(0.4, 1e-6)));
   EXPECT_TRUE(model.groundLevels(9.0, 0.5).empty());
   const double torso = 0.33;
@@ -292,7 +294,8 @@ TEST(HeightModelTest, StaircasePicksTheRightLevel) {
       if (ll > best) best = ll, best_z = z;
     }
     EXPECT_NEAR(best_z, tread + torso, 0.006) << "tread " << i;
-    EXPECT_GT(model.logLikelihood({x, 0.5, tread + torso}, torso), model.logLikelihood({x, 0.5, tread + torso + 0.1}, torso) + 10);
+    EXPECT_GT(model.logLikelihood({x, 0.5, tread + torso}, torso),
+              model.logLikelihood({x, 0.5, tread + torso + 0.1}, torso) + 10);
   }
   // On the landing above: measured from the landing, not the floor below it.
   EXPECT_NEAR(model.logLikelihood({0.15, 0.5, 2.05 + torso}, torso), logGaussian(0, params.sigma), 1e-9);
@@ -301,11 +304,15 @@ TEST(HeightModelTest, StaircasePicksTheRightLevel) {
   EXPECT_TRUE(std::isfinite(model.logLikelihood({std::nan(""), 0.5, 0.3}, torso)));
   // Standable cells: every tread and the landing, but not under the landing with 2.5 m clearance.
   const auto cells = model.standableCells(0.1, 0.5);
-  EXPECT_TRUE(std::any_of(cells.begin(), cells.end(), [](const Eigen::Vector3d& c) { return std::abs(c.z() - 2.05) < 1e-6; }));
-  EXPECT_TRUE(std::any_of(cells.begin(), cells.end(), [](const Eigen::Vector3d& c) { return std::abs(c.z() - 0.4) < 1e-6; }));
+  EXPECT_TRUE(
+      std::any_of(cells.begin(), cells.end(), [](const Eigen::Vector3d& c) { return std::abs(c.z() - 2.05) < 1e-6; }));
+  EXPECT_TRUE(
+      std::any_of(cells.begin(), cells.end(), [](const Eigen::Vector3d& c) { return std::abs(c.z() - 0.4) < 1e-6; }));
   const auto tall = model.standableCells(0.1, 2.5);
-  EXPECT_FALSE(std::any_of(tall.begin(), tall.end(), [](const Eigen::Vector3d& c) { return c.x() < 0.6 && c.z() < 1.0; }));
-  EXPECT_TRUE(std::any_of(tall.begin(), tall.end(), [](const Eigen::Vector3d& c) { return c.x() > 0.6 && c.z() > 0.15; }));
+  EXPECT_FALSE(
+      std::any_of(tall.begin(), tall.end(), [](const Eigen::Vector3d& c) { return c.x() < 0.6 && c.z() < 1.0; }));
+  EXPECT_TRUE(
+      std::any_of(tall.begin(), tall.end(), [](const Eigen::Vector3d& c) { return c.x() > 0.6 && c.z() > 0.15; }));
 }
 
 TEST(HeightModelTest, HolesInTheFloorBorrowNearbyGround) {
@@ -328,7 +335,8 @@ TEST(AttitudeModelTest, PeaksAtMeasurementAndWraps) {
   EXPECT_NEAR(best, 2 * logGaussian(0, 0.05), 1e-12);
   EXPECT_LT(model.logLikelihood(0.15, -0.2, 0.1, -0.2), best);
   EXPECT_NEAR(model.logLikelihood(0.15, -0.2, 0.1, -0.2), logGaussian(0.05, 0.05) + logGaussian(0, 0.05), 1e-9);
-  EXPECT_NEAR(model.logLikelihood(M_PI - 0.01, 0, -M_PI + 0.01, 0), logGaussian(0.02, 0.05) + logGaussian(0, 0.05), 1e-9);
+  EXPECT_NEAR(model.logLikelihood(M_PI - 0.01, 0, -M_PI + 0.01, 0), logGaussian(0.02, 0.05) + logGaussian(0, 0.05),
+              1e-9);
   EXPECT_TRUE(std::isfinite(model.logLikelihood(std::nan(""), 0, 0, 0)));
   EXPECT_TRUE(std::isfinite(model.logLikelihood(1e300, 0, 0, 0)));
 }

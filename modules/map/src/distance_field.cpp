@@ -62,11 +62,7 @@ DistanceField::DistanceField(const OccupancyMap& map, const DistanceFieldOptions
     : max_distance_(options.max_distance), quantum_(float(options.max_distance / 254.0)) {
   if (!(options.max_distance > 0)) throw MapError(map.source() + ": distance field max_distance must be > 0");
   const auto start = std::chrono::steady_clock::now();
-  kdtree_ = std::make_unique<KdTree>();
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  cloud->reserve(map.occupiedPoints().size());
-  for (const auto& p : map.occupiedPoints()) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-  kdtree_->tree.setInputCloud(cloud);
+  points_ = map.occupiedPoints();
   build(map, options);
   build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -89,7 +85,9 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
     block_size_ = (n / kBlock).cast<int64_t>();
     const int64_t num_blocks = block_size_.prod();
     std::vector<uint8_t> near(size_t(num_blocks), 0);
-    const auto block_index = [&](int64_t x, int64_t y, int64_t z) { return x + block_size_.x() * (y + block_size_.y() * z); };
+    const auto block_index = [&](int64_t x, int64_t y, int64_t z) {
+      return x + block_size_.x() * (y + block_size_.y() * z);
+    };
     for (const auto& p : map.occupiedPoints()) {
       const Eigen::Vector3i c = geometry_.cellOf(p) / kBlock;
       near[size_t(block_index(c.x(), c.y(), c.z()))] = 1;
@@ -103,7 +101,8 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
           for (int64_t x = 0; x < block_size_.x(); ++x) {
             if (!near[size_t(block_index(x, y, z))]) continue;
             Eigen::Matrix<int64_t, 3, 1> b(x, y, z);
-            const int64_t lo = std::max<int64_t>(0, b[axis] - reach), hi = std::min(block_size_[axis] - 1, b[axis] + reach);
+            const int64_t lo = std::max<int64_t>(0, b[axis] - reach),
+                          hi = std::min(block_size_[axis] - 1, b[axis] + reach);
             for (b[axis] = lo; b[axis] <= hi; ++b[axis]) next[size_t(block_index(b.x(), b.y(), b.z()))] = 1;
           }
       near.swap(next);
@@ -157,11 +156,13 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
             }
       if (any) {
         for (int k = 0; k < lz; ++k)
-          for (int j = 0; j < ly; ++j) distanceTransform1d(&grid[size_t(int64_t(lx) * (j + int64_t(ly) * k))], lx, 1, f, z, v);
+          for (int j = 0; j < ly; ++j)
+            distanceTransform1d(&grid[size_t(int64_t(lx) * (j + int64_t(ly) * k))], lx, 1, f, z, v);
         for (int k = 0; k < lz; ++k)
           for (int i = 0; i < lx; ++i) distanceTransform1d(&grid[size_t(i + int64_t(lx) * ly * k)], ly, lx, f, z, v);
         for (int j = 0; j < ly; ++j)
-          for (int i = 0; i < lx; ++i) distanceTransform1d(&grid[size_t(i + int64_t(lx) * j)], lz, int64_t(lx) * ly, f, z, v);
+          for (int i = 0; i < lx; ++i)
+            distanceTransform1d(&grid[size_t(i + int64_t(lx) * j)], lz, int64_t(lx) * ly, f, z, v);
         for (int k = 0; k < lz; ++k)
           for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x) {
@@ -176,8 +177,8 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
       }
     }
   };
-  const int threads = std::max(1, std::min(num_tiles, options.threads > 0 ? options.threads
-                                                                            : int(std::thread::hardware_concurrency())));
+  const int threads = std::max(
+      1, std::min(num_tiles, options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency())));
   std::vector<std::thread> pool;
   for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
   worker();
@@ -190,15 +191,28 @@ float DistanceField::distance(const Eigen::Vector3f& p) const {
   return c == kFar ? exactDistance(p) : codeDistance(c);
 }
 
+const DistanceField::KdTree& DistanceField::kdtree() const {
+  std::call_once(kdtree_once_, [this] {
+    auto tree = std::make_unique<KdTree>();
+    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    cloud->reserve(points_.size());
+    for (const auto& p : points_) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    tree->tree.setInputCloud(cloud);
+    kdtree_ = std::move(tree);
+  });
+  return *kdtree_;
+}
+
 float DistanceField::exactDistance(const Eigen::Vector3f& p) const {
   pcl::Indices index(1);
   std::vector<float> sq(1);
-  if (kdtree_->tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, sq) < 1) return kInf;
+  if (kdtree().tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, sq) < 1) return kInf;
   return std::sqrt(sq[0]);
 }
 
 size_t DistanceField::memoryBytes() const {
-  return cells_.size() + block_table_.size() * sizeof(uint32_t) + pool_.size();
+  return cells_.size() + block_table_.size() * sizeof(uint32_t) + pool_.size() +
+         points_.size() * sizeof(Eigen::Vector3f);
 }
 
 template <bool kDense>

@@ -167,7 +167,8 @@ RayHit OccupancyGrid::castRay(const Eigen::Vector3f& origin, const Eigen::Vector
   }
 }
 
-RayHit OccupancyGrid::castRayCells(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const {
+RayHit OccupancyGrid::castRayCells(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
+                                   float max_range) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   const float inv_res = float(1.0 / geometry_.resolution);
   const Eigen::Vector3i& n = geometry_.size;

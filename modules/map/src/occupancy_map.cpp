@@ -86,7 +86,8 @@ std::vector<Eigen::Vector3i> voxelKeys(const std::vector<Eigen::Vector3f>& point
   keys.reserve(points.size());
   for (const auto& p : points) {
     if (!p.allFinite()) continue;
-    keys.emplace_back(static_cast<int>(std::floor(p.x() / resolution)), static_cast<int>(std::floor(p.y() / resolution)),
+    keys.emplace_back(static_cast<int>(std::floor(p.x() / resolution)),
+                      static_cast<int>(std::floor(p.y() / resolution)),
                       static_cast<int>(std::floor(p.z() / resolution)));
   }
   return keys;
@@ -137,7 +138,8 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
     checkPointCloudHeader(path, ext);
     pcl::PointCloud<pcl::PointXYZ> cloud;
     const int status = ext == ".pcd" ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
-    if (status < 0) throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
+    if (status < 0)
+      throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
     return fromCellKeys(voxelKeys(cloudPoints(cloud), point_cloud_resolution), point_cloud_resolution, path);
   }
   throw MapError(path + ": unknown map file extension '" + ext + "' (expected .bt, .ot, .pcd or .ply)");

@@ -42,7 +42,8 @@ BeamFilter BeamFilter::fromConfig(const Config& root) {
   f.max_beams = c.getInRange<int>("max_beams", 0, 1 << 24, f.max_beams);
   f.voxel_size = c.getInRange<float>("voxel_size", 0.f, 10.f, f.voxel_size);
   f.keep_max_range = c.get<bool>("keep_max_range", f.keep_max_range);
-  if (f.max_range <= f.min_range) throw ConfigError(c.file() + ": " + c.fullKey("max_range") + " must exceed min_range");
+  if (f.max_range <= f.min_range)
+    throw ConfigError(c.file() + ": " + c.fullKey("max_range") + " must exceed min_range");
   return f;
 }
 
@@ -77,7 +78,8 @@ Beams beamsFromPoints(const std::vector<Eigen::Vector3f>& points, const BeamFilt
         continue;
       }
       const Eigen::Vector3i k = (p / filter.voxel_size).array().floor().cast<int>();
-      const int64_t key = (int64_t(k.x() & 0x1fffff) << 42) | (int64_t(k.y() & 0x1fffff) << 21) | int64_t(k.z() & 0x1fffff);
+      const int64_t key =
+          (int64_t(k.x() & 0x1fffff) << 42) | (int64_t(k.y() & 0x1fffff) << 21) | int64_t(k.z() & 0x1fffff);
       auto [it, inserted] = index.emplace(key, voxels.size());
       if (inserted) voxels.emplace_back(), order.emplace_back(true, it->second);
       voxels[it->second].sum += p.cast<double>();

@@ -36,14 +36,16 @@ EndpointModel::EndpointModel(std::shared_ptr<const map::DistanceField> field, co
     : params_(params),
       field_(std::move(field)),
       surface_offset_(params.surface_offset >= 0 ? params.surface_offset : field_->geometry().resolution / 2) {
-  for (int code = 0; code < 255; ++code) table_[size_t(code)] = float(logLikelihoodOfDistance(field_->codeDistance(uint8_t(code))));
+  for (int code = 0; code < 255; ++code)
+    table_[size_t(code)] = float(logLikelihoodOfDistance(field_->codeDistance(uint8_t(code))));
   table_[255] = float(logLikelihoodOfDistance(std::numeric_limits<double>::infinity()));  // beyond max_distance
 }
 
 double EndpointModel::logLikelihoodOfDistance(double c) const {
   const double d = std::max(0.0, c - surface_offset_);
   const double sigma = params_.sigma;
-  const double gaussian = std::isfinite(d) ? std::exp(-0.5 * d * d / (sigma * sigma)) / (std::sqrt(2 * M_PI) * sigma) : 0;
+  const double gaussian =
+      std::isfinite(d) ? std::exp(-0.5 * d * d / (sigma * sigma)) / (std::sqrt(2 * M_PI) * sigma) : 0;
   const double p = params_.z_hit * gaussian + params_.z_rand / params_.max_range;
   return std::log(std::max(p, 1e-300));  // finite even with z_rand = 0
 }
@@ -54,8 +56,8 @@ void EndpointModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_
   field_->sumTable(table_.data(), sensor_in_map, num_particles, e.x.data(), e.y.data(), e.z.data(), e.x.size(), out);
 }
 
-void EndpointModel::logLikelihoodsExact(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
-                                        double* out) const {
+void EndpointModel::logLikelihoodsExact(const Eigen::Isometry3f* sensor_in_map, size_t num_particles,
+                                        const Beams& beams, double* out) const {
   const Endpoints e(beams);
   for (size_t i = 0; i < num_particles; ++i) {
     double sum = 0;

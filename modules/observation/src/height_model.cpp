@@ -62,7 +62,8 @@ HeightModel::HeightModel(const map::OccupancyMap& map, const HeightParams& param
 int64_t HeightModel::column(double x, double y) const {
   const map::GridGeometry& g = grid_->geometry();
   if (!std::isfinite(x) || !std::isfinite(y)) return -1;
-  const int cx = int(std::floor(x / g.resolution)) - g.min_key.x(), cy = int(std::floor(y / g.resolution)) - g.min_key.y();
+  const int cx = int(std::floor(x / g.resolution)) - g.min_key.x(),
+            cy = int(std::floor(y / g.resolution)) - g.min_key.y();
   if (cx < 0 || cy < 0 || cx >= g.size.x() || cy >= g.size.y()) return -1;
   return cx + int64_t(g.size.x()) * cy;
 }
@@ -70,7 +71,8 @@ int64_t HeightModel::column(double x, double y) const {
 std::vector<double> HeightModel::groundLevels(double x, double y) const {
   const int64_t c = column(x, y);
   if (c < 0) return {};
-  return std::vector<double>(levels_.begin() + column_begin_[size_t(c)], levels_.begin() + column_begin_[size_t(c) + 1]);
+  return std::vector<double>(levels_.begin() + column_begin_[size_t(c)],
+                             levels_.begin() + column_begin_[size_t(c) + 1]);
 }
 
 double HeightModel::logLikelihood(const Eigen::Vector3d& torso_in_map, double measured_torso_height) const {

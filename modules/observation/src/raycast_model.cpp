@@ -20,7 +20,8 @@ double RaycastModel::logLikelihoodOfRange(float measured, bool is_max_range, flo
     p += q.z_max;
   } else {
     p += q.z_rand / q.max_range;
-    if (z <= zs && zs > 0) p += q.z_short * q.lambda_short * std::exp(-q.lambda_short * z) / (1 - std::exp(-q.lambda_short * zs));
+    if (z <= zs && zs > 0)
+      p += q.z_short * q.lambda_short * std::exp(-q.lambda_short * z) / (1 - std::exp(-q.lambda_short * zs));
   }
   return std::log(std::max(p, 1e-300));
 }

@@ -8,15 +8,16 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 namespace hmcl::map {
 
 struct DistanceFieldOptions {
-  double max_distance = 1.0;                  // distances are stored up to here [m]; beyond: "far"
+  double max_distance = 1.0;                     // distances are stored up to here [m]; beyond: "far"
   int64_t dense_max_bytes = int64_t(256) << 20;  // above this the field is block-sparse
-  int threads = 0;                            // 0: all hardware threads
-  bool show_progress = false;                 // progress bar on stderr while building
+  int threads = 0;                               // 0: all hardware threads
+  bool show_progress = false;                    // progress bar on stderr while building
 };
 
 // The distance from a cell's centre to the closest occupied cell centre of the map (exactly
@@ -28,7 +29,8 @@ struct DistanceFieldOptions {
 // x-y tiles, in parallel. Dense when it fits in dense_max_bytes; otherwise block-sparse: only the
 // 8x8x8 blocks within max_distance of an occupied cell are stored, every other block shares one
 // "far" block. Cells farther than max_distance have code 255 ("no value"); distance() answers
-// those with the PCL KD-tree.
+// those with a PCL KD-tree over the occupied cell centres, built on first use (most users never
+// need it, and for large maps it costs more memory and time than the field).
 class DistanceField {
  public:
   static constexpr uint8_t kFar = 255;
@@ -41,7 +43,7 @@ class DistanceField {
 
   // Field distance of the cell containing p [m]; exact KD-tree distance where the field has no value.
   float distance(const Eigen::Vector3f& p) const;
-  // Exact distance from p to the closest occupied cell centre (PCL KdTreeFLANN).
+  // Exact distance from p to the closest occupied cell centre (PCL KdTreeFLANN). Thread-safe.
   float exactDistance(const Eigen::Vector3f& p) const;
   // Quantized field code of the cell containing p (kFar outside the field or beyond max_distance).
   uint8_t code(const Eigen::Vector3f& p) const {
@@ -68,7 +70,8 @@ class DistanceField {
 
  private:
   uint8_t sparseCode(const Eigen::Vector3i& c) const {
-    const int64_t b = (c.x() / kBlock) + block_size_.x() * (int64_t(c.y() / kBlock) + block_size_.y() * int64_t(c.z() / kBlock));
+    const int64_t b =
+        (c.x() / kBlock) + block_size_.x() * (int64_t(c.y() / kBlock) + block_size_.y() * int64_t(c.z() / kBlock));
     const int local = (c.x() % kBlock) + kBlock * ((c.y() % kBlock) + kBlock * (c.z() % kBlock));
     return pool_[size_t(block_table_[size_t(b)]) * kBlock * kBlock * kBlock + size_t(local)];
   }
@@ -81,12 +84,15 @@ class DistanceField {
   double max_distance_;
   float quantum_;
   bool dense_ = true;
-  std::vector<uint8_t> cells_;          // dense: one code per cell, plus one kFar cell at the end
+  std::vector<uint8_t> cells_;  // dense: one code per cell, plus one kFar cell at the end
   Eigen::Matrix<int64_t, 3, 1> block_size_;
-  std::vector<uint32_t> block_table_;   // sparse: block -> index into pool_ (0: the far block), plus one far entry
-  std::vector<uint8_t> pool_;           // sparse: 512-byte blocks, block 0 is all kFar
+  std::vector<uint32_t> block_table_;  // sparse: block -> index into pool_ (0: the far block), plus one far entry
+  std::vector<uint8_t> pool_;          // sparse: 512-byte blocks, block 0 is all kFar
   struct KdTree;
-  std::unique_ptr<KdTree> kdtree_;
+  const KdTree& kdtree() const;
+  std::vector<Eigen::Vector3f> points_;  // occupied cell centres, for the KD-tree
+  mutable std::once_flag kdtree_once_;
+  mutable std::unique_ptr<KdTree> kdtree_;
   double build_seconds_ = 0;
 };
 

@@ -28,10 +28,10 @@ struct GridGeometry {
                            int(std::floor(p.z() / resolution))) -
            min_key;
   }
-  bool contains(const Eigen::Vector3i& c) const {
-    return (c.array() >= 0).all() && (c.array() < size.array()).all();
+  bool contains(const Eigen::Vector3i& c) const { return (c.array() >= 0).all() && (c.array() < size.array()).all(); }
+  int64_t index(const Eigen::Vector3i& c) const {
+    return c.x() + int64_t(size.x()) * (c.y() + int64_t(size.y()) * c.z());
   }
-  int64_t index(const Eigen::Vector3i& c) const { return c.x() + int64_t(size.x()) * (c.y() + int64_t(size.y()) * c.z()); }
   Eigen::Vector3f centre(const Eigen::Vector3i& c) const {
     return ((c + min_key).cast<double>().array() + 0.5).cast<float>() * float(resolution);
   }
@@ -41,15 +41,16 @@ struct GridGeometry {
 
 // Result of casting one ray.
 struct RayHit {
-  float range;            // distance from the ray origin to where it enters the first occupied cell, or max_range
-  bool hit;               // false: nothing occupied within max_range
-  Eigen::Vector3i cell;   // grid cell that was hit (valid when hit)
+  float range;           // distance from the ray origin to where it enters the first occupied cell, or max_range
+  bool hit;              // false: nothing occupied within max_range
+  Eigen::Vector3i cell;  // grid cell that was hit (valid when hit)
 };
 
 // One bit per cell (1 = occupied). 100 m x 100 m x 5 m at 5 cm is 50 MB.
 class OccupancyGrid {
  public:
-  explicit OccupancyGrid(const OccupancyMap& map, int margin_cells = 1, int64_t cell_distance_max_cells = int64_t(1) << 28);
+  explicit OccupancyGrid(const OccupancyMap& map, int margin_cells = 1,
+                         int64_t cell_distance_max_cells = int64_t(1) << 28);
 
   const GridGeometry& geometry() const { return geometry_; }
   bool occupied(const Eigen::Vector3i& c) const {

@@ -25,11 +25,11 @@ struct Beams {
 // beyond max_range (and +inf) are dropped too, or kept flagged as max-range readings when
 // keep_max_range; then voxel_size (clouds only), every_kth and max_beams pick from the valid ones.
 struct BeamFilter {
-  float min_range = 0.05f;   // [m]
-  float max_range = 5.6f;    // [m]
-  int every_kth = 1;         // keep every k-th valid beam
-  int max_beams = 0;         // then at most this many, evenly spaced; 0: all
-  float voxel_size = 0;      // clouds: one beam per voxel (centroid) of this size [m]; 0: off
+  float min_range = 0.05f;  // [m]
+  float max_range = 5.6f;   // [m]
+  int every_kth = 1;        // keep every k-th valid beam
+  int max_beams = 0;        // then at most this many, evenly spaced; 0: all
+  float voxel_size = 0;     // clouds: one beam per voxel (centroid) of this size [m]; 0: off
   bool keep_max_range = false;
 
   // Reads the `beams:` section of `config` if it has one, else `config` itself is the section.

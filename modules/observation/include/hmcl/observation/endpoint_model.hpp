@@ -12,14 +12,14 @@
 namespace hmcl::observation {
 
 struct EndpointParams {
-  double sigma = 0.05;        // std. dev. of the endpoint's distance to the closest obstacle [m]
-  double z_hit = 0.9;         // weight of the Gaussian part
-  double z_rand = 0.1;        // weight of the uniform part, density 1 / max_range
-  double max_range = 5.6;     // [m], for the uniform density
-  double max_distance = 1.0;  // distance field extent [m]; beyond, the Gaussian part counts as 0
-  double surface_offset = -1; // subtracted from centre distances [m]; < 0: half the map resolution
-  double dense_max_mb = 256;  // larger fields are block-sparse
-  bool show_progress = false; // progress bar while building the field
+  double sigma = 0.05;         // std. dev. of the endpoint's distance to the closest obstacle [m]
+  double z_hit = 0.9;          // weight of the Gaussian part
+  double z_rand = 0.1;         // weight of the uniform part, density 1 / max_range
+  double max_range = 5.6;      // [m], for the uniform density
+  double max_distance = 1.0;   // distance field extent [m]; beyond, the Gaussian part counts as 0
+  double surface_offset = -1;  // subtracted from centre distances [m]; < 0: half the map resolution
+  double dense_max_mb = 256;   // larger fields are block-sparse
+  bool show_progress = false;  // progress bar while building the field
   // Reads the `endpoint:` section of `config` if it has one, else `config` itself is the section.
   static EndpointParams fromConfig(const hmcl::Config& config);
 };

@@ -13,10 +13,10 @@
 namespace hmcl::observation {
 
 struct HeightParams {
-  double sigma = 0.02;            // std. dev. of the torso height [m]
-  double min_headroom = 0.3;      // an occupied cell is ground if this much free space is above it [m]
-  double hole_fill_radius = 0.25; // columns without ground borrow the nearest ground within this [m]
-  double no_ground_sigmas = 5;    // no ground below the particle scores like an error of this many sigmas
+  double sigma = 0.02;             // std. dev. of the torso height [m]
+  double min_headroom = 0.3;       // an occupied cell is ground if this much free space is above it [m]
+  double hole_fill_radius = 0.25;  // columns without ground borrow the nearest ground within this [m]
+  double no_ground_sigmas = 5;     // no ground below the particle scores like an error of this many sigmas
   // Reads the `height:` section of `config` if it has one, else `config` itself is the section.
   static HeightParams fromConfig(const hmcl::Config& config);
 };

@@ -5,5 +5,5 @@
 #include "hmcl/observation/beams.hpp"
 #include "hmcl/observation/endpoint_model.hpp"
 #include "hmcl/observation/height_model.hpp"
-#include "hmcl/observation/raycast_model.hpp"
 #include "hmcl/observation/range_model.hpp"
+#include "hmcl/observation/raycast_model.hpp"

@@ -14,7 +14,7 @@ struct RaycastParams {
   double sigma_hit = 0.05;    // std. dev. of the measured around the expected range [m]
   double lambda_short = 1.0;  // rate of the exponential for unexpected short readings [1/m]
   double z_hit = 0.8, z_short = 0.1, z_max = 0.05, z_rand = 0.05;  // mixture weights (normalized to sum 1)
-  double max_range = 5.6;     // [m]: rays are cast this far; readings at max_range are "max" readings
+  double max_range = 5.6;  // [m]: rays are cast this far; readings at max_range are "max" readings
   // Reads the `raycast:` section of `config` if it has one, else `config` itself is the section.
   static RaycastParams fromConfig(const hmcl::Config& config);
 };
