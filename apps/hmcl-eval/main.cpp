@@ -40,6 +40,7 @@ struct Options {
   bool quiet = false, no_plots = false;
   int snapshots = 4;
   double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+  std::string command;          // argv, shell-quoted where needed
   std::set<std::string> given;  // options set on the command line: they win over the config
 };
 
@@ -53,11 +54,16 @@ StampedPose stamped(int64_t utime, const double pos[3], const double quat_wxyz[4
 
 const char* modeName(int8_t mode) {
   switch (mode) {
-    case hmcl::localization_status_t::TRACKING: return "TRACKING";
-    case hmcl::localization_status_t::GLOBAL: return "GLOBAL";
-    case hmcl::localization_status_t::LOST: return "LOST";
-    case hmcl::localization_status_t::UNINITIALIZED: return "UNINITIALIZED";
-    default: return "OTHER";
+    case hmcl::localization_status_t::TRACKING:
+      return "TRACKING";
+    case hmcl::localization_status_t::GLOBAL:
+      return "GLOBAL";
+    case hmcl::localization_status_t::LOST:
+      return "LOST";
+    case hmcl::localization_status_t::UNINITIALIZED:
+      return "UNINITIALIZED";
+    default:
+      return "OTHER";
   }
 }
 
@@ -122,7 +128,8 @@ ResultLog readResultLog(const std::string& path, const hmcl::Channels& ch, bool 
 
 std::string channelsSeen(const ResultLog& log) {
   std::ostringstream out;
-  for (const auto& [channel, count] : log.events_per_channel) out << (out.tellp() > 0 ? ", " : "") << channel << " (" << count << ")";
+  for (const auto& [channel, count] : log.events_per_channel)
+    out << (out.tellp() > 0 ? ", " : "") << channel << " (" << count << ")";
   return log.events_per_channel.empty() ? "the log is empty" : "channels in the log: " + out.str();
 }
 
@@ -166,16 +173,18 @@ int run(const Options& opt) {
   const int snapshots =
       choose("--snapshots", opt.snapshots, eval_config.getInRange<int>("particle_snapshots", 0, 12, opt.snapshots));
   std::vector<double> band = eval_config.has("floor_band") ? eval_config.getVector("floor_band", 2)
-                                                            : std::vector<double>{opt.floor_min, opt.floor_max};
+                                                           : std::vector<double>{opt.floor_min, opt.floor_max};
   if (opt.given.count("--floor-min")) band[0] = opt.floor_min;
   if (opt.given.count("--floor-max")) band[1] = opt.floor_max;
   eval_config.requireAllKeysUsed();
 
   const ResultLog log = readResultLog(opt.log, channels, !opt.quiet);
   if (log.truth.empty())
-    throw std::runtime_error("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) + ")");
+    throw std::runtime_error("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) +
+                             ")");
   if (log.estimates.empty())
-    throw std::runtime_error("no " + channels.pose_estimate + " messages in " + opt.log + " (" + channelsSeen(log) + ")");
+    throw std::runtime_error("no " + channels.pose_estimate + " messages in " + opt.log + " (" + channelsSeen(log) +
+                             ")");
   const Trajectory estimate(log.estimates), truth(log.truth), odometry(log.odometry);
   if (!opt.quiet && log.odometry.empty())
     std::cerr << "hmcl-eval: no " << channels.odometry << " messages in " << opt.log << ": no odometry comparison\n";
@@ -184,7 +193,8 @@ int run(const Options& opt) {
     try {
       return hmcl::eval::evaluate(estimate, truth, odometry, params);
     } catch (const hmcl::eval::EvalError& e) {
-      throw std::runtime_error(opt.log + ": " + channels.pose_estimate + " vs " + channels.ground_truth + ": " + e.what());
+      throw std::runtime_error(opt.log + ": " + channels.pose_estimate + " vs " + channels.ground_truth + ": " +
+                               e.what());
     }
   }();
 
@@ -194,12 +204,15 @@ int run(const Options& opt) {
   info.log_path = opt.log;
   info.map_path = opt.map;
   info.label = opt.label;
+  info.command = opt.command;
   info.filter = filterStats(log.status);
   info.particle_messages = log.particles.size();
 
   hmcl::eval::writeErrorsCsv((dir / "errors.csv").string(), result);
-  hmcl::eval::writeTum((dir / "estimate.tum").string(), estimate, {"hmcl-eval: " + channels.pose_estimate + " of " + opt.log + ", torso in map"});
-  hmcl::eval::writeTum((dir / "ground_truth.tum").string(), truth, {"hmcl-eval: " + channels.ground_truth + " of " + opt.log + ", torso in map"});
+  hmcl::eval::writeTum((dir / "estimate.tum").string(), estimate,
+                       {"hmcl-eval: " + channels.pose_estimate + " of " + opt.log + ", torso in map"});
+  hmcl::eval::writeTum((dir / "ground_truth.tum").string(), truth,
+                       {"hmcl-eval: " + channels.ground_truth + " of " + opt.log + ", torso in map"});
   info.outputs = {"errors.csv", "summary.yaml", "summary.txt", "estimate.tum", "ground_truth.tum"};
   if (result.has_odometry) {
     const Eigen::Vector3d t = result.map_from_odom.translation();
@@ -260,22 +273,40 @@ int main(int argc, char** argv) {
       "and particles.png into the report directory.",
       "hmcl-eval"};
   Options opt;
-  app.add_option("--log", opt.log, "Result log (.lcmlog) with estimates and ground truth")->required()->check(CLI::ExistingFile);
+  app.add_option("--log", opt.log, "Result log (.lcmlog) with estimates and ground truth")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--report", opt.report, "Directory for the outputs (created)")->required();
-  app.add_option("--map", opt.map, "Map (.bt/.ot/.pcd/.ply) whose floor plan the top views are drawn over")->check(CLI::ExistingFile);
-  app.add_option("--config", opt.config, "YAML with an optional channels: section and eval: section "
-                                         "(convergence_xy, max_gap_s, particle_snapshots, floor_band)")->check(CLI::ExistingFile);
+  app.add_option("--map", opt.map, "Map (.bt/.ot/.pcd/.ply) whose floor plan the top views are drawn over")
+      ->check(CLI::ExistingFile);
+  app.add_option("--config", opt.config,
+                 "YAML with an optional channels: section and eval: section "
+                 "(convergence_xy, max_gap_s, particle_snapshots, floor_band)")
+      ->check(CLI::ExistingFile);
   app.add_option("--label", opt.label, "Free text shown in plot titles and the summary (e.g. the configuration)");
-  app.add_option("--convergence-xy", opt.convergence_xy, "Converged once the xy error stays below this [m]")->capture_default_str();
-  app.add_option("--max-gap", opt.max_gap_s, "Do not interpolate across ground-truth gaps longer than this [s]")->capture_default_str();
-  app.add_option("--snapshots", opt.snapshots, "Particle-cloud snapshots to draw (0: none)")->capture_default_str()->check(CLI::Range(0, 12));
-  app.add_option("--floor-min", opt.floor_min, "Floor plan: lowest height above the start floor [m]")->capture_default_str();
-  app.add_option("--floor-max", opt.floor_max, "Floor plan: highest height above the start floor [m]")->capture_default_str();
+  app.add_option("--convergence-xy", opt.convergence_xy, "Converged once the xy error stays below this [m]")
+      ->capture_default_str();
+  app.add_option("--max-gap", opt.max_gap_s, "Do not interpolate across ground-truth gaps longer than this [s]")
+      ->capture_default_str();
+  app.add_option("--snapshots", opt.snapshots, "Particle-cloud snapshots to draw (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 12));
+  app.add_option("--floor-min", opt.floor_min, "Floor plan: lowest height above the start floor [m]")
+      ->capture_default_str();
+  app.add_option("--floor-max", opt.floor_max, "Floor plan: highest height above the start floor [m]")
+      ->capture_default_str();
   app.add_option("--append-csv", opt.append_csv,
                  "Append this run's one-line summary to a CSV (header when new), for experiment tables");
   app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
   app.add_flag("-q,--quiet", opt.quiet, "No progress and no summary on the terminal (files only)");
   CLI11_PARSE(app, argc, argv);
+  for (int i = 0; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const bool plain = !arg.empty() && arg.find_first_not_of(
+                                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                           "0123456789-_=./,:+") == std::string::npos;
+    opt.command += (i ? " " : "") + (plain ? arg : "'" + arg + "'");
+  }
   for (const char* name : {"--convergence-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
     if (app.count(name) > 0) opt.given.insert(name);
   try {

@@ -52,9 +52,8 @@ std::string slurp(const std::filesystem::path& path) {
 class EvalApp : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hmcl_eval_app_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = std::filesystem::temp_directory_path() / ("hmcl_eval_app_" + std::to_string(::getpid()) + "_" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     log_ = (dir_ / "result.lcmlog").string();
@@ -105,8 +104,8 @@ class EvalApp : public ::testing::Test {
         cloud.num_particles = 50;
         for (int k = 0; k < 50; ++k) {
           const Eigen::Isometry3d p = truthAt(t);
-          cloud.pos.push_back({float(p.translation().x() + 0.01 * (k % 7 - 3)), float(p.translation().y() + 0.01 * (k % 5 - 2)),
-                               float(p.translation().z())});
+          cloud.pos.push_back({float(p.translation().x() + 0.01 * (k % 7 - 3)),
+                               float(p.translation().y() + 0.01 * (k % 5 - 2)), float(p.translation().z())});
           const Eigen::Quaternionf q(Eigen::AngleAxisf(0.3f + 0.02f * (k % 3 - 1), Eigen::Vector3f::UnitZ()));
           cloud.orientation.push_back({q.w(), q.x(), q.y(), q.z()});
           cloud.log_weight.push_back(std::log(1.0f / 50));
@@ -148,6 +147,8 @@ TEST_F(EvalApp, WritesCsvSummaryAndTumWithTheKnownErrors) {
 
   const YAML::Node s = YAML::LoadFile((report / "summary.yaml").string());
   EXPECT_EQ(s["label"].as<std::string>(), "test-run");
+  EXPECT_THAT(s["command"].as<std::string>(), ::testing::EndsWith("hmcl-eval --log " + log_ + " --report " +
+                                                                  report.string() + " --no-plots --label test-run"));
   EXPECT_EQ(s["estimates"]["matched"].as<int>(), 51);
   EXPECT_EQ(s["estimates"]["unmatched"].as<int>(), 0);
   EXPECT_NEAR(s["duration_s"].as<double>(), 5.0, 1e-9);

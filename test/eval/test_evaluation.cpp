@@ -102,7 +102,8 @@ TEST(PoseError, IsEstimateMinusTruthPerQuantity) {
 
 TEST(PoseError, WrapsYawAcrossPlusMinusPi) {
   const double deg = M_PI / 180;
-  const hmcl::eval::PoseError e = hmcl::eval::poseError(pose(0, 0, 0, 0, 0, 0, -179 * deg), pose(0, 0, 0, 0, 0, 0, 179 * deg));
+  const hmcl::eval::PoseError e =
+      hmcl::eval::poseError(pose(0, 0, 0, 0, 0, 0, -179 * deg), pose(0, 0, 0, 0, 0, 0, 179 * deg));
   EXPECT_NEAR(e.yaw, 2 * deg, 1e-12);
   EXPECT_NEAR(e.angle, 2 * deg, 1e-12);
   EXPECT_EQ(e.xy, 0.0);
@@ -230,9 +231,8 @@ TEST(AlignOdometry, UsesTheGroundTruthStartWhenOdometryStartsEarlier) {
 class TempDir : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("hmcl_eval_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = std::filesystem::temp_directory_path() / ("hmcl_eval_test_" + std::to_string(::getpid()) + "_" +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
   }
@@ -251,7 +251,8 @@ TEST_F(Tum, WritesTheStandardLayout) {
   std::getline(in, header);
   std::getline(in, line);
   EXPECT_EQ(header, "# hello");
-  EXPECT_EQ(line, "1700000000.123456 1.000000000 2.000000000 3.000000000 0.500000000 -0.500000000 0.500000000 0.500000000");
+  EXPECT_EQ(line,
+            "1700000000.123456 1.000000000 2.000000000 3.000000000 0.500000000 -0.500000000 0.500000000 0.500000000");
 }
 
 TEST_F(Tum, RoundTripsTimesExactlyAndPosesToNanometres) {
@@ -292,8 +293,10 @@ TEST_F(Tum, MalformedLinesNameFileAndLine) {
 
 TEST(FloorPlan, ProjectsOccupiedCellsWithinTheHeightBandOnce) {
   const std::vector<Eigen::Vector3f> occupied = {{0.05f, 0.05f, 0.05f},  // below the band
-                                                 {0.05f, 0.05f, 0.5f},   {0.05f, 0.05f, 1.5f},  // same column
-                                                 {-0.15f, 0.25f, 1.0f},  {1.0f, 1.0f, 2.5f}};   // above
+                                                 {0.05f, 0.05f, 0.5f},
+                                                 {0.05f, 0.05f, 1.5f},  // same column
+                                                 {-0.15f, 0.25f, 1.0f},
+                                                 {1.0f, 1.0f, 2.5f}};  // above
   const hmcl::eval::FloorPlan plan = hmcl::eval::floorPlan(occupied, 0.1, 0.1, 2.0);
   ASSERT_EQ(plan.cells.size(), 2u);
   EXPECT_NEAR(plan.cells[0].x(), -0.15, 1e-9);

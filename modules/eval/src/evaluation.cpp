@@ -122,7 +122,8 @@ EvaluationResult evaluate(const Trajectory& estimate, const Trajectory& truth, c
     std::ostringstream msg;
     msg << "none of the " << estimate.size() << " estimates lies within the ground truth's time span ["
         << truth.front().utime << ", " << truth.back().utime << "] us";
-    if (!estimate.empty()) msg << " (estimates span [" << estimate.front().utime << ", " << estimate.back().utime << "])";
+    if (!estimate.empty())
+      msg << " (estimates span [" << estimate.front().utime << ", " << estimate.back().utime << "])";
     throw EvalError(msg.str());
   }
   r.duration_s = r.rows.back().time_s;
@@ -141,7 +142,8 @@ EvaluationResult evaluate(const Trajectory& estimate, const Trajectory& truth, c
     c.utime = r.rows[first_good].estimate.utime;
     c.time_s = r.rows[first_good].time_s;
     c.distance_m = r.rows[first_good].distance_m;
-    r.after_convergence = computeStats(std::vector<PoseError>(errors.begin() + static_cast<long>(first_good), errors.end()));
+    r.after_convergence =
+        computeStats(std::vector<PoseError>(errors.begin() + static_cast<long>(first_good), errors.end()));
   } else {
     r.after_convergence = computeStats(std::vector<PoseError>{});
   }

@@ -93,7 +93,8 @@ void writeFloor(const std::filesystem::path& path, const FloorPlan& floor, const
 }
 
 std::string floorPlot(const std::string& file) {
-  return "'" + file + "' using 1:2:3:4:5:6 with boxxy fs solid 1.0 noborder lc rgb '#9a9a9a' title 'map (occupied, projected)'";
+  return "'" + file +
+         "' using 1:2:3:4:5:6 with boxxy fs solid 1.0 noborder lc rgb '#9a9a9a' title 'map (occupied, projected)'";
 }
 
 std::string range(const Box2& b) {
@@ -142,10 +143,12 @@ std::string trajectoryPlot(const std::filesystem::path& dir, const PlotInputs& i
       // Only the matched stretch, so the view does not include long idle parts before/after.
       const int64_t t0 = r.rows.front().estimate.utime, t1 = r.rows.back().estimate.utime;
       for (const StampedPose& p : *in.truth)
-        if (p.utime >= t0 && p.utime <= t1) truth.row(p.position.x(), p.position.y()), box.extend(p.position.x(), p.position.y());
+        if (p.utime >= t0 && p.utime <= t1)
+          truth.row(p.position.x(), p.position.y()), box.extend(p.position.x(), p.position.y());
     }
     for (const ErrorRow& row : r.rows) box.extend(row.truth.position.x(), row.truth.position.y());
-    if (!in.truth) for (const ErrorRow& row : r.rows) truth.row(row.truth.position.x(), row.truth.position.y());
+    if (!in.truth)
+      for (const ErrorRow& row : r.rows) truth.row(row.truth.position.x(), row.truth.position.y());
     truth.close();
   }
   {
@@ -157,7 +160,9 @@ std::string trajectoryPlot(const std::filesystem::path& dir, const PlotInputs& i
     est.close();
     DataFile odo(dir / "gnuplot" / "odometry.dat");
     for (const ErrorRow& row : r.rows)
-      if (row.odometry) odo.row(row.odometry->position.x(), row.odometry->position.y()), box.extend(row.odometry->position.x(), row.odometry->position.y());
+      if (row.odometry)
+        odo.row(row.odometry->position.x(), row.odometry->position.y()),
+            box.extend(row.odometry->position.x(), row.odometry->position.y());
     odo.row(NAN, NAN);
     odo.close();
     DataFile start(dir / "gnuplot" / "start.dat");
@@ -180,7 +185,8 @@ std::string trajectoryPlot(const std::filesystem::path& dir, const PlotInputs& i
   gp << "plot ";
   if (!in.floor.cells.empty()) gp << floorPlot("gnuplot/floor.dat") << ", \\\n  ";
   gp << "'gnuplot/truth.dat' using 1:2 with lines lw 1.5 lc rgb 'black' title 'ground truth', \\\n"
-     << "  'gnuplot/odometry.dat' using 1:2 with lines lw 1.8 dt 2 lc rgb '#d62728' title 'odometry (aligned at t0)', \\\n"
+     << "  'gnuplot/odometry.dat' using 1:2 with lines lw 1.8 dt 2 lc rgb '#d62728' title 'odometry (aligned at t0)', "
+        "\\\n"
      << "  'gnuplot/estimate.dat' using 1:2 with lines lw 1.8 lc rgb '#1f77b4' title 'estimate', \\\n"
      << "  'gnuplot/start.dat' using 1:2:3:4 with vectors lw 2.5 lc rgb '#2ca02c' title 'start (heading)', \\\n"
      << "  'gnuplot/start.dat' using 1:2 with points pt 7 ps 1.5 lc rgb '#2ca02c' notitle\n";
@@ -218,8 +224,9 @@ std::string errorsPlot(const std::filesystem::path& dir, const PlotInputs& in) {
   };
   gp << conv << "set ylabel 'xy error [cm]'\nset yrange [0:*]\n";
   char threshold[160];
-  std::snprintf(threshold, sizeof threshold, "%.6g with lines dt 3 lc rgb '#2ca02c' title 'convergence (%.3g cm)', \\\n  ",
-                100 * in.convergence_xy, 100 * in.convergence_xy);
+  std::snprintf(threshold, sizeof threshold,
+                "%.6g with lines dt 3 lc rgb '#2ca02c' title 'convergence (%.3g cm)', \\\n  ", 100 * in.convergence_xy,
+                100 * in.convergence_xy);
   gp << "plot " << threshold << two(2, 7);
   gp << "set yrange [*:*]\nset ylabel 'z error [cm]'\nplot " << two(3, 8);
   gp << "set ylabel 'yaw error [deg]'\nplot " << two(6, 11);
@@ -261,14 +268,16 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
     // Weighted spread of the cloud, for the title.
     const float max_lw = s.log_weights.empty() ? 0.f : *std::max_element(s.log_weights.begin(), s.log_weights.end());
     std::vector<double> w(s.positions.size(), 1.0);
-    for (size_t k = 0; k < w.size() && k < s.log_weights.size(); ++k) w[k] = std::exp(double(s.log_weights[k]) - max_lw);
+    for (size_t k = 0; k < w.size() && k < s.log_weights.size(); ++k)
+      w[k] = std::exp(double(s.log_weights[k]) - max_lw);
     double sum_w = 0;
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     for (size_t k = 0; k < w.size(); ++k) sum_w += w[k], mean += w[k] * s.positions[k].head<2>().cast<double>();
     double var = 0;
     if (sum_w > 0) {
       mean /= sum_w;
-      for (size_t k = 0; k < w.size(); ++k) var += w[k] * (s.positions[k].head<2>().cast<double>() - mean).squaredNorm();
+      for (size_t k = 0; k < w.size(); ++k)
+        var += w[k] * (s.positions[k].head<2>().cast<double>() - mean).squaredNorm();
       var /= sum_w;
     }
 
@@ -297,8 +306,10 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
     gp << "plot ";
     if (!in.floor.cells.empty()) gp << floorPlot("gnuplot/" + name + "_floor.dat") << ", \\\n  ";
     gp << "'gnuplot/" << name << ".dat' using 1:2:3:4:5 with vectors nohead lw 1 lc palette notitle, \\\n"
-       << "  'gnuplot/" << name << ".dat' using 1:2:5 with points pt 7 ps 0.35 lc palette title 'particles (heading; dark = heavy)', \\\n"
-       << "  'gnuplot/" << name << "_truth.dat' using 1:2:3:4 with vectors lw 2.5 lc rgb 'black' title 'ground truth', \\\n"
+       << "  'gnuplot/" << name
+       << ".dat' using 1:2:5 with points pt 7 ps 0.35 lc palette title 'particles (heading; dark = heavy)', \\\n"
+       << "  'gnuplot/" << name
+       << "_truth.dat' using 1:2:3:4 with vectors lw 2.5 lc rgb 'black' title 'ground truth', \\\n"
        << "  'gnuplot/" << name << "_estimate.dat' using 1:2:3:4 with vectors lw 2 lc rgb '#d62728' title 'estimate'\n";
   }
   gp << "unset multiplot\n";

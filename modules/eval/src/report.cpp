@@ -41,8 +41,8 @@ void appendError(std::ostringstream& out, const PoseError& e) {
 void emitStats(YAML::Emitter& y, const ErrorStats& s) {
   y << YAML::Flow << YAML::BeginMap << YAML::Key << "count" << YAML::Value << s.count;
   if (s.count > 0) {
-    y << YAML::Key << "mean" << YAML::Value << s.mean << YAML::Key << "std" << YAML::Value << s.stddev
-      << YAML::Key << "rmse" << YAML::Value << s.rmse << YAML::Key << "max" << YAML::Value << s.max;
+    y << YAML::Key << "mean" << YAML::Value << s.mean << YAML::Key << "std" << YAML::Value << s.stddev << YAML::Key
+      << "rmse" << YAML::Value << s.rmse << YAML::Key << "max" << YAML::Value << s.max;
   }
   y << YAML::EndMap;
 }
@@ -102,9 +102,10 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
   y << YAML::Key << "log" << YAML::Value << info.log_path;
   y << YAML::Key << "map" << YAML::Value << info.map_path;
   y << YAML::Key << "label" << YAML::Value << info.label;
+  y << YAML::Key << "command" << YAML::Value << info.command;
   y << YAML::Key << "estimates" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "total" << YAML::Value
-    << result.estimates_total << YAML::Key << "matched" << YAML::Value << result.rows.size() << YAML::Key
-    << "unmatched" << YAML::Value << result.estimates_unmatched << YAML::EndMap;
+    << result.estimates_total << YAML::Key << "matched" << YAML::Value << result.rows.size() << YAML::Key << "unmatched"
+    << YAML::Value << result.estimates_unmatched << YAML::EndMap;
   y << YAML::Key << "start_utime" << YAML::Value << result.rows.front().estimate.utime;
   y << YAML::Key << "duration_s" << YAML::Value << result.duration_s;
   y << YAML::Key << "distance_m" << YAML::Value << result.distance_m;
@@ -119,8 +120,8 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
     y << YAML::Key << "alignment_utime" << YAML::Value << result.alignment_utime;
     const Eigen::Vector3d t = result.map_from_odom.translation();
     const Eigen::Vector3d rpy = rollPitchYaw(Eigen::Quaterniond(result.map_from_odom.rotation()));
-    y << YAML::Key << "map_from_odom_xyz_rpy" << YAML::Value << YAML::Flow << std::vector<double>{t.x(), t.y(), t.z(),
-                                                                                                 rpy[0], rpy[1], rpy[2]};
+    y << YAML::Key << "map_from_odom_xyz_rpy" << YAML::Value << YAML::Flow
+      << std::vector<double>{t.x(), t.y(), t.z(), rpy[0], rpy[1], rpy[2]};
     emitPoseStats(y, "errors", result.odometry);
     for (auto it = result.rows.rbegin(); it != result.rows.rend(); ++it) {
       if (!it->odometry_error) continue;
@@ -135,8 +136,8 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
   y << YAML::Key << "threshold_xy" << YAML::Value << params.convergence_xy;
   y << YAML::Key << "converged" << YAML::Value << c.converged;
   if (c.converged) {
-    y << YAML::Key << "utime" << YAML::Value << c.utime << YAML::Key << "time_s" << YAML::Value << c.time_s
-      << YAML::Key << "distance_m" << YAML::Value << c.distance_m;
+    y << YAML::Key << "utime" << YAML::Value << c.utime << YAML::Key << "time_s" << YAML::Value << c.time_s << YAML::Key
+      << "distance_m" << YAML::Value << c.distance_m;
   }
   y << YAML::EndMap;
   emitPoseStats(y, "after_convergence", result.after_convergence);
@@ -230,8 +231,7 @@ std::string formatSummary(const EvaluationResult& r, const EvaluationParams& par
                 r.rows.size(), r.estimates_unmatched, r.duration_s, r.distance_m);
   out << line;
   if (r.has_odometry)
-    std::snprintf(line, sizeof line,
-                  "  odometry aligned to the map at t0 = %.2f s: T_map_odom = GT(t0)·odo(t0)⁻¹\n",
+    std::snprintf(line, sizeof line, "  odometry aligned to the map at t0 = %.2f s: T_map_odom = GT(t0)·odo(t0)⁻¹\n",
                   static_cast<double>(r.alignment_utime - r.rows.front().estimate.utime) * 1e-6);
   else
     std::snprintf(line, sizeof line, "  no odometry in the log (no comparison)\n");
@@ -261,18 +261,20 @@ std::string formatSummary(const EvaluationResult& r, const EvaluationParams& par
                 last.yaw * kDeg);
   out << line;
   if (r.convergence.converged)
-    std::snprintf(line, sizeof line,
-                  "  converged (xy < %.0f cm to the end) at %.2f s, after %.2f m walked; since then xy %.2f ± %.2f cm\n",
-                  params.convergence_xy * 100, r.convergence.time_s, r.convergence.distance_m,
-                  r.after_convergence.xy.mean * 100, r.after_convergence.xy.stddev * 100);
+    std::snprintf(
+        line, sizeof line,
+        "  converged (xy < %.0f cm to the end) at %.2f s, after %.2f m walked; since then xy %.2f ± %.2f cm\n",
+        params.convergence_xy * 100, r.convergence.time_s, r.convergence.distance_m, r.after_convergence.xy.mean * 100,
+        r.after_convergence.xy.stddev * 100);
   else
     std::snprintf(line, sizeof line, "  not converged: xy error is not below %.0f cm at the end\n",
                   params.convergence_xy * 100);
   out << line;
   if (info.filter) {
     const FilterStats& f = *info.filter;
-    std::snprintf(line, sizeof line, "  filter: %zu updates, %.2f ± %.2f ms (max %.2f), N_eff %.0f of %d particles", f.updates,
-                  f.update_ms.mean, f.update_ms.stddev, f.update_ms.max, f.effective_sample_size.mean, f.num_particles);
+    std::snprintf(line, sizeof line, "  filter: %zu updates, %.2f ± %.2f ms (max %.2f), N_eff %.0f of %d particles",
+                  f.updates, f.update_ms.mean, f.update_ms.stddev, f.update_ms.max, f.effective_sample_size.mean,
+                  f.num_particles);
     out << line;
     for (const auto& [mode, count] : f.modes) out << ", " << mode << " " << count;
     out << "\n";

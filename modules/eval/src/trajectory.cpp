@@ -70,7 +70,8 @@ std::optional<StampedPose> Trajectory::interpolate(int64_t utime, int64_t max_ga
 Trajectory Trajectory::transformed(const Eigen::Isometry3d& transform) const {
   Trajectory out;
   out.poses_.reserve(poses_.size());
-  for (const StampedPose& p : poses_) out.poses_.push_back(StampedPose::fromIsometry(p.utime, transform * p.isometry()));
+  for (const StampedPose& p : poses_)
+    out.poses_.push_back(StampedPose::fromIsometry(p.utime, transform * p.isometry()));
   return out;
 }
 

@@ -49,24 +49,24 @@ struct EvaluationParams {
 struct ErrorRow {
   StampedPose estimate, truth;
   PoseError error;
-  double time_s = 0;      // since the first matched estimate
-  double distance_m = 0;  // ground-truth xy path length since the first matched estimate
+  double time_s = 0;                    // since the first matched estimate
+  double distance_m = 0;                // ground-truth xy path length since the first matched estimate
   std::optional<StampedPose> odometry;  // odometry in the map frame at utime (when available)
   std::optional<PoseError> odometry_error;
 };
 
 struct Convergence {
   bool converged = false;
-  size_t row = 0;         // first row of the final stretch below the threshold
+  size_t row = 0;  // first row of the final stretch below the threshold
   int64_t utime = 0;
   double time_s = 0;      // since the first matched estimate
   double distance_m = 0;  // walked until then
 };
 
 struct EvaluationResult {
-  std::vector<ErrorRow> rows;   // matched estimates, in time order
-  size_t estimates_total = 0;   // estimates given
-  size_t estimates_unmatched = 0;  // no ground truth at their utime (outside its span or in a gap)
+  std::vector<ErrorRow> rows;             // matched estimates, in time order
+  size_t estimates_total = 0;             // estimates given
+  size_t estimates_unmatched = 0;         // no ground truth at their utime (outside its span or in a gap)
   double duration_s = 0, distance_m = 0;  // of the matched stretch (ground truth)
 
   PoseErrorStats estimate;

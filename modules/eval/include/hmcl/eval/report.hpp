@@ -14,19 +14,20 @@ namespace hmcl::eval {
 // The filter's own account of the run (from LOCALIZATION_STATUS), when the log has it.
 struct FilterStats {
   size_t updates = 0;
-  ErrorStats update_ms;              // wall-clock per update [ms]
-  ErrorStats effective_sample_size;  // N_eff before resampling
-  int num_particles = 0;             // in the last status message
+  ErrorStats update_ms;                 // wall-clock per update [ms]
+  ErrorStats effective_sample_size;     // N_eff before resampling
+  int num_particles = 0;                // in the last status message
   std::map<std::string, size_t> modes;  // status messages per mode name
 };
 
 // What the summary says besides the errors.
 struct RunInfo {
   std::string log_path, map_path;
-  std::string label;                       // free text (e.g. the experiment's configuration)
+  std::string command;  // the command line that produced the report
+  std::string label;    // free text (e.g. the experiment's configuration)
   std::optional<FilterStats> filter;
   size_t particle_messages = 0;
-  std::vector<std::string> outputs;        // files written, relative to the report directory
+  std::vector<std::string> outputs;  // files written, relative to the report directory
 };
 
 // Columns: utime, time_s, distance_m, est_{x,y,z,roll,pitch,yaw}, gt_{x,y,z,roll,pitch,yaw},

@@ -21,8 +21,8 @@ class EvalError : public std::runtime_error {
 
 // A pose of a body (here: the torso) in a parent frame at a time.
 struct StampedPose {
-  int64_t utime = 0;                                            // [us]
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();           // body origin in the parent frame [m]
+  int64_t utime = 0;                                                // [us]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // body origin in the parent frame [m]
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // rotation body -> parent, unit
 
   Eigen::Isometry3d isometry() const;
