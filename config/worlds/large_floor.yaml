@@ -26,6 +26,7 @@ world:
     - {name: divider_s, from: [16.0, 0.0], to: [16.0, 7.0]}
     - {name: divider_s, from: [24.0, 0.0], to: [24.0, 7.0]}
     - {name: divider_n, from: [24.0, 9.0], to: [24.0, 16.0]}
+    - {name: divider_n, from: [8.0, 9.0], to: [8.0, 16.0]}
     - {name: divider_n, from: [16.0, 9.0], to: [16.0, 16.0]}
   boxes:
     - {name: room_s0_cabinet0, center: [3.31, 1.24, 0.50], size: [0.60, 1.20, 1.00], yaw_deg: 0}
