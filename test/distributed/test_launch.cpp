@@ -117,6 +117,13 @@ modules:
 
   options.host = "";
   EXPECT_EQ(hmcl::launch::loadLaunchPlan(path, options).modules.size(), 3u);
+
+  // ${MAP} belongs to the base's module: the robot need not define it.
+  LoadOptions robot_only;
+  robot_only.host = "robot";
+  EXPECT_EQ(hmcl::launch::loadLaunchPlan(path, robot_only).modules.size(), 2u);
+  robot_only.host = "";
+  EXPECT_THROW(hmcl::launch::loadLaunchPlan(path, robot_only), hmcl::ConfigError);
 }
 
 TEST_F(LaunchTest, FindsProgramsInTheBuildTreeLayout) {

@@ -86,8 +86,10 @@ class Node {
   mutable std::set<std::string> used_;
 };
 
-// Expands ${NAME} from the --set variables, then the environment.
-std::string expand(const Node& where, const std::string& text, const std::map<std::string, std::string>& variables) {
+// Expands ${NAME} from the --set variables, then the environment. `lenient` (modules of other
+// hosts) keeps undefined ones as they are: their variables are set on their own host.
+std::string expand(const Node& where, const std::string& text, const std::map<std::string, std::string>& variables,
+                   bool lenient = false) {
   std::string out;
   size_t pos = 0;
   while (true) {
@@ -101,6 +103,8 @@ std::string expand(const Node& where, const std::string& text, const std::map<st
       out += it->second;
     } else if (const char* value = std::getenv(name.c_str())) {
       out += value;
+    } else if (lenient) {
+      out += text.substr(open, close - open + 1);
     } else {
       where.fail("undefined variable ${" + name + "} (define it with --set " + name + "=VALUE)");
     }
@@ -208,8 +212,13 @@ LaunchPlan loadLaunchPlan(const std::string& path, const LoadOptions& options) {
     spec.host = m.get<std::string>("host", "");
     if (!hosts.empty() && !spec.host.empty() && !hosts.count(spec.host))
       m.child("host").fail("host '" + spec.host + "' is not listed under 'hosts'");
+    // Modules of other hosts are checked for structure only.
+    const bool selected = options.host.empty() || spec.host == options.host;
+    const auto expandHere = [&](const Node& where, const std::string& text) {
+      return expand(where, text, variables, !selected);
+    };
     if (!m.has("program")) m.fail("missing required key 'program'");
-    const std::string program = expand(m, m.child("program").as<std::string>(), variables);
+    const std::string program = expandHere(m, m.child("program").as<std::string>());
     std::string resolved = program;
     if (program.find('/') != std::string::npos) {
       resolved = absoluteFrom(dir, program);
@@ -219,27 +228,27 @@ LaunchPlan loadLaunchPlan(const std::string& path, const LoadOptions& options) {
     spec.argv.push_back(resolved);
     if (m.has("config")) {
       const Node c = m.child("config");
-      const std::string config = absoluteFrom(dir, expand(c, c.as<std::string>(), variables));
-      if (!fs::exists(config)) c.fail("no such file: " + config);
+      const std::string config = absoluteFrom(dir, expandHere(c, c.as<std::string>()));
+      if (selected && !fs::exists(config)) c.fail("no such file: " + config);
       spec.argv.push_back("--config");
       spec.argv.push_back(config);
     }
-    spec.lcm_url = m.has("lcm_url") ? expand(m, m.child("lcm_url").as<std::string>(), variables)
+    spec.lcm_url = m.has("lcm_url") ? expandHere(m, m.child("lcm_url").as<std::string>())
                    : host_urls.count(spec.host) ? host_urls[spec.host]
                                                  : expand(root, default_url, variables);
     if (m.get<bool>("pass_lcm_url", true) && !spec.lcm_url.empty()) spec.argv.push_back("--lcm-url=" + spec.lcm_url);
-    for (const auto& arg : m.strings("args")) spec.argv.push_back(expand(m, arg, variables));
+    for (const auto& arg : m.strings("args")) spec.argv.push_back(expandHere(m, arg));
     if (!spec.lcm_url.empty()) spec.env["LCM_DEFAULT_URL"] = spec.lcm_url;
     if (m.has("env")) {
       const Node e = m.child("env");
       if (!e.isMap()) e.fail("expected a mapping NAME: value");
-      for (const auto& name : e.mapKeys()) spec.env[name] = expand(e, e.child(name).as<std::string>(), variables);
+      for (const auto& name : e.mapKeys()) spec.env[name] = expandHere(e, e.child(name).as<std::string>());
     }
     if (m.has("restart")) spec.restart = parsePolicy(m.child("restart"));
     spec.start_delay_s = m.getRange("start_delay_s", 0.0, 3600.0, 0.0);
     spec.stops_all = m.get<bool>("stops_all", false);
     m.requireKnown();
-    if (options.host.empty() || spec.host == options.host) plan.modules.push_back(std::move(spec));
+    if (selected) plan.modules.push_back(std::move(spec));
   }
   root.requireKnown();
   return plan;
