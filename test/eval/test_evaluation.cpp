@@ -303,6 +303,9 @@ TEST(FloorPlan, ProjectsOccupiedCellsWithinTheHeightBandOnce) {
   EXPECT_NEAR(plan.cells[0].y(), 0.25, 1e-9);
   EXPECT_NEAR(plan.cells[1].x(), 0.05, 1e-9);
   EXPECT_NEAR(plan.cells[1].y(), 0.05, 1e-9);
+  ASSERT_EQ(plan.tops.size(), 2u);
+  EXPECT_NEAR(plan.tops[0], 1.0, 1e-6);
+  EXPECT_NEAR(plan.tops[1], 1.5, 1e-6);  // the column's highest cell within the band
 }
 
 TEST(PickSnapshots, SpreadsEvenlyIncludingFirstAndLast) {

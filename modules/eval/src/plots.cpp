@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include <sys/wait.h>
 
@@ -76,7 +77,8 @@ class DataFile {
   static std::string format(double v) {
     if (!std::isfinite(v)) return "NaN";
     char b[32];
-    std::snprintf(b, sizeof b, "%.6g", v);
+    // Integers in full (rgb colours), the rest to 7 significant digits (0.1 mm at 100 m).
+    std::snprintf(b, sizeof b, v == std::floor(v) && std::abs(v) < 1e15 ? "%.0f" : "%.7g", v);
     return b;
   }
   std::filesystem::path path_;
@@ -86,15 +88,23 @@ class DataFile {
 void writeFloor(const std::filesystem::path& path, const FloorPlan& floor, const Box2& view) {
   DataFile f(path);
   const double h = floor.resolution / 2;
-  for (const Eigen::Vector2d& c : floor.cells)
-    if (view.contains(c.x(), c.y())) f.row(c.x(), c.y(), c.x() - h, c.x() + h, c.y() - h, c.y() + h);
-  f.row(NAN, NAN, NAN, NAN, NAN, NAN);  // never empty: gnuplot refuses empty files
+  const double span = std::max(floor.z_max - floor.z_min, 1e-9);
+  for (size_t i = 0; i < floor.cells.size(); ++i) {
+    const Eigen::Vector2d& c = floor.cells[i];
+    if (!view.contains(c.x(), c.y())) continue;
+    // Grey from light (low: steps, upper floors) to dark (reaching the top of the band: walls).
+    const double top = i < floor.tops.size() ? floor.tops[i] : floor.z_max;
+    const int grey = static_cast<int>(std::lround(215 - 125 * std::clamp((top - floor.z_min) / span, 0.0, 1.0)));
+    f.row(c.x(), c.y(), c.x() - h, c.x() + h, c.y() - h, c.y() + h, double(grey * 65536 + grey * 256 + grey));
+  }
+  f.row(NAN, NAN, NAN, NAN, NAN, NAN, NAN);  // never empty: gnuplot refuses empty files
   f.close();
 }
 
 std::string floorPlot(const std::string& file) {
   return "'" + file +
-         "' using 1:2:3:4:5:6 with boxxy fs solid 1.0 noborder lc rgb '#9a9a9a' title 'map (occupied, projected)'";
+         "' using 1:2:3:4:5:6:7 with boxxy fs solid 1.0 noborder lc rgb variable title 'map (occupied; darker = "
+         "taller)'";
 }
 
 std::string range(const Box2& b) {
@@ -322,16 +332,21 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
 FloorPlan floorPlan(const std::vector<Eigen::Vector3f>& occupied, double resolution, double z_min, double z_max) {
   FloorPlan plan;
   plan.resolution = resolution;
-  std::vector<std::pair<int64_t, int64_t>> keys;
+  plan.z_min = z_min, plan.z_max = z_max;
+  std::vector<std::tuple<int64_t, int64_t, double>> keys;  // x key, y key, z
   for (const Eigen::Vector3f& p : occupied) {
     if (!(p.z() >= z_min && p.z() <= z_max) || !p.allFinite()) continue;
     keys.emplace_back(static_cast<int64_t>(std::floor(p.x() / resolution)),
-                      static_cast<int64_t>(std::floor(p.y() / resolution)));
+                      static_cast<int64_t>(std::floor(p.y() / resolution)), p.z());
   }
   std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  plan.cells.reserve(keys.size());
-  for (const auto& [kx, ky] : keys) plan.cells.emplace_back((kx + 0.5) * resolution, (ky + 0.5) * resolution);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const auto& [kx, ky, z] = keys[i];
+    // Sorted by z within a column: the column's last entry is its top.
+    if (i + 1 < keys.size() && std::get<0>(keys[i + 1]) == kx && std::get<1>(keys[i + 1]) == ky) continue;
+    plan.cells.emplace_back((kx + 0.5) * resolution, (ky + 0.5) * resolution);
+    plan.tops.push_back(z);
+  }
   return plan;
 }
 

@@ -12,10 +12,14 @@
 
 namespace hmcl::eval {
 
-// The map's occupied cells between two heights, projected to the floor (xy cell centres, each once).
+// The map's occupied cells between two heights, projected to the floor (xy cell centres, each
+// once, sorted), with the top of each column within the band, so plots can shade walls (tall)
+// darker than steps and upper floors (low).
 struct FloorPlan {
   double resolution = 0.05;
+  double z_min = 0, z_max = 0;  // the band [m], map frame
   std::vector<Eigen::Vector2d> cells;
+  std::vector<double> tops;  // per cell: highest occupied cell centre within the band [m]
 };
 FloorPlan floorPlan(const std::vector<Eigen::Vector3f>& occupied, double resolution, double z_min, double z_max);
 
