@@ -33,6 +33,14 @@ struct Box2 {
     }
     return b;
   }
+  // Grown about its centre so that neither side is shorter than `ratio` times the other.
+  Box2 atLeastAspect(double ratio) const {
+    Box2 b = *this;
+    const double w = max_x - min_x, h = max_y - min_y;
+    const double grow_x = std::max(0.0, ratio * h - w) / 2, grow_y = std::max(0.0, ratio * w - h) / 2;
+    b.min_x -= grow_x, b.max_x += grow_x, b.min_y -= grow_y, b.max_y += grow_y;
+    return b;
+  }
   bool contains(double x, double y) const { return x >= min_x && x <= max_x && y >= min_y && y <= max_y; }
 };
 
@@ -232,13 +240,17 @@ std::string errorsPlot(const std::filesystem::path& dir, const PlotInputs& in) {
     std::snprintf(b, sizeof b, odo.c_str(), odo_col);
     return std::string(a) + (r.has_odometry ? ", \\\n  " + std::string(b) : "") + "\n";
   };
-  gp << conv << "set ylabel 'xy error [cm]'\nset yrange [0:*]\n";
+  // Global localization: metres before convergence, centimetres after; a log axis shows both.
+  if (r.estimate.xy.max > 1.0)
+    gp << conv << "set logscale y\nset ylabel 'xy error [cm] (log)'\nset yrange [0.1:*]\n";
+  else
+    gp << conv << "set ylabel 'xy error [cm]'\nset yrange [0:*]\n";
   char threshold[160];
   std::snprintf(threshold, sizeof threshold,
                 "%.6g with lines dt 3 lc rgb '#2ca02c' title 'convergence (%.3g cm)', \\\n  ", 100 * in.convergence_xy,
                 100 * in.convergence_xy);
   gp << "plot " << threshold << two(2, 7);
-  gp << "set yrange [*:*]\nset ylabel 'z error [cm]'\nplot " << two(3, 8);
+  gp << "unset logscale y\nset yrange [*:*]\nset ylabel 'z error [cm]'\nplot " << two(3, 8);
   gp << "set ylabel 'yaw error [deg]'\nplot " << two(6, 11);
   gp << "set xlabel 'time since the first estimate [s]'\nset ylabel 'roll, pitch error [deg]'\n"
      << "plot 'gnuplot/errors.dat' using 1:4 with lines lw 1.5 lc rgb '#1f77b4' title 'roll (estimate)', \\\n"
@@ -272,7 +284,7 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
     for (const auto& p : {s.truth, s.estimate})
       if (p) box.extend(p->position.x(), p->position.y());
     if (!box.valid()) box.extend(0, 0);
-    const Box2 view = box.padded(0.3, 1.2);
+    const Box2 view = box.padded(0.3, 1.2).atLeastAspect(0.6);
     const double arrow = 0.04 * std::max(view.max_x - view.min_x, view.max_y - view.min_y);
 
     // Weighted spread of the cloud, for the title.
@@ -280,16 +292,18 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
     std::vector<double> w(s.positions.size(), 1.0);
     for (size_t k = 0; k < w.size() && k < s.log_weights.size(); ++k)
       w[k] = std::exp(double(s.log_weights[k]) - max_lw);
-    double sum_w = 0;
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (size_t k = 0; k < w.size(); ++k) sum_w += w[k], mean += w[k] * s.positions[k].head<2>().cast<double>();
-    double var = 0;
-    if (sum_w > 0) {
+    auto spread = [&](const std::vector<double>& weights) {
+      double sum_w = 0, var = 0;
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      for (size_t k = 0; k < weights.size(); ++k)
+        sum_w += weights[k], mean += weights[k] * s.positions[k].head<2>().cast<double>();
+      if (!(sum_w > 0)) return 0.0;
       mean /= sum_w;
-      for (size_t k = 0; k < w.size(); ++k)
-        var += w[k] * (s.positions[k].head<2>().cast<double>() - mean).squaredNorm();
-      var /= sum_w;
-    }
+      for (size_t k = 0; k < weights.size(); ++k)
+        var += weights[k] * (s.positions[k].head<2>().cast<double>() - mean).squaredNorm();
+      return std::sqrt(var / sum_w);
+    };
+    const double spread_weighted = spread(w), spread_plain = spread(std::vector<double>(w.size(), 1.0));
 
     const std::string name = "particles_" + std::to_string(i);
     DataFile data(dir / "gnuplot" / (name + ".dat"));
@@ -310,8 +324,9 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
     }
     writeFloor(dir / "gnuplot" / (name + "_floor.dat"), in.floor, view);
     char title[200];
-    std::snprintf(title, sizeof title, "t = %.1f s: %zu particles, spread (weighted xy std) %.1f cm",
-                  static_cast<double>(s.utime - t0) * 1e-6, s.positions.size(), 100 * std::sqrt(var));
+    std::snprintf(title, sizeof title, "t = %.1f s: %zu particles, xy std %.1f cm (weighted %.1f cm)",
+                  static_cast<double>(s.utime - t0) * 1e-6, s.positions.size(), 100 * spread_plain,
+                  100 * spread_weighted);
     gp << "set title '" << title << "'\n" << range(view);
     gp << "plot ";
     if (!in.floor.cells.empty()) gp << floorPlot("gnuplot/" + name + "_floor.dat") << ", \\\n  ";
