@@ -188,6 +188,7 @@ class LocalizeModule : public hmcl::Module {
       const Eigen::Vector2d rp = scan.roll_pitch.value_or(Eigen::Vector2d::Zero());
       localizer_->initializeGlobal(scan.torso_height, rp.x(), rp.y());
       global_pending_ = false;
+      publishParticles(scan.utime);  // the initial spread, before the first update concentrates it
     }
     hmcl::localization::Measurement m;
     m.utime = scan.utime;

@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# The end-to-end demo (the README's main command). Installs and builds what is missing, then:
+#   1. hmcl-sim walks the Nao through a world and writes the sensor log and the map;
+#   2. hmcl-odometry and hmcl-localize run as separate processes talking LCM while the real
+#      lcm-logplayer replays the sensor log and the real lcm-logger records everything;
+#   3. hmcl-eval compares the estimates with the ground truth and writes plots.
+# Everything of the run goes to one directory (runs/demo-<world>-<time>/) with a manifest.
+#
+#   bash scripts/demo.sh            # the office world (simulated, 8 x 6 m)
+#   bash scripts/demo.sh geb079     # the real Freiburg building map ../shared/data/maps/geb079.bt
+#
+# LCM runs on UDP multicast. As root the processes run in a private network namespace (only its
+# loopback, with a multicast route), so no traffic leaves the machine and nothing else is touched;
+# otherwise on $LCM_DEFAULT_URL / LCM's default URL.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+world=${1:-office}
+speed=${HMCL_DEMO_SPEED:-2}
+
+bash scripts/build.sh >/tmp/hmcl-demo-build.log 2>&1 || { tail -30 /tmp/hmcl-demo-build.log; exit 1; }
+bin=build/apps
+
+case "$world" in
+  office)
+    world_file=config/worlds/office.yaml
+    path_file=config/paths/office_5m.yaml ;;
+  geb079)
+    world_file=config/worlds/geb079.yaml
+    path_file=config/paths/geb079_corridor.yaml
+    [ -f ../shared/data/maps/geb079.bt ] || { echo "demo: ../shared/data/maps/geb079.bt not found"; exit 1; } ;;
+  *) echo "usage: $0 [office|geb079]"; exit 2 ;;
+esac
+
+run_dir=runs/demo-$world-$(date +%Y%m%d-%H%M%S)
+mkdir -p "$run_dir"
+cp "$world_file" "$path_file" config/localization/nao_laser.yaml config/localization/common.yaml \
+   config/robots/nao/odometry.yaml "$run_dir/"
+echo "demo: run directory $run_dir"
+
+echo "demo: [1/3] simulating $(basename "$path_file" .yaml) in $world"
+"$bin/hmcl-sim/hmcl-sim" --world "$world_file" --path "$path_file" --seed 3 \
+  --out "$run_dir/sensors.lcmlog" --map-out "$run_dir/map.bt"
+# The robot starts where the path starts; the torso height comes from the first odometry.
+start=$(sed -n 's/.*start: *{x: *\([-0-9.]*\), *y: *\([-0-9.]*\), *yaw_deg: *\([-0-9.]*\)}.*/\1 \2 \3/p' "$path_file")
+read -r sx sy syaw <<<"$start"
+initial_pose="$sx,$sy,0.30,0,0,$(awk -v d="$syaw" 'BEGIN{printf "%.6f", d*3.14159265358979/180}')"
+
+url="udpm://239.255.76.67:7667?ttl=0"
+live() {
+  # Inside this function all processes share one LCM network.
+  local log="$1" out="$2" map="$3"
+  lcm-logger -q -f --lcm-url="$url" "$out" & local logger=$!
+  "$root/$bin/hmcl-odometry/hmcl-odometry" --config config/robots/nao/odometry.yaml --lcm-url "$url" \
+    2>"$run_dir/odometry.stderr" & local odometry=$!
+  "$root/$bin/hmcl-localize/hmcl-localize" --config config/localization/nao_laser.yaml --map "$map" \
+    --initial-pose "$initial_pose" --lcm-url "$url" 2>"$run_dir/localize.stderr" & local localize=$!
+  sleep 2  # let every process subscribe before the replay starts
+  lcm-logplayer --speed="$speed" --lcm-url="$url" "$log"
+  sleep 2  # let the last messages through
+  kill -INT "$localize" "$odometry"; wait "$localize" "$odometry" || true
+  kill -INT "$logger"; wait "$logger" || true
+}
+
+echo "demo: [2/3] live: lcm-logplayer (x$speed) -> hmcl-odometry -> hmcl-localize, lcm-logger recording"
+if [ "$(id -u)" -eq 0 ] && unshare --net true 2>/dev/null; then
+  export -f live; export root bin url speed initial_pose run_dir
+  unshare --net bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && live "$@"' _ \
+    "$run_dir/sensors.lcmlog" "$run_dir/result.lcmlog" "$run_dir/map.bt"
+else
+  url="${LCM_DEFAULT_URL:-$url}"
+  live "$run_dir/sensors.lcmlog" "$run_dir/result.lcmlog" "$run_dir/map.bt"
+fi
+tail -1 "$run_dir/odometry.stderr"
+tail -1 "$run_dir/localize.stderr"
+
+echo "demo: [3/3] evaluating"
+"$bin/hmcl-eval/hmcl-eval" --log "$run_dir/result.lcmlog" --map "$run_dir/map.bt" --report "$run_dir/report"
+cat >"$run_dir/manifest.yaml" <<MANIFEST
+# hmcl demo run
+commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+date: $(date -u +%Y-%m-%dT%H:%M:%SZ)
+world: $world_file
+path: $path_file
+seed: 3
+replay_speed: $speed
+initial_pose: [$initial_pose]
+lcm_url: "$url"
+files: {sensors: sensors.lcmlog, map: map.bt, result: result.lcmlog, report: report/}
+MANIFEST
+echo "demo: done. Plots and tables: $run_dir/report/"
