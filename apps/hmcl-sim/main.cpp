@@ -10,12 +10,12 @@
 #include "hmcl/sim/simulation.hpp"
 #include "hmcl/sim/world.hpp"
 
-#include <CLI/CLI.hpp>
 #include <octomap/OcTree.h>
+#include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -55,7 +55,8 @@ void writeRender(const std::string& prefix, const hmcl::sim::World& world, const
                  const std::vector<Eigen::Isometry3d>& steps, const std::string& title) {
   const auto box = world.bounds();
   const double cell = std::max(0.025, std::max(box.sizes().x(), box.sizes().y()) / 800.0);
-  hmcl::sim::writeHeightMap(hmcl::sim::topView(world, cell, std::min(box.max().z() - 0.05, 2.2)), prefix + "_height.dat");
+  hmcl::sim::writeHeightMap(hmcl::sim::topView(world, cell, std::min(box.max().z() - 0.05, 2.2)),
+                            prefix + "_height.dat");
   std::ofstream path(prefix + "_path.dat");
   for (const auto& p : track) path << p.x() << ' ' << p.y() << '\n';
   std::ofstream feet(prefix + "_steps.dat");
@@ -67,11 +68,13 @@ void writeRender(const std::string& prefix, const hmcl::sim::World& world, const
   std::ofstream gp(prefix + ".gp");
   const double aspect = box.sizes().y() / box.sizes().x();
   gp << "# gnuplot " << name << ".gp (run in its folder) -> " << name << ".png\n"
-     << "set terminal pngcairo size 1200," << static_cast<int>(std::clamp(1200 * aspect, 300.0, 1200.0) + 60) << " font 'Sans,11'\n"
+     << "set terminal pngcairo size 1200," << static_cast<int>(std::clamp(1200 * aspect, 300.0, 1200.0) + 60)
+     << " font 'Sans,11'\n"
      << "set output '" << name << ".png'\nset size ratio -1\nset title '" << title << "' noenhanced\n"
      << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset cblabel 'surface height below 2.2 m [m]'\n"
      << "set palette defined (0 '#f4f4f4', 0.05 '#d8d8d8', 0.4 '#8fb3d9', 1.0 '#375a8c', 2.5 '#1a1a1a')\n"
-     << "set xrange [" << box.min().x() << ":" << box.max().x() << "]\nset yrange [" << box.min().y() << ":" << box.max().y() << "]\n"
+     << "set xrange [" << box.min().x() << ":" << box.max().x() << "]\nset yrange [" << box.min().y() << ":"
+     << box.max().y() << "]\n"
      << "plot '" << name << "_height.dat' using 1:2:3 with image notitle";
   if (!track.empty()) {
     gp << ", '" << name << "_steps.dat' using 1:2:3:4 with vectors lc rgb '#2ca02c' lw 1 notitle"
@@ -99,10 +102,12 @@ int main(int argc, char** argv) {
   app.add_option("--cloud-out", cloud_out, "write a point cloud (.pcd) sampled on the world's surfaces");
   app.add_option("--map-resolution", map_resolution, "OctoMap resolution [m] (default: sim.map.resolution)");
   app.add_option("--config", config_path, "simulation config: robot, noise, gait defaults")->capture_default_str();
-  app.add_option("--runs", runs, "N runs with seeds seed..seed+N-1, written as <out>_00 ... (random paths differ per seed)")
+  app.add_option("--runs", runs,
+                 "N runs with seeds seed..seed+N-1, written as <out>_00 ... (random paths differ per seed)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", quiet, "no progress bar");
-  app.add_option("--render", render, "write PREFIX.gp + data: a top view of the world (and the walked path); run gnuplot on it");
+  app.add_option("--render", render,
+                 "write PREFIX.gp + data: a top view of the world (and the walked path); run gnuplot on it");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -175,11 +180,14 @@ int main(int argc, char** argv) {
       record.cloud_path = cloud_out;
       hmcl::sim::writeManifest(hmcl::sim::manifestPathFor(log_path), record, params);
       if (!render.empty()) {
-        writeRender(runs == 1 ? render : runLogPath(render, run, runs), *world, sink.track, simulation.walker().touchdowns(),
+        writeRender(runs == 1 ? render : runLogPath(render, run, runs), *world, sink.track,
+                    simulation.walker().touchdowns(),
                     world->name() + ": " + path_name + " (seed " + std::to_string(run_seed) + ")");
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-      std::fprintf(stderr, "hmcl-sim: %s: %s, seed %llu, %d steps, %.2f m planned, %.1f s simulated in %.2f s (%lld scans, %lld depth frames)\n",
+      std::fprintf(stderr,
+                   "hmcl-sim: %s: %s, seed %llu, %d steps, %.2f m planned, %.1f s simulated in %.2f s (%lld scans, "
+                   "%lld depth frames)\n",
                    log_path.c_str(), path_name.c_str(), static_cast<unsigned long long>(run_seed), summary.steps,
                    summary.path_length, summary.duration_s, wall, static_cast<long long>(summary.scans),
                    static_cast<long long>(summary.depth_frames));

@@ -43,15 +43,18 @@ const Robot& robot() {
 
 void writeLog(const World& world, const std::string& path_file, uint64_t seed, const std::string& out) {
   const SimParams params = testing::defaultParams();
-  Simulation sim(world, *robot().model, robot().config, testing::planFile(path_file, world, params, seed), params, seed);
+  Simulation sim(world, *robot().model, robot().config, testing::planFile(path_file, world, params, seed), params,
+                 seed);
   SimLogWriter writer(out, Channels{});
   sim.run(writer);
 }
 
 TEST(SimLog, SameSeedGivesAByteIdenticalLogAndEveryEventIsStampedWithItsUtime) {
   const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
-  const std::string path = writeTemp("short.yaml", "path:\n  start: {x: 0.9, y: 2.1}\n  segments:\n    - straight: 0.6\n    - turn: 30\n");
-  const std::string a = testing::tempPath("a.lcmlog"), b = testing::tempPath("b.lcmlog"), c = testing::tempPath("c.lcmlog");
+  const std::string path =
+      writeTemp("short.yaml", "path:\n  start: {x: 0.9, y: 2.1}\n  segments:\n    - straight: 0.6\n    - turn: 30\n");
+  const std::string a = testing::tempPath("a.lcmlog"), b = testing::tempPath("b.lcmlog"),
+                    c = testing::tempPath("c.lcmlog");
   writeLog(*world, path, 3, a);
   writeLog(*world, path, 3, b);
   writeLog(*world, path, 4, c);
@@ -149,7 +152,8 @@ TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
   const FootstepPlan plan = testing::planFile(sourcePath("config/paths/two_level_stairs.yaml"), *world, params);
   Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 2);
   double top_torso = 0.0;
-  for (double t = 0.0; t <= walker.duration(); t += 0.01) top_torso = std::max(top_torso, walker.state(t).torso.translation().z());
+  for (double t = 0.0; t <= walker.duration(); t += 0.01)
+    top_torso = std::max(top_torso, walker.state(t).torso.translation().z());
   double highest = 0.0;
   std::set<long> levels;
   for (const auto& sole : walker.touchdowns()) {
@@ -166,8 +170,9 @@ TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
 // Feeds the simulated sensors straight into the odometry module, recording both trajectories.
 class OdometrySink : public SimSink {
  public:
-  OdometrySink() : odometry_(*robot().model, robot().config, odometry::OdometryConfig::fromConfig(
-                                                                   Config::load(sourcePath("config/robots/nao/odometry.yaml")))) {}
+  OdometrySink()
+      : odometry_(*robot().model, robot().config,
+                  odometry::OdometryConfig::fromConfig(Config::load(sourcePath("config/robots/nao/odometry.yaml")))) {}
   void groundTruth(int64_t, const TruthSample& truth) override { truth_.push_back(truth.torso); }
   void jointState(int64_t utime, const JointSample& joints) override {
     kinematics::JointPositions q;
@@ -180,7 +185,9 @@ class OdometrySink : public SimSink {
     const Eigen::Matrix3d r = imu.orientation.toRotationMatrix();
     odometry_.addImu(utime, std::atan2(r(2, 1), r(2, 2)), std::asin(-r(2, 0)));
   }
-  void footContact(int64_t utime, const ContactSample& c) override { odometry_.addFootContact(utime, c.left_force, c.right_force); }
+  void footContact(int64_t utime, const ContactSample& c) override {
+    odometry_.addFootContact(utime, c.left_force, c.right_force);
+  }
   void laserScan(int64_t, const LaserScan&) override {}
   void depthPoints(int64_t, const std::vector<Eigen::Vector3f>&) override {}
 
@@ -230,7 +237,8 @@ TEST(SimOdometry, MatchesGroundTruthWithin1mmPerMetreWithoutSlip) {
 TEST(SimOdometry, DriftsByTheConfiguredSlipWithin20Percent) {
   const auto world = loadWorldFile(sourcePath("config/worlds/large_floor.yaml"));
   const SimParams params = odometryParams(true);
-  const std::string path = writeTemp("straight5.yaml", "path:\n  start: {x: 2.0, y: 8.0}\n  segments:\n    - straight: 5.0\n");
+  const std::string path =
+      writeTemp("straight5.yaml", "path:\n  start: {x: 2.0, y: 8.0}\n  segments:\n    - straight: 5.0\n");
   FootstepPlan plan = testing::planFile(path, *world, params);
   const GaitParams gait = plan.gait;
   Simulation sim(*world, *robot().model, robot().config, std::move(plan), params, 5);
@@ -249,9 +257,9 @@ TEST(SimOdometry, DriftsByTheConfiguredSlipWithin20Percent) {
     yaw += std::remainder(yawOf(du_truth) - yawOf(du_odom), 2 * M_PI);
   }
   ASSERT_NEAR(odom_forward, 5.0 / 0.92, 0.3);
-  const double x_short = 1.0 - truth_forward / odom_forward;   // configured 8 %
-  const double y_per_m = lateral / odom_forward;               // configured 0.02 m/m
-  const double yaw_per_m = yaw / odom_forward;                 // configured 3 deg/m
+  const double x_short = 1.0 - truth_forward / odom_forward;  // configured 8 %
+  const double y_per_m = lateral / odom_forward;              // configured 0.02 m/m
+  const double yaw_per_m = yaw / odom_forward;                // configured 3 deg/m
   std::printf("slip: x %.4f (0.08), lateral %.4f m/m (0.02), yaw %.3f deg/m (3.0) over %.2f m of odometry\n", x_short,
               y_per_m, yaw_per_m * 180 / M_PI, odom_forward);
   EXPECT_NEAR(x_short, -params.slip.systematic(0, 0), 0.2 * 0.08);
@@ -270,7 +278,8 @@ namespace {
 class EndpointSink : public SimSink {
  public:
   explicit EndpointSink(const BoxWorld& world)
-      : world_(world), laser_(robot().model->chain(robot().config.torso_link, robot().config.laser_frame)),
+      : world_(world),
+        laser_(robot().model->chain(robot().config.torso_link, robot().config.laser_frame)),
         depth_(robot().model->chain(robot().config.torso_link, robot().config.depth_frame)) {}
   void groundTruth(int64_t, const TruthSample& truth) override { torso_ = truth.torso; }
   void jointState(int64_t, const JointSample& joints) override {
@@ -304,7 +313,8 @@ class EndpointSink : public SimSink {
     for (const Box& b : world_.boxes()) {
       const double c = std::cos(b.yaw), s = std::sin(b.yaw);
       const Eigen::Vector3d d = p - b.center;
-      const Eigen::Vector3d q = Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()).cwiseAbs() - b.half_size;
+      const Eigen::Vector3d q =
+          Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()).cwiseAbs() - b.half_size;
       best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
     }
     return best;
@@ -325,7 +335,8 @@ TEST(SimLog, SensorEndpointsThroughTheUrdfHeadChainLieOnSurfaces) {
   p.head.yaw_amplitude_deg = 40.0;  // a moving head
   p.head.yaw_period_s = 3.0;
   p.head.pitch_amplitude_deg = 10.0;
-  const std::string path = writeTemp("short2.yaml", "path:\n  start: {x: 0.9, y: 2.1}\n  segments:\n    - straight: 0.8\n    - turn: 45\n");
+  const std::string path =
+      writeTemp("short2.yaml", "path:\n  start: {x: 0.9, y: 2.1}\n  segments:\n    - straight: 0.8\n    - turn: 45\n");
   Simulation sim(*world, *robot().model, robot().config, testing::planFile(path, *world, p), p, 1);
   EndpointSink sink(dynamic_cast<const BoxWorld&>(*world));
   sim.run(sink);

@@ -265,7 +265,8 @@ world:
     EXPECT_NE(std::string(e.what()).find("bad_world.yaml:5"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("world.walls[0].hieght"), std::string::npos) << e.what();
   }
-  const std::string short_vector = writeTemp("bad_world2.yaml", "world:\n  name: b\n  boxes:\n    - {center: [1, 2], size: [1, 1, 1]}\n");
+  const std::string short_vector =
+      writeTemp("bad_world2.yaml", "world:\n  name: b\n  boxes:\n    - {center: [1, 2], size: [1, 1, 1]}\n");
   try {
     loadWorldFile(short_vector);
     FAIL() << "no error";

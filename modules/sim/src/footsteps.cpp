@@ -53,7 +53,8 @@ namespace {
 
 class Planner {
  public:
-  Planner(const World& world, const GaitParams& gait, std::string file) : world_(world), g_(gait), file_(std::move(file)) {}
+  Planner(const World& world, const GaitParams& gait, std::string file)
+      : world_(world), g_(gait), file_(std::move(file)) {}
 
   void start(const Pose2& w, double z_hint) {
     frame_ = w;
@@ -99,8 +100,9 @@ class Planner {
     Footstep& current = feet_[static_cast<int>(foot)];
     Footstep target = place(foot, frame_, current.position.z(), what);
     if (std::abs(target.position.z() - current.position.z()) > g_.max_step_height + 1e-9) {
-      fail(what, footName(foot) + std::string(" footstep at (") + fmt(target.position.x()) + ", " + fmt(target.position.y()) +
-                     ") changes height by " + fmt(target.position.z() - current.position.z()) +
+      fail(what, footName(foot) + std::string(" footstep at (") + fmt(target.position.x()) + ", " +
+                     fmt(target.position.y()) + ") changes height by " +
+                     fmt(target.position.z() - current.position.z()) +
                      " m, more than gait.max_step_height (blocked by an obstacle or a step too high)");
     }
     current = target;
@@ -113,7 +115,9 @@ class Planner {
     const Pose2 p = w.compose({0.0, side * g_.step_width, 0.0});
     const double z_from = z_hint + g_.max_step_height + 0.02;
     const auto z = world_.groundHeight(p.x, p.y, z_from, 3.0);
-    if (!z) fail(what, std::string("no ground below the ") + footName(foot) + " footstep at (" + fmt(p.x) + ", " + fmt(p.y) + ")");
+    if (!z)
+      fail(what,
+           std::string("no ground below the ") + footName(foot) + " footstep at (" + fmt(p.x) + ", " + fmt(p.y) + ")");
     // The sole must rest on one flat surface: sample its footprint.
     const double c = std::cos(p.yaw), s = std::sin(p.yaw);
     for (double fx : {-0.045, 0.085}) {
@@ -175,8 +179,8 @@ void arc(Planner& planner, const GaitParams& g, double radius, double angle, con
   const int n = std::max(countFor(radius * angle, g.step_length / 2), countFor(angle, g.turn_step_deg * kDeg / 2));
   if (n <= 0) return;
   const double theta = angle / n;
-  planner.walk({radius * std::sin(std::abs(theta)), (angle > 0 ? 1.0 : -1.0) * radius * (1 - std::cos(theta)), theta}, n, false,
-               what);
+  planner.walk({radius * std::sin(std::abs(theta)), (angle > 0 ? 1.0 : -1.0) * radius * (1 - std::cos(theta)), theta},
+               n, false, what);
 }
 
 // Turn towards (x, y) and walk there.
@@ -217,7 +221,8 @@ FootstepPlan planFootsteps(const Config& path_file, const GaitParams& defaults, 
   gait.read(path.sectionOrEmpty("gait"));
   const std::string file = path_file.file();
   Planner planner(world, gait, file);
-  const Pose2 start{path.get<double>("start.x"), path.get<double>("start.y"), path.get<double>("start.yaw_deg", 0.0) * kDeg};
+  const Pose2 start{path.get<double>("start.x"), path.get<double>("start.y"),
+                    path.get<double>("start.yaw_deg", 0.0) * kDeg};
   const double z_hint = path.get<double>("start.z", 0.0);
   planner.start(start, z_hint);
   const std::string name = path.get<std::string>("name", std::filesystem::path(file).stem().string());
@@ -262,7 +267,8 @@ FootstepPlan planFootsteps(const Config& path_file, const GaitParams& defaults, 
       goTo(planner, gait, item.node()[0].as<double>(), item.node()[1].as<double>(), what);
     }
     if (path.has("final_yaw_deg")) {
-      turn(planner, gait, wrapAngle(path.get<double>("final_yaw_deg") * kDeg - planner.frame().yaw), "path.final_yaw_deg");
+      turn(planner, gait, wrapAngle(path.get<double>("final_yaw_deg") * kDeg - planner.frame().yaw),
+           "path.final_yaw_deg");
     }
   } else {
     const Config random = path.section("random");
@@ -292,8 +298,9 @@ FootstepPlan planFootsteps(const Config& path_file, const GaitParams& defaults, 
         found = true;
       }
       if (!found) {
-        throw ConfigError(file + ": path.random: no free straight leg found from (" + std::to_string(planner.frame().x) + ", " +
-                          std::to_string(planner.frame().y) + ") after 500 tries (start in a more open place, or lower min_leg / clearance)");
+        throw ConfigError(file + ": path.random: no free straight leg found from (" +
+                          std::to_string(planner.frame().x) + ", " + std::to_string(planner.frame().y) +
+                          ") after 500 tries (start in a more open place, or lower min_leg / clearance)");
       }
     }
   }

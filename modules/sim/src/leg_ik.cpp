@@ -95,7 +95,8 @@ LegIk::Result LegIk::solve(const Eigen::Isometry3d& torso, const Eigen::Isometry
       bool held = false;
       for (int j = 0; j < nq; ++j) {
         const double next = q[static_cast<size_t>(j)] + delta[j];
-        if ((next < lower_[static_cast<size_t>(j)] || next > upper_[static_cast<size_t>(j)]) && jacobian.col(j).squaredNorm() > 0) {
+        if ((next < lower_[static_cast<size_t>(j)] || next > upper_[static_cast<size_t>(j)]) &&
+            jacobian.col(j).squaredNorm() > 0) {
           jacobian.col(j).setZero();
           held = true;
         }
@@ -105,7 +106,8 @@ LegIk::Result LegIk::solve(const Eigen::Isometry3d& torso, const Eigen::Isometry
     const double largest = delta.cwiseAbs().maxCoeff();
     if (largest > 0.3) delta *= 0.3 / largest;
     for (int j = 0; j < nq; ++j) {
-      q[static_cast<size_t>(j)] = std::clamp(q[static_cast<size_t>(j)] + delta[j], lower_[static_cast<size_t>(j)], upper_[static_cast<size_t>(j)]);
+      q[static_cast<size_t>(j)] = std::clamp(q[static_cast<size_t>(j)] + delta[j], lower_[static_cast<size_t>(j)],
+                                             upper_[static_cast<size_t>(j)]);
     }
     yaw += delta[nq];
     dz += delta[nq + 1];

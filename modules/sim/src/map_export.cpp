@@ -12,7 +12,8 @@ namespace hmcl::sim {
 std::unique_ptr<octomap::OcTree> buildOctoMap(const World& world, double resolution) {
   auto tree = std::make_unique<octomap::OcTree>(resolution);
   for (const Eigen::Vector3d& p : world.sampleSurfaces(0.5 * resolution)) {
-    tree->updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())), true,
+    tree->updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())),
+                     true,
                      /*lazy_eval=*/true);
   }
   tree->updateInnerOccupancy();
@@ -21,7 +22,8 @@ std::unique_ptr<octomap::OcTree> buildOctoMap(const World& world, double resolut
 }
 
 void writeOctoMap(const octomap::OcTree& tree, const std::string& path) {
-  if (!const_cast<octomap::OcTree&>(tree).writeBinary(path)) throw std::runtime_error(path + ": cannot write the OctoMap");
+  if (!const_cast<octomap::OcTree&>(tree).writeBinary(path))
+    throw std::runtime_error(path + ": cannot write the OctoMap");
 }
 
 size_t writeSurfaceCloud(const World& world, double spacing, const std::string& path) {
@@ -29,7 +31,8 @@ size_t writeSurfaceCloud(const World& world, double spacing, const std::string& 
   for (const Eigen::Vector3d& p : world.sampleSurfaces(spacing)) {
     cloud.push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
   }
-  if (cloud.empty() || pcl::io::savePCDFileBinary(path, cloud) != 0) throw std::runtime_error(path + ": cannot write the point cloud");
+  if (cloud.empty() || pcl::io::savePCDFileBinary(path, cloud) != 0)
+    throw std::runtime_error(path + ": cannot write the point cloud");
   return cloud.size();
 }
 
@@ -54,7 +57,8 @@ HeightMap topView(const World& world, double cell, double z_top) {
   for (int j = 0; j < map.ny; ++j) {
     for (int i = 0; i < map.nx; ++i) {
       const auto z = world.groundHeight(map.x0 + (i + 0.5) * cell, map.y0 + (j + 0.5) * cell, z_top, depth);
-      map.height[static_cast<size_t>(j) * map.nx + i] = z ? static_cast<float>(*z) : std::numeric_limits<float>::quiet_NaN();
+      map.height[static_cast<size_t>(j) * map.nx + i] =
+          z ? static_cast<float>(*z) : std::numeric_limits<float>::quiet_NaN();
     }
   }
   return map;

@@ -58,8 +58,8 @@ void DepthParams::read(const Config& c) {
   dropout_probability = c.getInRange<double>("dropout_probability", 0.0, 1.0, dropout_probability);
 }
 
-std::vector<Eigen::Vector3f> simulateDepth(const World& world, const Eigen::Isometry3d& camera_in_map, const DepthParams& p,
-                                           Rng& rng) {
+std::vector<Eigen::Vector3f> simulateDepth(const World& world, const Eigen::Isometry3d& camera_in_map,
+                                           const DepthParams& p, Rng& rng) {
   std::vector<Eigen::Vector3f> points;
   points.reserve(static_cast<size_t>(p.width * p.height));
   const double fx = 0.5 * p.width / std::tan(0.5 * p.hfov_deg * kDeg);
@@ -100,8 +100,8 @@ ImuModel::ImuModel(const ImuParams& p, Rng& rng) : p_(p) {
   gyro_bias_ = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)) * p.gyro_bias_sigma;
 }
 
-ImuSample ImuModel::sample(const Eigen::Isometry3d& now, const Eigen::Isometry3d& previous, const Eigen::Isometry3d& before,
-                           double dt, Rng& rng) {
+ImuSample ImuModel::sample(const Eigen::Isometry3d& now, const Eigen::Isometry3d& previous,
+                           const Eigen::Isometry3d& before, double dt, Rng& rng) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   ImuSample s;
   const Eigen::Matrix3d& r = now.linear();
@@ -118,7 +118,8 @@ ImuSample ImuModel::sample(const Eigen::Isometry3d& now, const Eigen::Isometry3d
   s.gyro = delta.axis() * delta.angle() / dt + gyro_bias_ +
            p_.gyro_sigma * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
   const Eigen::Vector3d accel_map =
-      (now.translation() - 2.0 * previous.translation() + before.translation()) / (dt * dt) + Eigen::Vector3d(0, 0, 9.81);
+      (now.translation() - 2.0 * previous.translation() + before.translation()) / (dt * dt) +
+      Eigen::Vector3d(0, 0, 9.81);
   s.accel = r.transpose() * accel_map + p_.accel_sigma * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
   return s;
 }

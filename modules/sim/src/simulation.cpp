@@ -20,7 +20,9 @@ uint64_t splitmix(uint64_t x) {
 // Independent random streams per noise source: changing one sensor's settings leaves the others'
 // noise (and the slip) unchanged for a given seed.
 enum Stream : uint64_t { kSlip = 1, kLaser, kDepth, kImu, kEncoders, kContact, kMocap };
-Rng stream(uint64_t seed, Stream s) { return Rng(splitmix(splitmix(seed) ^ (static_cast<uint64_t>(s) * 0x632BE59BD9B4E019ULL))); }
+Rng stream(uint64_t seed, Stream s) {
+  return Rng(splitmix(splitmix(seed) ^ (static_cast<uint64_t>(s) * 0x632BE59BD9B4E019ULL)));
+}
 
 int ticksPer(double base_rate, double rate, const char* key) {
   const double ratio = base_rate / rate;
@@ -50,7 +52,8 @@ SimParams SimParams::fromConfig(const Config& config) {
   for (std::string word; words >> word;) {
     const size_t eq = word.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == word.size()) {
-      throw ConfigError(config.file() + ": key 'sim.mimic_joints': expected space-separated JOINT=SOURCE, got '" + word + "'");
+      throw ConfigError(config.file() + ": key 'sim.mimic_joints': expected space-separated JOINT=SOURCE, got '" +
+                        word + "'");
     }
     p.mimic_joints.emplace_back(word.substr(0, eq), word.substr(eq + 1));
   }
@@ -165,11 +168,13 @@ Simulation::Simulation(const World& world, const kinematics::RobotModel& model, 
       seed_(seed),
       walker_(model, robot, std::move(plan), params.slip, params.head, splitmix(seed ^ kSlip)) {
   if (params_.laser.enabled) {
-    if (robot.laser_frame.empty()) throw ConfigError(params.robot_config_path + ": robot.laser_frame is not set but sim.laser is enabled");
+    if (robot.laser_frame.empty())
+      throw ConfigError(params.robot_config_path + ": robot.laser_frame is not set but sim.laser is enabled");
     laser_chain_ = model.chain(robot.torso_link, robot.laser_frame);
   }
   if (params_.depth.enabled) {
-    if (robot.depth_frame.empty()) throw ConfigError(params.robot_config_path + ": robot.depth_frame is not set but sim.depth is enabled");
+    if (robot.depth_frame.empty())
+      throw ConfigError(params.robot_config_path + ": robot.depth_frame is not set but sim.depth is enabled");
     depth_chain_ = model.chain(robot.torso_link, robot.depth_frame);
   }
   imu_chain_ = model.chain(robot.torso_link, has_imu_frame_ ? robot.imu_frame : robot.torso_link);
@@ -255,11 +260,17 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
     // Motion capture of the torso.
     TruthSample truth;
     truth.torso = noisyPose(s.torso, p.mocap.position_sigma, p.mocap.rotation_sigma_deg * kDeg, mocap_rng);
-    truth.velocity = i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((s.torso.translation() - torso_hist[0].translation()) / dt);
-    truth.rotation_rate = i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(rotationVector(torso_hist[0].linear().transpose() * s.torso.linear()) / dt);
-    truth.accel = i < 2 ? Eigen::Vector3d::Zero()
-                        : Eigen::Vector3d(s.torso.linear().transpose() *
-                                          ((s.torso.translation() - 2.0 * torso_hist[0].translation() + torso_hist[1].translation()) / (dt * dt)));
+    truth.velocity =
+        i == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d((s.torso.translation() - torso_hist[0].translation()) / dt);
+    truth.rotation_rate =
+        i == 0 ? Eigen::Vector3d::Zero()
+               : Eigen::Vector3d(rotationVector(torso_hist[0].linear().transpose() * s.torso.linear()) / dt);
+    truth.accel = i < 2
+                      ? Eigen::Vector3d::Zero()
+                      : Eigen::Vector3d(
+                            s.torso.linear().transpose() *
+                            ((s.torso.translation() - 2.0 * torso_hist[0].translation() + torso_hist[1].translation()) /
+                             (dt * dt)));
     sink.groundTruth(utime, truth);
 
     if (laser_every > 0 && i % laser_every == 0) {

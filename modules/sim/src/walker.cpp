@@ -1,9 +1,9 @@
 #include "hmcl/sim/walker.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,7 +52,11 @@ void HeadMotion::read(const Config& head) {
 
 Walker::Walker(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot, FootstepPlan plan,
                const SlipParams& slip, const HeadMotion& head, uint64_t seed)
-    : plan_(std::move(plan)), slip_params_(slip), head_(head), ik_(model, robot), rng_(seed * 0xD1B54A32D192ED03ULL + 5) {
+    : plan_(std::move(plan)),
+      slip_params_(slip),
+      head_(head),
+      ik_(model, robot),
+      rng_(seed * 0xD1B54A32D192ED03ULL + 5) {
   for (const std::string& joint : {head_.yaw_joint, head_.pitch_joint}) {
     if (!model.hasJoint(joint)) throw kinematics::KinematicsError(model.source() + ": no head joint '" + joint + "'");
   }
@@ -142,7 +146,8 @@ Walker::Desired Walker::desired(double t) const {
     const double s = (tau - ds) / (1.0 - ds), w = smooth(s);
     const Eigen::Vector3d p0 = swing_start_rel_.translation(), p1 = swing_end_rel_.translation();
     swing_pos = p0 + (p1 - p0) * w;
-    swing_pos.z() = p0.z() + (p1.z() - p0.z()) * w + (g.swing_height + 0.5 * std::abs(p1.z() - p0.z())) * std::sin(M_PI * s);
+    swing_pos.z() =
+        p0.z() + (p1.z() - p0.z()) * w + (g.swing_height + 0.5 * std::abs(p1.z() - p0.z())) * std::sin(M_PI * s);
     swing_yaw = yawOf(swing_start_rel_) + wrap(yawOf(swing_end_rel_) - yawOf(swing_start_rel_)) * w;
     d.support = stance_ == Foot::Left ? SupportPhase::Left : SupportPhase::Right;
     d.stance_load = 1.0;
@@ -161,7 +166,8 @@ Walker::Desired Walker::desired(double t) const {
   const double side = (-c).dot(lateral) >= 0.0 ? 1.0 : -1.0;  // +1: stance foot on the left
   const double sway = std::sin(M_PI * tau);
   d.torso = Eigen::Isometry3d::Identity();
-  d.torso.translation() = c + lateral * (g.sway * sway * side) + Eigen::Vector3d(0, 0, g.torso_height - g.bob * std::cos(2 * M_PI * tau));
+  d.torso.translation() =
+      c + lateral * (g.sway * sway * side) + Eigen::Vector3d(0, 0, g.torso_height - g.bob * std::cos(2 * M_PI * tau));
   d.torso.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
                       Eigen::AngleAxisd(g.torso_pitch_deg * kDeg, Eigen::Vector3d::UnitY()) *
                       Eigen::AngleAxisd(-side * g.torso_roll_deg * kDeg * sway, Eigen::Vector3d::UnitX()))

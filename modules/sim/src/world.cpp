@@ -282,7 +282,8 @@ void addFloors(const Config& world, std::vector<Box>& boxes) {
 void addWalls(const Config& world, double default_height, double default_thickness, std::vector<Box>& boxes) {
   for (const auto& item : detail::listItems(world, "walls")) {
     const auto a = item.vector("from", 2), b = item.vector("to", 2);
-    const double height = item.positive("height", default_height), thickness = item.positive("thickness", default_thickness);
+    const double height = item.positive("height", default_height),
+                 thickness = item.positive("thickness", default_thickness);
     const double z = item.number("z", 0.0);
     const Eigen::Vector2d pa(a[0], a[1]), pb(b[0], b[1]);
     const double length = (pb - pa).norm();
@@ -368,8 +369,10 @@ std::unique_ptr<World> loadWorld(const Config& world_file) {
   addBoxes(world, boxes);
   addStaircases(world, boxes);
   world_file.requireAllKeysUsed();
-  if (boxes.empty()) throw ConfigError(world_file.file() + ": key 'world' defines no floors, walls, boxes or staircases");
-  return std::make_unique<BoxWorld>(name, std::move(boxes), std::filesystem::path(world_file.file()).filename().string());
+  if (boxes.empty())
+    throw ConfigError(world_file.file() + ": key 'world' defines no floors, walls, boxes or staircases");
+  return std::make_unique<BoxWorld>(name, std::move(boxes),
+                                    std::filesystem::path(world_file.file()).filename().string());
 }
 
 }  // namespace hmcl::sim

@@ -14,14 +14,18 @@ namespace hmcl::sim::detail {
 
 class YamlItem {
  public:
-  YamlItem(YAML::Node node, std::string file, std::string key) : node_(node), file_(std::move(file)), key_(std::move(key)) {}
+  YamlItem(YAML::Node node, std::string file, std::string key)
+      : node_(node), file_(std::move(file)), key_(std::move(key)) {}
 
   std::string where(const std::string& sub = "") const {
     const YAML::Node& at = (!sub.empty() && node_.IsMap() && node_[sub]) ? node_[sub] : node_;
     const int line = at.Mark().line;
-    return file_ + (line >= 0 ? ":" + std::to_string(line + 1) : "") + ": key '" + key_ + (sub.empty() ? "" : "." + sub) + "'";
+    return file_ + (line >= 0 ? ":" + std::to_string(line + 1) : "") + ": key '" + key_ +
+           (sub.empty() ? "" : "." + sub) + "'";
   }
-  [[noreturn]] void fail(const std::string& sub, const std::string& what) const { throw ConfigError(where(sub) + ": " + what); }
+  [[noreturn]] void fail(const std::string& sub, const std::string& what) const {
+    throw ConfigError(where(sub) + ": " + what);
+  }
 
   bool isMap() const { return node_.IsMap(); }
   bool isScalar() const { return node_.IsScalar(); }
@@ -44,7 +48,9 @@ class YamlItem {
       fail(sub, "expected a number");
     }
   }
-  double number(const std::string& sub, double fallback) const { return has(sub) ? number(sub) : (used_.insert(sub), fallback); }
+  double number(const std::string& sub, double fallback) const {
+    return has(sub) ? number(sub) : (used_.insert(sub), fallback);
+  }
   double positive(const std::string& sub, double fallback = -1.0) const {
     const double v = (fallback < 0.0) ? number(sub) : number(sub, fallback);
     if (!(v > 0.0)) fail(sub, "must be > 0, got " + std::to_string(v));
@@ -83,7 +89,8 @@ class YamlItem {
     for (const auto& kv : node_) {
       const std::string k = kv.first.Scalar();
       if (!used_.count(k)) {
-        throw ConfigError(file_ + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key_ + "." + k + "'");
+        throw ConfigError(file_ + ":" + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key_ + "." + k +
+                          "'");
       }
     }
   }
@@ -111,9 +118,11 @@ inline std::vector<YamlItem> listItems(const Config& config, const std::string& 
   }
   config.markUsed(key);
   if (!node.IsSequence()) {
-    throw ConfigError(config.file() + ":" + std::to_string(node.Mark().line + 1) + ": key '" + full + "': expected a list");
+    throw ConfigError(config.file() + ":" + std::to_string(node.Mark().line + 1) + ": key '" + full +
+                      "': expected a list");
   }
-  for (size_t i = 0; i < node.size(); ++i) items.emplace_back(node[i], config.file(), full + "[" + std::to_string(i) + "]");
+  for (size_t i = 0; i < node.size(); ++i)
+    items.emplace_back(node[i], config.file(), full + "[" + std::to_string(i) + "]");
   return items;
 }
 

@@ -18,8 +18,8 @@ class LegIk {
   LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot);
 
   struct Result {
-    double position_error = 0;  // largest sole position error [m]
-    double rotation_error = 0;  // largest sole rotation error [rad]
+    double position_error = 0;       // largest sole position error [m]
+    double rotation_error = 0;       // largest sole rotation error [rad]
     double torso_yaw_offset = 0;     // yaw added to the desired torso to make the targets reachable [rad]
     double torso_height_offset = 0;  // height added to the desired torso, likewise [m]
     int iterations = 0;

@@ -49,16 +49,16 @@ struct DepthParams {
   void read(const Config& c);
 };
 
-std::vector<Eigen::Vector3f> simulateDepth(const World& world, const Eigen::Isometry3d& camera_in_map, const DepthParams& p,
-                                           Rng& rng);
+std::vector<Eigen::Vector3f> simulateDepth(const World& world, const Eigen::Isometry3d& camera_in_map,
+                                           const DepthParams& p, Rng& rng);
 
 struct ImuParams {
-  double roll_pitch_sigma_deg = 0.2;      // white noise on roll and pitch
+  double roll_pitch_sigma_deg = 0.2;       // white noise on roll and pitch
   double roll_pitch_bias_sigma_deg = 0.3;  // constant bias per run, drawn once
-  double yaw_random_walk_deg = 0.05;      // yaw drift [deg / sqrt(s)]
-  double gyro_sigma = 0.005;              // [rad/s]
-  double gyro_bias_sigma = 0.002;         // constant per run [rad/s]
-  double accel_sigma = 0.05;              // [m/s^2]
+  double yaw_random_walk_deg = 0.05;       // yaw drift [deg / sqrt(s)]
+  double gyro_sigma = 0.005;               // [rad/s]
+  double gyro_bias_sigma = 0.002;          // constant per run [rad/s]
+  double accel_sigma = 0.05;               // [m/s^2]
   void read(const Config& c);
 };
 
@@ -85,7 +85,7 @@ class ImuModel {
 // through the play), quantization and white noise.
 struct EncoderParams {
   double sigma_deg = 0.05;
-  double backlash_deg = 0.05;  // width of the dead band
+  double backlash_deg = 0.05;              // width of the dead band
   double resolution_deg = 360.0 / 4096.0;  // 12-bit magnetic rotary encoders; 0 = none
   void read(const Config& c);
 };
@@ -102,13 +102,13 @@ class EncoderModel {
 
 struct ContactParams {
   double mass_kg = 5.2;
-  double force_sigma = 1.0;     // [N]
-  double threshold = 10.0;      // the sensor's own contact flag [N]
+  double force_sigma = 1.0;  // [N]
+  double threshold = 10.0;   // the sensor's own contact flag [N]
   void read(const Config& c);
 };
 
 struct MocapParams {
-  double position_sigma = 0.001;     // [m]
+  double position_sigma = 0.001;  // [m]
   double rotation_sigma_deg = 0.1;
   void read(const Config& c);
 };

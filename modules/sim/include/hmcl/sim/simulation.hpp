@@ -27,8 +27,8 @@ struct SimParams {
   std::string robot_config_path;           // robot.yaml with the `robot:` section
   // Joints published with the value of another (URDF mimic joints), e.g. RHipYawPitch=LHipYawPitch.
   std::vector<std::pair<std::string, std::string>> mimic_joints;
-  double map_resolution = 0.05;            // exported OctoMap [m]
-  double cloud_spacing = 0.05;             // exported point cloud [m]
+  double map_resolution = 0.05;  // exported OctoMap [m]
+  double cloud_spacing = 0.05;   // exported point cloud [m]
   GaitParams gait;
   SlipParams slip;
   HeadMotion head;
@@ -54,7 +54,7 @@ struct ContactSample {
   bool left_contact, right_contact;
 };
 struct TruthSample {
-  Eigen::Isometry3d torso;  // measured by motion capture (with its noise)
+  Eigen::Isometry3d torso;                         // measured by motion capture (with its noise)
   Eigen::Vector3d velocity, rotation_rate, accel;  // map frame; body frame; body frame
 };
 
@@ -72,8 +72,8 @@ class SimSink {
 struct SimSummary {
   double duration_s = 0;
   int64_t ticks = 0, scans = 0, depth_frames = 0;
-  double path_length = 0;   // planned walking-frame distance [m]
-  double true_distance = 0; // torso distance travelled in the plane (ground truth) [m]
+  double path_length = 0;    // planned walking-frame distance [m]
+  double true_distance = 0;  // torso distance travelled in the plane (ground truth) [m]
   int steps = 0;
   double max_ik_error = 0;
 };

@@ -26,14 +26,14 @@ namespace hmcl::sim {
 struct SlipParams {
   bool enabled = true;
   Eigen::Matrix3d systematic = (Eigen::Matrix3d() << -0.08, 0.0, 0.0,  //
-                                0.02, -0.05, 0.0,                       //
+                                0.02, -0.05, 0.0,                      //
                                 3.0 * M_PI / 180.0, 0.0, -0.05)
                                    .finished();
-  double translation_sigma = 0.0005;            // per step [m]
-  double translation_sigma_per_m = 0.01;        // per metre of step [m/m]
-  double yaw_sigma_deg = 0.05;                  // per step [deg]
-  double yaw_sigma_per_m_deg = 0.5;             // per metre of step [deg/m]
-  double yaw_sigma_per_rad = 0.02;              // per radian turned [rad/rad]
+  double translation_sigma = 0.0005;      // per step [m]
+  double translation_sigma_per_m = 0.01;  // per metre of step [m/m]
+  double yaw_sigma_deg = 0.05;            // per step [deg]
+  double yaw_sigma_per_m_deg = 0.5;       // per metre of step [deg/m]
+  double yaw_sigma_per_rad = 0.02;        // per radian turned [rad/rad]
 
   void read(const Config& slip);  // `slip:` section, all keys optional
 };
@@ -50,8 +50,8 @@ enum class SupportPhase { Double = 0, Left = 1, Right = 2 };
 
 // The true robot at one instant (map frame).
 struct RobotState {
-  double time = 0;                        // since the start of the run [s]
-  kinematics::JointPositions joints;      // true positions of the leg and head joints
+  double time = 0;                    // since the start of the run [s]
+  kinematics::JointPositions joints;  // true positions of the leg and head joints
   Eigen::Isometry3d torso = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d left_sole = Eigen::Isometry3d::Identity(), right_sole = Eigen::Isometry3d::Identity();
   SupportPhase support = SupportPhase::Double;
@@ -80,8 +80,8 @@ class Walker {
   struct Desired {
     Eigen::Isometry3d torso, swing;  // in the support sole frame
     SupportPhase support;
-    double stance_load;              // fraction on the support foot
-    double slip_fraction;            // progress of this step's slip in [0, 1]
+    double stance_load;    // fraction on the support foot
+    double slip_fraction;  // progress of this step's slip in [0, 1]
   };
   void beginStep(int k);
   void endStep();
@@ -97,11 +97,11 @@ class Walker {
 
   // Step bookkeeping (true world poses of the soles between steps).
   Eigen::Isometry3d feet_[2];
-  int step_ = -1;          // current step, -1 before the first, steps.size() after the last
+  int step_ = -1;  // current step, -1 before the first, steps.size() after the last
   Foot stance_ = Foot::Left;
-  Eigen::Isometry3d stance_start_;        // true stance sole pose when the step began
+  Eigen::Isometry3d stance_start_;                     // true stance sole pose when the step began
   Eigen::Isometry3d swing_start_rel_, swing_end_rel_;  // swing sole in the stance frame
-  Eigen::Vector3d slip_ = Eigen::Vector3d::Zero();  // this step's slip (x, y, yaw) in the stance frame
+  Eigen::Vector3d slip_ = Eigen::Vector3d::Zero();     // this step's slip (x, y, yaw) in the stance frame
   double previous_stance_load_ = 0.5;
   std::vector<Eigen::Isometry3d> touchdowns_, slips_;
   double max_ik_error_ = 0.0;
