@@ -218,6 +218,44 @@ TEST(DistanceFieldTest, InsideAnObstacleIsDistanceZero) {
   EXPECT_DOUBLE_EQ(sum, 0 + field.code(Eigen::Vector3f(0.35f, 0.15f, 0.15f)) + 255);
 }
 
+// The SIMD inner loop (used when the CPU has AVX2) and the portable one give the same sums.
+TEST(DistanceFieldTest, SimdAndPortableSumsAgree) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0, 4);
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 3000; ++i) points.emplace_back(u(rng), u(rng), 0.5f * u(rng));
+  const OccupancyMap map = OccupancyMap::fromPoints(points, 0.1);
+  float table[256];
+  for (int i = 0; i < 256; ++i) table[i] = -0.01f * float(i * i % 97) - 0.5f;
+  std::vector<float> xs, ys, zs;
+  std::normal_distribution<float> n(0, 2);
+  for (int k = 0; k < 101; ++k) xs.push_back(n(rng)), ys.push_back(n(rng)), zs.push_back(n(rng));  // odd: a tail
+  std::vector<Eigen::Isometry3f> poses;
+  for (int i = 0; i < 64; ++i) {
+    Eigen::Isometry3f p = Eigen::Isometry3f::Identity();
+    p.translation() = Eigen::Vector3f(u(rng), u(rng), u(rng)) - Eigen::Vector3f(0, 0, 1);  // some outside
+    p.linear() = Eigen::AngleAxisf(u(rng), Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized()).toRotationMatrix();
+    poses.push_back(p);
+  }
+  for (int64_t dense_max : {int64_t(1) << 30, int64_t(0)}) {
+    DistanceFieldOptions options{0.8};
+    options.dense_max_bytes = dense_max;
+    const DistanceField field(map, options);
+    std::vector<double> fast(poses.size()), portable(poses.size());
+    field.sumTable(table, poses.data(), poses.size(), xs.data(), ys.data(), zs.data(), xs.size(), fast.data());
+    field.sumTablePortable(table, poses.data(), poses.size(), xs.data(), ys.data(), zs.data(), xs.size(),
+                           portable.data());
+    for (size_t i = 0; i < poses.size(); ++i) {
+      ASSERT_NEAR(fast[i], portable[i], 1e-4 * std::abs(portable[i])) << i << (field.isDense() ? " dense" : " sparse");
+    }
+    // And each equals the per-point sum through code().
+    double expected = 0;
+    for (size_t k = 0; k < xs.size(); ++k)
+      expected += table[field.code(poses[0] * Eigen::Vector3f(xs[k], ys[k], zs[k]))];
+    EXPECT_NEAR(portable[0], expected, 1e-9);
+  }
+}
+
 class CasterTest : public ::testing::TestWithParam<bool> {};
 
 // Per-cell skipping (default) and the 4x4x4-brick skipping used for very large grids.

@@ -5,6 +5,8 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,6 +25,89 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kBlockCells = DistanceField::kBlock * DistanceField::kBlock * DistanceField::kBlock;
+constexpr size_t kGatherPadding = 3;  // 32-bit gathers of byte cells read 3 bytes past the last one
+
+// The pose as an affine map from sensor-frame points to continuous grid coordinates.
+struct GridAffine {
+  float a[9], b[3];
+  float n[3];
+};
+
+// AVX2 + FMA version of the likelihood-field inner loop for 8 points at a time: transform,
+// bounds check, cell index, byte gather of the code, float gather from the table.
+__attribute__((target("avx2,fma"))) double sumTableAvx2(const GridAffine& q, bool dense, const uint8_t* cells,
+                                                        const uint32_t* blocks, uint32_t sx, uint32_t sxy, uint32_t bx,
+                                                        uint32_t bxy, uint32_t outside, const float* table,
+                                                        const float* xs, const float* ys, const float* zs, size_t n) {
+  const __m256 a00 = _mm256_set1_ps(q.a[0]), a01 = _mm256_set1_ps(q.a[1]), a02 = _mm256_set1_ps(q.a[2]);
+  const __m256 a10 = _mm256_set1_ps(q.a[3]), a11 = _mm256_set1_ps(q.a[4]), a12 = _mm256_set1_ps(q.a[5]);
+  const __m256 a20 = _mm256_set1_ps(q.a[6]), a21 = _mm256_set1_ps(q.a[7]), a22 = _mm256_set1_ps(q.a[8]);
+  const __m256 b0 = _mm256_set1_ps(q.b[0]), b1 = _mm256_set1_ps(q.b[1]), b2 = _mm256_set1_ps(q.b[2]);
+  const __m256 n0 = _mm256_set1_ps(q.n[0]), n1 = _mm256_set1_ps(q.n[1]), n2 = _mm256_set1_ps(q.n[2]);
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256i vsx = _mm256_set1_epi32(int(sx)), vsxy = _mm256_set1_epi32(int(sxy));
+  const __m256i vbx = _mm256_set1_epi32(int(bx)), vbxy = _mm256_set1_epi32(int(bxy));
+  const __m256i voutside = _mm256_set1_epi32(int(outside)), byte = _mm256_set1_epi32(0xff);
+  const __m256i seven = _mm256_set1_epi32(7);
+  __m256 acc = _mm256_setzero_ps();
+  size_t k = 0;
+  for (; k + 8 <= n; k += 8) {
+    const __m256 x = _mm256_loadu_ps(xs + k), y = _mm256_loadu_ps(ys + k), z = _mm256_loadu_ps(zs + k);
+    const __m256 gx = _mm256_fmadd_ps(a00, x, _mm256_fmadd_ps(a01, y, _mm256_fmadd_ps(a02, z, b0)));
+    const __m256 gy = _mm256_fmadd_ps(a10, x, _mm256_fmadd_ps(a11, y, _mm256_fmadd_ps(a12, z, b1)));
+    const __m256 gz = _mm256_fmadd_ps(a20, x, _mm256_fmadd_ps(a21, y, _mm256_fmadd_ps(a22, z, b2)));
+    // Ordered compares: NaN coordinates count as outside.
+    const __m256 inside = _mm256_and_ps(
+        _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(gx, zero, _CMP_GE_OQ), _mm256_cmp_ps(gy, zero, _CMP_GE_OQ)),
+                      _mm256_and_ps(_mm256_cmp_ps(gz, zero, _CMP_GE_OQ), _mm256_cmp_ps(gx, n0, _CMP_LT_OQ))),
+        _mm256_and_ps(_mm256_cmp_ps(gy, n1, _CMP_LT_OQ), _mm256_cmp_ps(gz, n2, _CMP_LT_OQ)));
+    const __m256i mask = _mm256_castps_si256(inside);
+    const __m256i ix = _mm256_and_si256(_mm256_cvttps_epi32(gx), mask);
+    const __m256i iy = _mm256_and_si256(_mm256_cvttps_epi32(gy), mask);
+    const __m256i iz = _mm256_and_si256(_mm256_cvttps_epi32(gz), mask);
+    __m256i address;
+    if (dense) {
+      const __m256i index =
+          _mm256_add_epi32(ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, vsx), _mm256_mullo_epi32(iz, vsxy)));
+      address = _mm256_blendv_epi8(voutside, index, mask);
+    } else {
+      const __m256i block = _mm256_add_epi32(_mm256_srli_epi32(ix, 3),
+                                             _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(iy, 3), vbx),
+                                                              _mm256_mullo_epi32(_mm256_srli_epi32(iz, 3), vbxy)));
+      const __m256i id =
+          _mm256_i32gather_epi32(reinterpret_cast<const int*>(blocks), _mm256_blendv_epi8(voutside, block, mask), 4);
+      const __m256i local = _mm256_add_epi32(_mm256_and_si256(ix, seven),
+                                             _mm256_add_epi32(_mm256_slli_epi32(_mm256_and_si256(iy, seven), 3),
+                                                              _mm256_slli_epi32(_mm256_and_si256(iz, seven), 6)));
+      address = _mm256_add_epi32(_mm256_slli_epi32(id, 9), local);
+    }
+    const __m256i codes =
+        _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(cells), address, 1), byte);
+    acc = _mm256_add_ps(acc, _mm256_i32gather_ps(table, codes, 4));
+  }
+  alignas(32) float lanes[8];
+  _mm256_store_ps(lanes, acc);
+  double sum = 0;
+  for (float v : lanes) sum += v;
+  for (; k < n; ++k) {  // tail
+    const float gx = q.a[0] * xs[k] + q.a[1] * ys[k] + q.a[2] * zs[k] + q.b[0];
+    const float gy = q.a[3] * xs[k] + q.a[4] * ys[k] + q.a[5] * zs[k] + q.b[1];
+    const float gz = q.a[6] * xs[k] + q.a[7] * ys[k] + q.a[8] * zs[k] + q.b[2];
+    const bool in = gx >= 0 && gy >= 0 && gz >= 0 && gx < q.n[0] && gy < q.n[1] && gz < q.n[2];
+    const uint32_t ix = in ? uint32_t(gx) : 0, iy = in ? uint32_t(gy) : 0, iz = in ? uint32_t(gz) : 0;
+    uint8_t code;
+    if (dense) {
+      code = cells[in ? ix + sx * iy + sxy * iz : outside];
+    } else {
+      const uint32_t id = blocks[in ? (ix >> 3) + bx * (iy >> 3) + bxy * (iz >> 3) : outside];
+      code = cells[size_t(id) * kBlockCells + (ix & 7) + 8 * (iy & 7) + 64 * (iz & 7)];
+    }
+    sum += table[code];
+  }
+  return sum;
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 
 // 1D squared distance transform of f along a strided line (Felzenszwalb & Huttenlocher 2012):
 // d[q] = min_p (q - p)^2 + f[p]. Samples with f = inf are not parabola candidates.
@@ -80,7 +165,8 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
 
   // Storage: dense array, or the blocks within max_distance of an occupied cell.
   if (dense_) {
-    cells_.assign(size_t(geometry_.numCells()) + 1, kFar);
+    cells_.assign(size_t(geometry_.numCells()) + 1 + kGatherPadding, kFar);
+    outside_index_ = uint32_t(geometry_.numCells());
   } else {
     block_size_ = (n / kBlock).cast<int64_t>();
     const int64_t num_blocks = block_size_.prod();
@@ -111,7 +197,8 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
     uint32_t next_id = 1;
     for (size_t i = 0; i < near.size(); ++i)
       if (near[i]) block_table_[i] = next_id++;
-    pool_.assign(size_t(next_id) * kBlockCells, kFar);
+    pool_.assign(size_t(next_id) * kBlockCells + kGatherPadding, kFar);
+    outside_index_ = uint32_t(num_blocks);
   }
   const auto cell_ref = [&](int x, int y, int z) -> uint8_t& {
     if (dense_) return cells_[size_t(geometry_.index(Eigen::Vector3i(x, y, z)))];
@@ -226,7 +313,7 @@ void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* po
   const float nx = float(geometry_.size.x()), ny = float(geometry_.size.y()), nz = float(geometry_.size.z());
   const uint32_t sx = uint32_t(geometry_.size.x()), sxy = uint32_t(geometry_.size.x() * geometry_.size.y());
   const uint32_t bx = uint32_t(block_size_.x()), bxy = uint32_t(block_size_.x() * block_size_.y());
-  const uint32_t outside = kDense ? uint32_t(cells_.size() - 1) : uint32_t(block_table_.size() - 1);
+  const uint32_t outside = outside_index_;
   const uint8_t* cells = kDense ? cells_.data() : pool_.data();
   const uint32_t* blocks = block_table_.data();
   for (size_t i = 0; i < num_poses; ++i) {
@@ -262,6 +349,32 @@ void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* po
 
 void DistanceField::sumTable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
                              const float* ys, const float* zs, size_t num_points, double* out) const {
+  // 32-bit gather addresses: pools past 2 GiB take the portable path.
+  if (kHaveAvx2 && (dense_ || pool_.size() < (size_t(1) << 31))) {
+    const float inv_res = float(1.0 / geometry_.resolution);
+    const Eigen::Vector3f shift = geometry_.min_key.cast<float>();
+    GridAffine q;
+    q.n[0] = float(geometry_.size.x()), q.n[1] = float(geometry_.size.y()), q.n[2] = float(geometry_.size.z());
+    for (size_t i = 0; i < num_poses; ++i) {
+      const Eigen::Matrix3f a = poses[i].linear() * inv_res;
+      const Eigen::Vector3f b = poses[i].translation() * inv_res - shift;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) q.a[3 * r + c] = a(r, c);
+        q.b[r] = b[r];
+      }
+      out[i] = sumTableAvx2(q, dense_, dense_ ? cells_.data() : pool_.data(), block_table_.data(),
+                            uint32_t(geometry_.size.x()), uint32_t(geometry_.size.x() * geometry_.size.y()),
+                            uint32_t(block_size_.x()), uint32_t(block_size_.x() * block_size_.y()), outside_index_,
+                            table256, xs, ys, zs, num_points);
+    }
+    return;
+  }
+  sumTablePortable(table256, poses, num_poses, xs, ys, zs, num_points, out);
+}
+
+void DistanceField::sumTablePortable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses,
+                                     const float* xs, const float* ys, const float* zs, size_t num_points,
+                                     double* out) const {
   if (dense_) {
     sumTableImpl<true>(table256, poses, num_poses, xs, ys, zs, num_points, out);
   } else {

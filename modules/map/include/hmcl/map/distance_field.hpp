@@ -66,6 +66,9 @@ class DistanceField {
   bool isDense() const { return dense_; }
   size_t memoryBytes() const;
   size_t numStoredBlocks() const { return dense_ ? 0 : pool_.size() / (kBlock * kBlock * kBlock) - 1; }
+  // Also runs the portable (non-AVX2) inner loop, for tests.
+  void sumTablePortable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
+                        const float* ys, const float* zs, size_t num_points, double* out) const;
   double buildSeconds() const { return build_seconds_; }
 
  private:
@@ -88,6 +91,7 @@ class DistanceField {
   Eigen::Matrix<int64_t, 3, 1> block_size_;
   std::vector<uint32_t> block_table_;  // sparse: block -> index into pool_ (0: the far block), plus one far entry
   std::vector<uint8_t> pool_;          // sparse: 512-byte blocks, block 0 is all kFar
+  uint32_t outside_index_ = 0;         // dense: the kFar cell; sparse: the table entry of the far block
   struct KdTree;
   const KdTree& kdtree() const;
   std::vector<Eigen::Vector3f> points_;  // occupied cell centres, for the KD-tree
