@@ -7,14 +7,20 @@
 #include "hmcl/core/lcm_log.hpp"
 
 #include <hmcl/odometry_t.hpp>
+#include <hmcl/pose_cov_t.hpp>
 #include <hmcl/pose_t.hpp>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -37,69 +43,62 @@ RunResult run(const std::string& command, const fs::path& log) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 
+// One simulated log; `odometry`: run through hmcl-odometry (else the log has JOINT_STATE only and
+// hmcl-calibrate computes the odometry itself).
+struct LogSpec {
+  const char* path;
+  int seed;
+  bool odometry;
+};
+const std::map<std::string, LogSpec> kLogs = {
+    {"fit_a", {"config/paths/office_5m.yaml", 1, true}},
+    {"fit_b", {"config/calibration/session_office.yaml", 1, false}},
+    {"held_a", {"config/paths/office_5m.yaml", 2, true}},
+    {"held_b", {"config/paths/office_random_5m.yaml", 3, false}},
+    {"held_c", {"config/paths/office_5m.yaml", 3, false}},
+    {"held_d", {"config/paths/office_random_5m.yaml", 4, true}},
+    {"turning", {"test/calibration/turn_in_place.yaml", 1, false}},
+};
+
+// ctest runs every test in its own process: each makes the logs it needs in its own folder.
 class CalibrateApp : public ::testing::Test {
  protected:
-  static fs::path dir;
-  static bool ready;
-  static std::string setup_error;
-
-  static void SetUpTestSuite() {
-    dir = fs::path(HMCL_BINARY_DIR) / "test" / "calibration" / "app_data";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    for (const char* app : {"hmcl-sim/hmcl-sim", "hmcl-odometry/hmcl-odometry", "hmcl-calibrate/hmcl-calibrate"}) {
-      if (!fs::exists(kBin + app)) {
-        setup_error = std::string("not built: ") + kBin + app;
-        return;
-      }
-    }
-    // name, path, seed, through hmcl-odometry (else the calibration computes the odometry itself)
-    const struct {
-      const char* name;
-      const char* path;
-      int seed;
-      bool odometry;
-    } logs[] = {{"fit_a", "config/paths/office_5m.yaml", 1, true},
-                {"fit_b", "config/calibration/session_office.yaml", 1, false},
-                {"held_a", "config/paths/office_5m.yaml", 2, true},
-                {"held_b", "config/paths/office_random_5m.yaml", 3, false},
-                {"held_c", "config/paths/office_5m.yaml", 3, false},
-                {"held_d", "config/paths/office_random_5m.yaml", 4, true},
-                {"turning", "test/calibration/turn_in_place.yaml", 1, false}};
-    for (const auto& l : logs) {
-      const fs::path raw = dir / (std::string(l.name) + (l.odometry ? "_raw" : "") + ".lcmlog");
-      const auto sim = run(kBin + "hmcl-sim/hmcl-sim --world " + kSrc + "config/worlds/office.yaml --path " + kSrc + l.path +
-                               " --config " + kSrc + "test/calibration/sim_no_range_sensors.yaml --seed " +
-                               std::to_string(l.seed) + " --quiet --out " + raw.string(),
-                           dir / "sim.txt");
-      if (sim.exit_code != 0) {
-        setup_error = "hmcl-sim failed: " + sim.output;
-        return;
-      }
-      if (!l.odometry) continue;
-      const auto odo = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc + "config/robots/nao/odometry.yaml --log " +
-                               raw.string() + " --out " + (dir / (std::string(l.name) + ".lcmlog")).string(),
-                           dir / "odometry.txt");
-      if (odo.exit_code != 0) {
-        setup_error = "hmcl-odometry failed: " + odo.output;
-        return;
-      }
-    }
-    ready = true;
-  }
+  fs::path dir;
 
   void SetUp() override {
-    if (!ready) GTEST_SKIP() << setup_error;
+    for (const char* app : {"hmcl-sim/hmcl-sim", "hmcl-odometry/hmcl-odometry", "hmcl-calibrate/hmcl-calibrate"})
+      if (!fs::exists(kBin + app)) GTEST_SKIP() << "not built: " << kBin << app;
+    dir = fs::temp_directory_path() / ("hmcl_calibrate_app_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    if (!dir.empty() && !::testing::Test::HasFailure()) fs::remove_all(dir);
   }
 
-  static std::string log(const std::string& name) { return (dir / (name + ".lcmlog")).string(); }
-  static RunResult calibrate(const std::string& args, const std::string& name) {
+  // The log's path, simulating it first if needed.
+  std::string log(const std::string& name) {
+    const fs::path out = dir / (name + ".lcmlog");
+    const auto spec = kLogs.find(name);
+    if (fs::exists(out) || spec == kLogs.end()) return out.string();
+    const LogSpec& l = spec->second;
+    const fs::path raw = l.odometry ? dir / (name + "_raw.lcmlog") : out;
+    const auto sim = run(kBin + "hmcl-sim/hmcl-sim --world " + kSrc + "config/worlds/office.yaml --path " + kSrc + l.path +
+                             " --config " + kSrc + "test/calibration/sim_no_range_sensors.yaml --seed " +
+                             std::to_string(l.seed) + " --quiet --out " + raw.string(),
+                         dir / "sim.txt");
+    EXPECT_EQ(sim.exit_code, 0) << sim.output;
+    if (l.odometry) {
+      const auto odo = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc + "config/robots/nao/odometry.yaml --log " +
+                               raw.string() + " --out " + out.string(),
+                           dir / "odometry.txt");
+      EXPECT_EQ(odo.exit_code, 0) << odo.output;
+    }
+    return out.string();
+  }
+  RunResult calibrate(const std::string& args, const std::string& name) {
     return run(kBin + "hmcl-calibrate/hmcl-calibrate " + args, dir / (name + ".txt"));
   }
 };
-fs::path CalibrateApp::dir;
-bool CalibrateApp::ready = false;
-std::string CalibrateApp::setup_error;
 
 Eigen::Vector3d vec3(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
 
@@ -238,6 +237,47 @@ TEST_F(CalibrateApp, TooLittleMotionIsAClearError) {
   const auto r = calibrate("--log " + log("short") + " --out " + (dir / "short.yaml").string(), "short");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("increments with ground truth; need at least 10 to calibrate"), std::string::npos) << r.output;
+}
+
+}  // namespace
+
+namespace {
+
+// hmcl-localize runs with the calibrated motion model as written (config/localization/
+// nao_laser_calibrated.yaml includes config/calibration/nao_sim.yaml) and tracks a 5 m walk.
+TEST_F(CalibrateApp, LocalizationRunsWithTheCalibratedConfigUnchanged) {
+  const std::string localize = kBin + "hmcl-localize/hmcl-localize";
+  if (!fs::exists(localize)) GTEST_SKIP() << "not built: " << localize;
+  const std::string raw = (dir / "laser.lcmlog").string(), odo = (dir / "laser_odo.lcmlog").string();
+  const std::string map = (dir / "office.bt").string();
+  const auto sim = run(kBin + "hmcl-sim/hmcl-sim --quiet --world " + kSrc + "config/worlds/office.yaml --path " + kSrc +
+                           "config/paths/office_5m.yaml --seed 5 --out " + raw + " --map-out " + map,
+                       dir / "sim.txt");
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const auto o = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc + "config/robots/nao/odometry.yaml --log " + raw +
+                         " --out " + odo,
+                     dir / "odometry.txt");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto truth = hmcl::readChannel<hmcl::pose_t>(odo, "GROUND_TRUTH");
+  ASSERT_FALSE(truth.empty());
+  const auto& p = truth.front();
+  const double yaw = std::atan2(2 * (p.orientation[0] * p.orientation[3] + p.orientation[1] * p.orientation[2]),
+                                1 - 2 * (p.orientation[2] * p.orientation[2] + p.orientation[3] * p.orientation[3]));
+  std::ostringstream init;
+  init << p.pos[0] << "," << p.pos[1] << "," << p.pos[2] << ",0,0," << yaw;
+  const std::string out = (dir / "localized.lcmlog").string();
+  const auto r = run(localize + " --config " + kSrc + "config/localization/nao_laser_calibrated.yaml --map " + map +
+                         " --log " + odo + " --out " + out + " --initial-pose " + init.str(),
+                     dir / "localize.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The estimate at the end is close to the truth at that time.
+  const auto estimates = hmcl::readChannel<hmcl::pose_cov_t>(out, "POSE_ESTIMATE");
+  ASSERT_GT(estimates.size(), 20u) << r.output;
+  const auto& e = estimates.back();
+  const auto t = std::lower_bound(truth.begin(), truth.end(), e.utime,
+                                  [](const hmcl::pose_t& a, int64_t u) { return a.utime < u; });
+  ASSERT_NE(t, truth.end());
+  EXPECT_LT(std::hypot(e.pos[0] - t->pos[0], e.pos[1] - t->pos[1]), 0.1) << r.output;
 }
 
 }  // namespace
