@@ -75,11 +75,17 @@ OccupancyGrid::OccupancyGrid(const OccupancyMap& map, int margin_cells, int64_t 
     std::vector<uint8_t> layer = cell_distance_;
     chessboardTransform(cell_distance_, n);
     chessboardTransform(layer, n, true);
-    // One byte per cell (one cache line holds 64 cells): 3D distance low, layer distance high
-    // nibble, both capped at 15.
-    for (size_t i = 0; i < layer.size(); ++i) {
-      cell_distance_[i] = uint8_t(std::min<int>(cell_distance_[i], 15) | (std::min<int>(layer[i], 15) << 4));
-    }
+    // One byte per cell: 3D distance low, layer distance high nibble, both capped at 15; stored
+    // brick by brick, so the 4x4x4 cells around a ray's position share one 64-byte cache line.
+    std::vector<uint8_t> packed(size_t(int64_t(nb.x()) * nb.y() * nb.z()) * 64, 0x11);  // padding: "1 away"
+    for (int z = 0; z < n.z(); ++z)
+      for (int y = 0; y < n.y(); ++y)
+        for (int x = 0; x < n.x(); ++x) {
+          const size_t i = size_t(geometry_.index(Eigen::Vector3i(x, y, z)));
+          packed[brickedIndex(x, y, z)] =
+              uint8_t(std::min<int>(cell_distance_[i], 15) | (std::min<int>(layer[i], 15) << 4));
+        }
+    cell_distance_.swap(packed);
   }
 }
 
@@ -201,17 +207,15 @@ RayHit OccupancyGrid::castRayCells(const Eigen::Vector3f& origin, const Eigen::V
   if (t > t_exit) return miss;
 
   int c[3];
-  for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor(g[a] + t * direction[a])), 0, n[a] - 1);
+  for (int a = 0; a < 3; ++a) c[a] = std::clamp(fastFloor(g[a] + t * direction[a]), 0, n[a] - 1);
   const auto boundary_t = [&](int a, int cell) {  // where the ray leaves `cell` along axis a
     return step[a] == 0 ? kInf : (float(cell + (step[a] > 0)) - g[a]) * inv_d[a];
   };
   float t_next[3] = {boundary_t(0, c[0]), boundary_t(1, c[1]), boundary_t(2, c[2])};
   const float t_delta[3] = {std::abs(inv_d[0]), std::abs(inv_d[1]), std::abs(inv_d[2])};
-  const int64_t stride_y = n.x(), stride_z = int64_t(n.x()) * n.y();
 
   while (true) {
-    const int64_t i = c[0] + stride_y * c[1] + stride_z * c[2];
-    const int packed = cell_distance_[size_t(i)];
+    const int packed = cell_distance_[brickedIndex(c[0], c[1], c[2])];
     const int k = packed & 15;
     if (k == 0) {
       return RayHit{std::min(t * float(geometry_.resolution), max_range), true, Eigen::Vector3i(c[0], c[1], c[2])};
@@ -222,7 +226,8 @@ RayHit OccupancyGrid::castRayCells(const Eigen::Vector3f& origin, const Eigen::V
       // its z layer. Leave whichever the ray stays in longer, in one jump.
       int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, axis = 0;
       float t_leave = -kInf;
-      for (int region = k >= 3 ? 0 : 1; region < 2; ++region) {
+      // The cube contains the square when k_layer == k.
+      for (int region = k >= 3 ? 0 : 1; region < (k_layer > k ? 2 : 1); ++region) {
         const int r = region == 0 ? k - 1 : k_layer - 1;
         const int rz = region == 0 ? r : 0;
         const int rlo[3] = {c[0] - r, c[1] - r, c[2] - rz}, rhi[3] = {c[0] + r, c[1] + r, c[2] + rz};

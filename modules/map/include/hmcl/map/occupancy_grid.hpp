@@ -74,6 +74,10 @@ class OccupancyGrid {
 
  private:
   RayHit castRayCells(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const;
+  size_t brickedIndex(int x, int y, int z) const {
+    const size_t brick = size_t((x >> 2) + int64_t(brick_size_.x()) * ((y >> 2) + int64_t(brick_size_.y()) * (z >> 2)));
+    return brick * 64 + size_t((x & 3) + 4 * (y & 3) + 16 * (z & 3));
+  }
 
   GridGeometry geometry_;
   std::vector<uint64_t> bits_;
