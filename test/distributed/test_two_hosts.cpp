@@ -326,6 +326,9 @@ TEST_F(TwoHostTest, TracksWithTenPercentPacketLossAndReportsTheLoss) {
   EXPECT_GT(run.estimates.back().utime, batch_.back().utime - 3'000'000);
   EXPECT_LT(live_max, 0.10);
   for (const auto& s : run.statuses) EXPECT_NE(s.mode, hmcl::localization_status_t::LOST);
+  std::smatch summary;
+  if (std::regex_search(run.base_output, summary, std::regex("\\[localize\\] in: [^\n]*")))
+    std::printf("%s\n", summary.str().c_str());
   std::printf("10%% loss: filter saw %s; %zu of %zu estimates recorded; xy error max %.3f m, mean %.3f m "
               "(batch without loss: max %.3f m)\n",
               base_gaps.c_str(), run.estimates.size(), batch_.size(), live_max, live_sum / run.estimates.size(), batch_max);
