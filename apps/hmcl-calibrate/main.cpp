@@ -121,6 +121,8 @@ int main(int argc, char** argv) {
     const std::vector<RunIncrements> fit_runs = load(logs);
     const std::vector<RunIncrements> holdout_runs = load(holdouts);
 
+    // Input problems first: they may be why there is too little to calibrate.
+    for (const auto& n : report.notes) std::cerr << "hmcl-calibrate: note: " << n << "\n";
     const std::vector<Increment> all = concatenate(fit_runs);
     report.result = calibrate(all, fit);
     const CalibrationResult& r = report.result;
@@ -151,7 +153,6 @@ int main(int argc, char** argv) {
 
     std::cerr << "hmcl-calibrate: M =\n" << r.drift_matrix << "\nhmcl-calibrate: A =\n" << r.noise_matrix << "\n";
     for (const auto& w : r.warnings) std::cerr << "hmcl-calibrate: warning: " << w << "\n";
-    for (const auto& n : report.notes) std::cerr << "hmcl-calibrate: note: " << n << "\n";
     for (const auto& run : report.runs)
       std::cerr << "hmcl-calibrate: " << run.run.name << (run.held_out ? " (held out)" : "") << ": "
                 << metricsLine(run.before, run.after) << "\n";
