@@ -5,6 +5,7 @@
 #include <hmcl/ins_t.hpp>
 #include <hmcl/planar_lidar_t.hpp>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -31,6 +32,13 @@ TEST(GapCounter, CountsHolesAndTheMessagesTheyStandFor) {
   EXPECT_EQ(counter.gaps(), 2);
   EXPECT_EQ(counter.missing(), 4);
   EXPECT_EQ(counter.outOfOrder(), 0);
+}
+
+TEST(GapCounter, AddReturnsTheMessagesMissingJustBefore) {
+  hmcl::GapCounter counter;
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(counter.add(i * 10'000), 0);
+  EXPECT_EQ(counter.add(13 * 10'000), 3);
+  EXPECT_EQ(counter.add(14 * 10'000), 0);
 }
 
 TEST(GapCounter, ToleratesJitterAndEstimatesRandomLoss) {
@@ -85,6 +93,7 @@ TEST(BusGaps, CountsEachSubscribedChannelOnce) {
   bus.subscribe<hmcl::planar_lidar_t>("SCAN", [&](const hmcl::planar_lidar_t&) { ++scans; });
   bus.subscribe<hmcl::planar_lidar_t>("SCAN", [&](const hmcl::planar_lidar_t&) { ++scans; });
   bus.subscribe<hmcl::ins_t>("IMU", [&](const hmcl::ins_t&) { ++imus; });
+  ::testing::internal::CaptureStderr();
   for (int i = 0; i < 30; ++i) {
     hmcl::ins_t imu{};
     imu.utime = i * 10'000;
@@ -94,8 +103,11 @@ TEST(BusGaps, CountsEachSubscribedChannelOnce) {
     scan.utime = i * 100'000;
     deliver(bus, "SCAN", scan);
   }
+  const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(imus, 30);
   EXPECT_EQ(scans, 2 * 27);
+  // The first hole is reported as it happens; later ones within 5 s are only counted.
+  EXPECT_THAT(err, ::testing::HasSubstr("message loss: ~1 missing on SCAN before utime 800000 (1 so far)"));
   ASSERT_EQ(bus.gapCounters().size(), 2u);
   EXPECT_EQ(bus.gapCounters().at("SCAN").messages(), 27);
   EXPECT_EQ(bus.gapCounters().at("SCAN").missing(), 3);

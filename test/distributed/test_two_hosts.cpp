@@ -280,6 +280,7 @@ TEST_F(TwoHostTest, LiveEstimatesAcrossHostsEqualTheBatchResult) {
   ASSERT_EQ(run.player_exit, 0) << run.player_output << run.robot_output << run.base_output;
   // No loss on the way: every module says so.
   EXPECT_EQ(gapsOf(run.base_output, "localize"), "none") << run.base_output;
+  EXPECT_THAT(run.base_output, ::testing::Not(HasSubstr("message loss")));
   EXPECT_EQ(gapsOf(run.robot_output, "odometry"), "none") << run.robot_output;
   EXPECT_THAT(run.base_output, HasSubstr("IMU 1866, JOINT_STATE 1866, ODOMETRY 1866, SCAN 187"));
   // The same estimates at the same utimes, to the bit: live mode computes from message utimes only.
@@ -305,6 +306,8 @@ TEST_F(TwoHostTest, TracksWithTenPercentPacketLossAndReportsTheLoss) {
   // multicast through loopback and saw none.
   const std::string base_gaps = gapsOf(run.base_output, "localize");
   EXPECT_EQ(gapsOf(run.robot_output, "odometry"), "none") << run.robot_output;
+  // ... as it happened (rate-limited warnings in the module's output) and in its summary line.
+  EXPECT_THAT(run.base_output, HasSubstr("[localize] warning: message loss: ~"));
   const int64_t lost_imu = lostOn(base_gaps, "IMU"), lost_odo = lostOn(base_gaps, "ODOMETRY");
   const int64_t lost_scan = lostOn(base_gaps, "SCAN");
   // 10 % of 1866 is 187 (binomial, σ ≈ 13); of 187 scans, 19 (σ ≈ 4).

@@ -35,6 +35,11 @@ GapCounter* Bus::newGapCounter(const std::string& channel) {
   return inserted ? &it->second : nullptr;
 }
 
+void Bus::lossSeen(const std::string& channel, int64_t missing, int64_t utime) {
+  if (!losses_) losses_ = std::make_unique<RateLimitedWarning>("message loss");
+  losses_->report("~" + std::to_string(missing) + " missing on " + channel + " before utime " + std::to_string(utime));
+}
+
 std::string formatCounts(const std::map<std::string, int64_t>& counts) {
   std::string out;
   for (const auto& kv : counts) out += (out.empty() ? "" : ", ") + kv.first + " " + std::to_string(kv.second);

@@ -7,22 +7,23 @@ namespace hmcl {
 
 GapCounter::GapCounter(double gap_factor) : gap_factor_(gap_factor) { intervals_.reserve(kWindow); }
 
-void GapCounter::add(int64_t utime) {
+int64_t GapCounter::add(int64_t utime) {
   ++messages_;
   if (messages_ == 1) {
     last_utime_ = utime;
-    return;
+    return 0;
   }
   const int64_t interval = utime - last_utime_;
   if (interval <= 0) {
     ++out_of_order_;
-    return;
+    return 0;
   }
   last_utime_ = utime;
   if (period_us_ > 0.0 && static_cast<double>(interval) > gap_factor_ * period_us_) {
+    const int64_t missing = std::max<int64_t>(1, std::llround(static_cast<double>(interval) / period_us_) - 1);
     ++gaps_;
-    missing_ += std::max<int64_t>(1, std::llround(static_cast<double>(interval) / period_us_) - 1);
-    return;  // a hole is not a sample of the period
+    missing_ += missing;
+    return missing;  // a hole is not a sample of the period
   }
   if (intervals_.size() < kWindow) {
     intervals_.push_back(interval);
@@ -35,6 +36,7 @@ void GapCounter::add(int64_t utime) {
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     period_us_ = static_cast<double>(sorted[sorted.size() / 2]);
   }
+  return 0;
 }
 
 std::string formatGaps(const std::map<std::string, GapCounter>& counters) {

@@ -23,7 +23,8 @@ struct HasUtime<Msg, std::void_t<decltype(std::declval<Msg>().utime)>> : std::tr
 // The message bus a module talks to. Runners (live LCM or batch log) feed raw messages into
 // `dispatch` and carry published bytes out through the sink. A message that fails to decode is
 // counted and reported (rate-limited), never fatal. Messages with a utime also feed a GapCounter
-// per channel (the first typed subscriber of a channel), so every module can report the loss it saw.
+// per channel (the first typed subscriber of a channel), so every module can report the loss it saw
+// (a rate-limited warning as it happens, counts in the summary).
 class Bus {
  public:
   using RawHandler = std::function<void(const void* data, int size)>;
@@ -44,7 +45,10 @@ class Bus {
         return;
       }
       if constexpr (detail::HasUtime<Msg>::value) {
-        if (gaps) gaps->add(static_cast<int64_t>(msg.utime));
+        if (gaps) {
+          const int64_t missing = gaps->add(static_cast<int64_t>(msg.utime));
+          if (missing > 0) lossSeen(channel, missing, static_cast<int64_t>(msg.utime));
+        }
       }
       handler(msg);
     });
@@ -78,11 +82,12 @@ class Bus {
   void decodeFailed(const std::string& channel, const char* type_name);
   // The channel's counter if this is its first typed subscriber, else nullptr (count once).
   GapCounter* newGapCounter(const std::string& channel);
+  void lossSeen(const std::string& channel, int64_t missing, int64_t utime);
 
   std::map<std::string, std::vector<RawHandler>> handlers_;
   std::map<std::string, int64_t> received_, published_;
   std::map<std::string, GapCounter> gaps_;  // std::map: element addresses stay valid
-  std::unique_ptr<RateLimitedWarning> decode_errors_;
+  std::unique_ptr<RateLimitedWarning> decode_errors_, losses_;
   RawSink sink_;
   std::vector<uint8_t> buffer_;
 };

@@ -18,8 +18,9 @@ class GapCounter {
  public:
   explicit GapCounter(double gap_factor = 1.5);
 
-  // Feeds the utime of the next received message.
-  void add(int64_t utime);
+  // Feeds the utime of the next received message; returns how many messages went missing just
+  // before it (0 for none).
+  int64_t add(int64_t utime);
 
   int64_t messages() const { return messages_; }
   // Holes in the stream, and the messages they stand for.
