@@ -5,7 +5,7 @@ path:
   segments:
     - straight: 2.0
     - turn: 90
-    - straight: 1.6
+    - straight: 1.7
     - side: 0.3            # to the left of the robot (towards -x here)
     - turn: -90
     - straight: 2.4

@@ -3,8 +3,9 @@ path:
   name: office_waypoints
   start: {x: 0.9, y: 2.1, yaw_deg: 0}
   waypoints:
-    - [3.0, 2.1]
+    - [5.0, 2.1]
     - [5.0, 3.9]
     - [6.8, 2.2]
+    - [6.8, 4.0]
     - [2.5, 4.5]
   final_yaw_deg: 180

@@ -23,6 +23,7 @@ sim:
     torso_pitch_deg: 2.0        # forward lean
     stand_time: 1.0             # still before the first and after the last step [s]
     max_step_height: 0.05       # footsteps changing height more than this are an error [m]
+    body_radius: 0.1            # obstacles closer than this to the walking frame (10-45 cm up) are an error [m]
   slip:
     enabled: true
     # Slip of the support foot per step, (x, y, yaw) = systematic · (dx, dy, dyaw) of the commanded

@@ -47,6 +47,7 @@ void GaitParams::read(const Config& gait) {
   torso_pitch_deg = gait.getInRange<double>("torso_pitch_deg", -20.0, 20.0, torso_pitch_deg);
   stand_time = gait.getInRange<double>("stand_time", 0.0, 60.0, stand_time);
   max_step_height = gait.getInRange<double>("max_step_height", 0.0, 0.5, max_step_height);
+  body_radius = gait.getInRange<double>("body_radius", 0.0, 1.0, body_radius);
 }
 
 namespace {
@@ -108,6 +109,25 @@ class Planner {
     current = target;
     plan_.steps.push_back(target);
     last_ = foot;
+    checkBodyClearance(what);
+  }
+
+  // The legs and hips around the walking frame must not cut through furniture: short horizontal
+  // rays in 16 directions at several heights above the soles.
+  void checkBodyClearance(const std::string& what) const {
+    if (g_.body_radius <= 0.0) return;
+    const double z = groundZ();
+    for (double h : {0.1, 0.25, 0.45}) {
+      for (int i = 0; i < 16; ++i) {
+        const double a = i * M_PI / 8;
+        const Eigen::Vector3d o(frame_.x, frame_.y, z + h), d(std::cos(a), std::sin(a), 0.0);
+        if (world_.castRay(o, d, g_.body_radius) != kNoHit) {
+          fail(what, "the robot at (" + fmt(frame_.x) + ", " + fmt(frame_.y) +
+                         ") comes closer than gait.body_radius = " + fmt(g_.body_radius) + " m to an obstacle " +
+                         fmt(h) + " m above the floor");
+        }
+      }
+    }
   }
 
   Footstep place(Foot foot, const Pose2& w, double z_hint, const std::string& what) const {
@@ -124,8 +144,10 @@ class Planner {
       for (double fy : {-0.035, 0.035}) {
         const auto zc = world_.groundHeight(p.x + c * fx - s * fy, p.y + s * fx + c * fy, z_from, 3.0);
         if (!zc || std::abs(*zc - *z) > 0.005) {
-          fail(what, std::string("the ") + footName(foot) + " footstep at (" + fmt(p.x) + ", " + fmt(p.y) +
-                         ") straddles a height change (align the path with the steps)");
+          const bool obstacle = !zc || std::abs(*zc - *z) > g_.max_step_height;
+          fail(what,
+               std::string("the ") + footName(foot) + " footstep at (" + fmt(p.x) + ", " + fmt(p.y) + ") " +
+                   (obstacle ? "runs into an obstacle" : "straddles a height change (align the path with the steps)"));
         }
       }
     }

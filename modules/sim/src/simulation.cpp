@@ -96,6 +96,7 @@ YAML::Node SimParams::toYaml() const {
   g["torso_pitch_deg"] = gait.torso_pitch_deg;
   g["stand_time"] = gait.stand_time;
   g["max_step_height"] = gait.max_step_height;
+  g["body_radius"] = gait.body_radius;
   YAML::Node s = n["slip"];
   s["enabled"] = slip.enabled;
   for (int r = 0; r < 3; ++r) {

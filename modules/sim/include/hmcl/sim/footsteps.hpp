@@ -39,6 +39,7 @@ struct GaitParams {
   double torso_pitch_deg = 2.0;   // constant forward lean [deg]
   double stand_time = 1.0;        // standing still before the first and after the last step [s]
   double max_step_height = 0.05;  // larger height changes between footsteps are errors [m]
+  double body_radius = 0.1;       // no obstacle this close to the walking frame, 10-45 cm up [m] (0: unchecked)
 
   // Overrides from a `gait:` section (all keys optional).
   void read(const Config& gait);
