@@ -6,7 +6,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <octomap/OcTree.h>
+
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <random>
 
@@ -327,6 +330,60 @@ TEST(HeightModelTest, HolesInTheFloorBorrowNearbyGround) {
   HeightParams no_fill;
   no_fill.hole_fill_radius = 0;
   EXPECT_TRUE(HeightModel(map, no_fill).groundLevels(1.01, 1.01).empty());
+}
+
+// On the real geb079 OctoMap: a planar scan simulated with liboctomap's castRay (independent of
+// hmcl's caster) peaks at the true pose for both range models; the floor is found below it.
+TEST(RealMapTest, Geb079ScanPeaksAtTruePose) {
+  const std::string path = std::string(HMCL_SHARED_DATA_DIR) + "/maps/geb079.bt";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared test map " << path << " not found";
+  const OccupancyMap map = OccupancyMap::load(path);
+  const HeightModel height(map, HeightParams{});
+  const auto cells = height.standableCells(0.5, 1.0);
+  ASSERT_GT(cells.size(), 100u);
+  const EndpointModel endpoint(map, EndpointParams{});
+  const RaycastModel raycast(map, RaycastParams{});
+  const octomap::OcTree& tree = *map.sourceOcTree();
+  BeamFilter filter;
+  filter.max_range = kMaxRange, filter.max_beams = 180;
+  int tested = 0;
+  for (size_t c = 0; c < cells.size() && tested < 3; c += cells.size() / 7) {
+    const Eigen::Isometry3f truth =
+        pose6(float(cells[c].x()), float(cells[c].y()), float(cells[c].z() + 0.5), 0, 0, 0.7f);
+    std::vector<float> ranges;
+    for (int k = 0; k < 720; ++k) {
+      const float a = -3.1f + k * 6.2f / 720;
+      const Eigen::Vector3f d = truth.linear() * Eigen::Vector3f(std::cos(a), std::sin(a), 0);
+      octomap::point3d end;
+      const Eigen::Vector3f o = truth.translation();
+      const bool hit = tree.castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end,
+                                    true, kMaxRange);
+      ranges.push_back(hit ? (Eigen::Vector3f(end.x(), end.y(), end.z()) - o).norm() : std::nanf(""));
+    }
+    const Beams beams = beamsFromPlanarScan(ranges, -3.1f, 6.2f / 720, filter);
+    if (beams.size() < 150) continue;  // too open to constrain the pose
+    ++tested;
+    for (const RangeModel* model :
+         {static_cast<const RangeModel*>(&endpoint), static_cast<const RangeModel*>(&raycast)}) {
+      std::vector<Eigen::Isometry3f> poses;
+      for (int dx = -2; dx <= 2; ++dx)
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dyaw = -2; dyaw <= 2; ++dyaw) {
+            Eigen::Isometry3f p = truth;
+            p.translation() += Eigen::Vector3f(0.16f * dx, 0.16f * dy, 0);  // two voxels
+            p.linear() = Eigen::AngleAxisf(0.05f * dyaw, Eigen::Vector3f::UnitZ()) * truth.linear();
+            poses.push_back(p);
+          }
+      std::vector<double> ll(poses.size());
+      model->logLikelihoods(poses.data(), poses.size(), beams, ll.data());
+      const size_t best = size_t(std::max_element(ll.begin(), ll.end()) - ll.begin());
+      EXPECT_EQ(best, poses.size() / 2) << (model == &endpoint ? "endpoint" : "raycast") << " at cell " << c;
+    }
+    const auto levels = height.groundLevels(cells[c].x(), cells[c].y());
+    ASSERT_FALSE(levels.empty());
+    EXPECT_NEAR(height.logLikelihood(truth.translation().cast<double>(), 0.5), logGaussian(0, 0.02), 0.3);
+  }
+  EXPECT_EQ(tested, 3);
 }
 
 TEST(AttitudeModelTest, PeaksAtMeasurementAndWraps) {
