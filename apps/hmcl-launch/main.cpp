@@ -16,7 +16,9 @@ int main(int argc, char** argv) {
   std::string file, host;
   std::vector<std::string> sets;
   bool dry_run = false;
-  cli.add_option("file", file, "launch file (YAML), e.g. config/launch/two_hosts.yaml")->required()->check(CLI::ExistingFile);
+  cli.add_option("file", file, "launch file (YAML), e.g. config/launch/two_hosts.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
   cli.add_option("--host", host, "start only the modules of this host (default: every module)");
   cli.add_option("--set", sets, "NAME=VALUE for ${NAME} in the launch file (repeatable)");
   cli.add_flag("--dry-run", dry_run, "print the command lines and exit");

@@ -111,8 +111,9 @@ modules:
   options.host = "base";
   const LaunchPlan base = hmcl::launch::loadLaunchPlan(path, options);
   ASSERT_EQ(base.modules.size(), 1u);
-  EXPECT_THAT(base.modules[0].argv, ElementsAre("/opt/hmcl/bin/hmcl-localize", "--lcm-url=udpm://239.255.76.68:7667?ttl=1",
-                                                "--map", "/data/office.bt", "--global"));
+  EXPECT_THAT(base.modules[0].argv,
+              ElementsAre("/opt/hmcl/bin/hmcl-localize", "--lcm-url=udpm://239.255.76.68:7667?ttl=1", "--map",
+                          "/data/office.bt", "--global"));
   EXPECT_EQ(base.modules[0].restart, hmcl::launch::RestartPolicy::kAlways);
 
   options.host = "";

@@ -122,12 +122,11 @@ class TwoHosts {
   TwoHosts(const std::string& tag, int loss_percent) : tag_(tag) {
     const std::string script = std::string(HMCL_SOURCE_DIR) + "/scripts/netns_two_hosts.sh";
     const std::string log = (fs::temp_directory_path() / ("hmcl_netns_" + tag + ".txt")).string();
-    ok_ = std::system((script + " up " + tag + " " + std::to_string(loss_percent) + " > " + log + " 2>&1").c_str()) == 0;
+    ok_ =
+        std::system((script + " up " + tag + " " + std::to_string(loss_percent) + " > " + log + " 2>&1").c_str()) == 0;
     message_ = readText(log);
   }
-  ~TwoHosts() {
-    std::system((std::string(HMCL_SOURCE_DIR) + "/scripts/netns_two_hosts.sh down " + tag_).c_str());
-  }
+  ~TwoHosts() { std::system((std::string(HMCL_SOURCE_DIR) + "/scripts/netns_two_hosts.sh down " + tag_).c_str()); }
   bool ok() const { return ok_; }
   const std::string& message() const { return message_; }
   std::string a() const { return "hmcl-" + tag_ + "-a"; }
@@ -141,7 +140,8 @@ class TwoHosts {
 
 // Every process runs inside a namespace, under `timeout` (killed at the latest after `limit_s`).
 std::vector<std::string> inNamespace(const std::string& ns, double limit_s, std::vector<std::string> argv) {
-  std::vector<std::string> full = {"timeout", "-k", "5", std::to_string(static_cast<int>(limit_s)), "ip", "netns", "exec", ns};
+  std::vector<std::string> full = {"timeout", "-k",    "5",    std::to_string(static_cast<int>(limit_s)),
+                                   "ip",      "netns", "exec", ns};
   full.insert(full.end(), argv.begin(), argv.end());
   return full;
 }
@@ -178,8 +178,8 @@ class TwoHostTest : public ::testing::Test {
                                    << "sim:\n  depth: {enabled: false}\n";
     const std::string src = HMCL_SOURCE_DIR;
     const std::string sim = app("hmcl-sim") + " --world " + src + "/config/worlds/office.yaml --path " + d +
-                            "/path.yaml --config " + d + "/sim.yaml --seed 3 --quiet --out " + d + "/run.lcmlog --map-out " +
-                            d + "/office.bt";
+                            "/path.yaml --config " + d + "/sim.yaml --seed 3 --quiet --out " + d +
+                            "/run.lcmlog --map-out " + d + "/office.bt";
     const std::string odo = app("hmcl-odometry") + " --config " + src + "/config/robots/nao/odometry.yaml --log " + d +
                             "/run.lcmlog --out " + d + "/odo.lcmlog";
     ASSERT_EQ(std::system((sim + " > " + d + "/sim.txt 2>&1").c_str()), 0) << readText(d + "/sim.txt");
@@ -195,8 +195,8 @@ class TwoHostTest : public ::testing::Test {
     std::snprintf(pose, sizeof pose, "--initial-pose=%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", first.pos[0], first.pos[1],
                   first.pos[2], roll, pitch, yaw);
     init_ = pose;
-    const std::string loc = app("hmcl-localize") + " --config " + src + "/config/localization/nao_laser.yaml --map " + d +
-                            "/office.bt " + init_ + " --log " + d + "/odo.lcmlog --out " + d + "/batch.lcmlog";
+    const std::string loc = app("hmcl-localize") + " --config " + src + "/config/localization/nao_laser.yaml --map " +
+                            d + "/office.bt " + init_ + " --log " + d + "/odo.lcmlog --out " + d + "/batch.lcmlog";
     ASSERT_EQ(std::system((loc + " > " + d + "/batch.txt 2>&1").c_str()), 0) << readText(d + "/batch.txt");
     batch_ = hmcl::readChannel<hmcl::pose_cov_t>(d + "/batch.lcmlog", "POSE_ESTIMATE");
     ASSERT_GT(batch_.size(), 20u);
@@ -214,18 +214,21 @@ class TwoHostTest : public ::testing::Test {
     const std::string d = dir_.string();
     const std::string launch_file = std::string(HMCL_SOURCE_DIR) + "/config/launch/two_hosts.yaml";
     const std::string record = d + "/" + name + "_live.lcmlog";
-    Proc base(inNamespace(hosts.b(), 120, {app("hmcl-launch"), launch_file, "--host", "base", "--set", "MAP=" + d + "/office.bt",
-                                           "--set", "INIT=" + init_}),
+    Proc base(inNamespace(hosts.b(), 120,
+                          {app("hmcl-launch"), launch_file, "--host", "base", "--set", "MAP=" + d + "/office.bt",
+                           "--set", "INIT=" + init_}),
               d + "/" + name + "_base.txt");
-    Proc robot(inNamespace(hosts.a(), 120, {app("hmcl-launch"), launch_file, "--host", "robot", "--set", "RECORD=" + record}),
-               d + "/" + name + "_robot.txt");
+    Proc robot(
+        inNamespace(hosts.a(), 120, {app("hmcl-launch"), launch_file, "--host", "robot", "--set", "RECORD=" + record}),
+        d + "/" + name + "_robot.txt");
     LiveRun run;
     const bool ready = base.waitForOutput("hmcl-localize: live on", 60) &&
                        robot.waitForOutput("hmcl-odometry: live on", 60) && robot.waitForOutput("started recorder", 10);
     if (ready) {
       std::this_thread::sleep_for(std::chrono::milliseconds(300));  // lcm-logger subscribes right after it starts
-      Proc player(inNamespace(hosts.a(), 90, {"lcm-logplayer", "--lcm-url=" + kUrl, "--speed=" + std::to_string(kSpeed),
-                                              "--regexp=" + kSensorsOnly, d + "/batch.lcmlog"}),
+      Proc player(inNamespace(hosts.a(), 90,
+                              {"lcm-logplayer", "--lcm-url=" + kUrl, "--speed=" + std::to_string(kSpeed),
+                               "--regexp=" + kSensorsOnly, d + "/batch.lcmlog"}),
                   d + "/" + name + "_player.txt");
       run.player_exit = player.wait(90);
       run.player_output = player.output();
@@ -332,9 +335,10 @@ TEST_F(TwoHostTest, TracksWithTenPercentPacketLossAndReportsTheLoss) {
   std::smatch summary;
   if (std::regex_search(run.base_output, summary, std::regex("\\[localize\\] in: [^\n]*")))
     std::printf("%s\n", summary.str().c_str());
-  std::printf("10%% loss: filter saw %s; %zu of %zu estimates recorded; xy error max %.3f m, mean %.3f m "
-              "(batch without loss: max %.3f m)\n",
-              base_gaps.c_str(), run.estimates.size(), batch_.size(), live_max, live_sum / run.estimates.size(), batch_max);
+  std::printf(
+      "10%% loss: filter saw %s; %zu of %zu estimates recorded; xy error max %.3f m, mean %.3f m "
+      "(batch without loss: max %.3f m)\n",
+      base_gaps.c_str(), run.estimates.size(), batch_.size(), live_max, live_sum / run.estimates.size(), batch_max);
 }
 
 }  // namespace

@@ -43,7 +43,8 @@ std::string formatGaps(const std::map<std::string, GapCounter>& counters) {
   std::string out;
   for (const auto& [channel, counter] : counters) {
     if (counter.gaps() == 0 && counter.outOfOrder() == 0) continue;
-    std::string item = channel + " " + std::to_string(counter.gaps()) + " (~" + std::to_string(counter.missing()) + " lost";
+    std::string item =
+        channel + " " + std::to_string(counter.gaps()) + " (~" + std::to_string(counter.missing()) + " lost";
     if (counter.outOfOrder() > 0) item += ", " + std::to_string(counter.outOfOrder()) + " out of order";
     out += (out.empty() ? "" : ", ") + item + ")";
   }

@@ -174,7 +174,8 @@ LaunchPlan loadLaunchPlan(const std::string& path, const LoadOptions& options) {
     const Node r = root.child("restart");
     RestartSettings& s = plan.restart;
     s.initial_backoff_s = r.getRange("initial_backoff_s", 0.0, 3600.0, s.initial_backoff_s);
-    s.max_backoff_s = r.getRange("max_backoff_s", s.initial_backoff_s, 3600.0, std::max(s.max_backoff_s, s.initial_backoff_s));
+    s.max_backoff_s =
+        r.getRange("max_backoff_s", s.initial_backoff_s, 3600.0, std::max(s.max_backoff_s, s.initial_backoff_s));
     s.reset_after_s = r.getRange("reset_after_s", 0.0, 86400.0, s.reset_after_s);
     s.max_restarts = static_cast<int>(r.getRange("max_restarts", -1.0, 1e6, s.max_restarts));
     r.requireKnown();
@@ -233,9 +234,9 @@ LaunchPlan loadLaunchPlan(const std::string& path, const LoadOptions& options) {
       spec.argv.push_back("--config");
       spec.argv.push_back(config);
     }
-    spec.lcm_url = m.has("lcm_url") ? expandHere(m, m.child("lcm_url").as<std::string>())
+    spec.lcm_url = m.has("lcm_url")             ? expandHere(m, m.child("lcm_url").as<std::string>())
                    : host_urls.count(spec.host) ? host_urls[spec.host]
-                                                 : expand(root, default_url, variables);
+                                                : expand(root, default_url, variables);
     if (m.get<bool>("pass_lcm_url", true) && !spec.lcm_url.empty()) spec.argv.push_back("--lcm-url=" + spec.lcm_url);
     for (const auto& arg : m.strings("args")) spec.argv.push_back(expandHere(m, arg));
     if (!spec.lcm_url.empty()) spec.env["LCM_DEFAULT_URL"] = spec.lcm_url;

@@ -38,8 +38,9 @@ void onStopSignal(int) {
 }
 
 std::string describeExit(int status) {
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
-                                  ::strsignal(WTERMSIG(status)) + ")";
+  if (WIFSIGNALED(status))
+    return std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" + ::strsignal(WTERMSIG(status)) +
+           ")";
   const int code = WEXITSTATUS(status);
   return "exit code " + std::to_string(code) + (code == 127 ? " (program not found or not executable?)" : "");
 }
@@ -126,7 +127,8 @@ int Supervisor::run() {
     if (all_done) break;
     double timeout = 1.0;
     for (const Child* child : children_)
-      if (child->pid < 0 && !child->done && child->next_start >= 0) timeout = std::min(timeout, child->next_start - now());
+      if (child->pid < 0 && !child->done && child->next_start >= 0)
+        timeout = std::min(timeout, child->next_start - now());
     if (stop_all_at_ >= 0) timeout = std::min(timeout, stop_all_at_ - now());
     waitForEvents(std::max(0.0, timeout));
   }
@@ -271,8 +273,7 @@ void Supervisor::onExit(Child& child, int status) {
     if (crashed) failed_ = true;
     std::fprintf(err_, "hmcl-launch: %s %s (%s) after %.1f s%s\n", child.spec.name.c_str(),
                  crashed ? "crashed" : "ended", how.c_str(), run_s,
-                 restart ? ("; not restarted: " + std::to_string(child.restarts) + " restarts used").c_str()
-                         : "");
+                 restart ? ("; not restarted: " + std::to_string(child.restarts) + " restarts used").c_str() : "");
     if (child.spec.stops_all && stop_all_at_ < 0) {
       stop_all_at_ = now() + plan_.stop_all_delay_s;
       std::fprintf(err_, "hmcl-launch: %s ended, stopping the others in %.1f s\n", child.spec.name.c_str(),

@@ -49,14 +49,14 @@ struct LaunchPlan {
   std::string file;
   std::vector<ModuleSpec> modules;  // in file order = start order; stopped in reverse
   RestartSettings restart;
-  double stop_timeout_s = 5.0;  // SIGTERM, then SIGKILL after this
+  double stop_timeout_s = 5.0;    // SIGTERM, then SIGKILL after this
   double stop_all_delay_s = 2.0;  // after a `stops_all` module ended, for in-flight messages
 };
 
 struct LoadOptions {
-  std::string host;                                // "" = every module
-  std::map<std::string, std::string> variables;    // --set NAME=VALUE
-  std::vector<std::string> program_dirs;           // searched in order before PATH
+  std::string host;                              // "" = every module
+  std::map<std::string, std::string> variables;  // --set NAME=VALUE
+  std::vector<std::string> program_dirs;         // searched in order before PATH
 };
 
 // Reads and checks a launch file. Throws hmcl::ConfigError naming file, line and key for a

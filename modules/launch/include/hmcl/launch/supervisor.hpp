@@ -14,9 +14,9 @@ namespace hmcl::launch {
 // How one module's process ended, as the supervisor saw it.
 struct ExitRecord {
   std::string module;
-  int exit_code = 0;    // valid when signal == 0
-  int signal = 0;       // the signal that killed it, 0 if it exited
-  double run_s = 0.0;   // how long it ran
+  int exit_code = 0;       // valid when signal == 0
+  int signal = 0;          // the signal that killed it, 0 if it exited
+  double run_s = 0.0;      // how long it ran
   bool requested = false;  // it ended because the supervisor stopped it
 };
 
