@@ -140,10 +140,15 @@ LogInput readCalibrationLog(const std::string& path, const Channels& channels, c
       throw InputError(path + ": the walking odometry accepted none of the " + std::to_string(joint_states) + " " +
                        channels.joint_state + " messages (see the warnings above)");
   }
-  if (decode_errors) input.notes.push_back(path + ": " + std::to_string(decode_errors) + " undecodable messages skipped");
+  if (decode_errors)
+    input.notes.push_back(path + ": " + std::to_string(decode_errors) + " undecodable messages skipped");
   const auto note = [&](const TrajectoryBuilder& b, const std::string& channel) {
-    if (b.invalid) input.notes.push_back(path + ": " + std::to_string(b.invalid) + " " + channel + " samples with a non-finite pose or non-unit quaternion skipped");
-    if (b.backwards) input.notes.push_back(path + ": " + std::to_string(b.backwards) + " " + channel + " samples not after the previous one skipped");
+    if (b.invalid)
+      input.notes.push_back(path + ": " + std::to_string(b.invalid) + " " + channel +
+                            " samples with a non-finite pose or non-unit quaternion skipped");
+    if (b.backwards)
+      input.notes.push_back(path + ": " + std::to_string(b.backwards) + " " + channel +
+                            " samples not after the previous one skipped");
   };
   note(odometry_builder, channels.odometry);
   note(truth_builder, channels.ground_truth);

@@ -13,8 +13,8 @@
 #include "hmcl/core/channels.hpp"
 #include "hmcl/core/config.hpp"
 
-#include <CLI/CLI.hpp>
 #include <glog/logging.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -33,8 +33,9 @@ std::string percent(double v) {
 
 std::string metricsLine(const DriftMetrics& before, const DriftMetrics& after) {
   std::ostringstream s;
-  s << "drift per metre xy " << percent(before.translation_drift_per_m) << " -> " << percent(after.translation_drift_per_m)
-    << ", yaw " << before.drift_per_m.z() << " -> " << after.drift_per_m.z() << " rad/m";
+  s << "drift per metre xy " << percent(before.translation_drift_per_m) << " -> "
+    << percent(after.translation_drift_per_m) << ", yaw " << before.drift_per_m.z() << " -> " << after.drift_per_m.z()
+    << " rad/m";
   return s.str();
 }
 
@@ -51,8 +52,9 @@ int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   FLAGS_minloglevel = google::GLOG_ERROR;  // Ceres' line-search chatter is not for users
 
-  CLI::App app{"Offline calibration of the odometry drift matrix M (x' = x' + M u' on x, y, yaw) and of the motion "
-               "noise against ground truth, with Ceres. Writes the `motion:` section the localization includes."};
+  CLI::App app{
+      "Offline calibration of the odometry drift matrix M (x' = x' + M u' on x, y, yaw) and of the motion "
+      "noise against ground truth, with Ceres. Writes the `motion:` section the localization includes."};
   std::vector<std::string> logs, holdouts;
   std::string out, report_dir, config_path, odometry_config = HMCL_DEFAULT_ODOMETRY_CONFIG, form, loss, segmentation;
   app.add_option("--log", logs, "log with ODOMETRY (or JOINT_STATE) and GROUND_TRUTH to fit on (repeatable)")
@@ -68,7 +70,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--form", form, "drift matrix form (overrides calibration.fit.form)")
       ->check(CLI::IsMember({"full", "planar", "diagonal"}));
-  app.add_option("--loss", loss, "robust loss (overrides calibration.fit.loss)")->check(CLI::IsMember({"huber", "cauchy", "none"}));
+  app.add_option("--loss", loss, "robust loss (overrides calibration.fit.loss)")
+      ->check(CLI::IsMember({"huber", "cauchy", "none"}));
   app.add_option("--segmentation", segmentation, "increments per distance, step or time window")
       ->check(CLI::IsMember({"distance", "step", "time"}));
   CLI11_PARSE(app, argc, argv);
@@ -82,8 +85,10 @@ int main(int argc, char** argv) {
     if (section.has("odometry_config") && app.count("--odometry-config") == 0)
       odometry_config = section.getPath("odometry_config");
     config.requireAllKeysUsed();
-    if (!form.empty()) fit.form = form == "planar" ? DriftForm::Planar : form == "diagonal" ? DriftForm::Diagonal : DriftForm::Full;
-    if (!loss.empty()) fit.loss = loss == "huber" ? RobustLoss::Huber : loss == "none" ? RobustLoss::None : RobustLoss::Cauchy;
+    if (!form.empty())
+      fit.form = form == "planar" ? DriftForm::Planar : form == "diagonal" ? DriftForm::Diagonal : DriftForm::Full;
+    if (!loss.empty())
+      fit.loss = loss == "huber" ? RobustLoss::Huber : loss == "none" ? RobustLoss::None : RobustLoss::Cauchy;
     if (!segmentation.empty())
       seg.mode = segmentation == "step"   ? SegmentationParams::Mode::Step
                  : segmentation == "time" ? SegmentationParams::Mode::Time
@@ -110,7 +115,8 @@ int main(int argc, char** argv) {
           for (const auto& e : run.jump_examples) report.notes.push_back("  " + e);
         }
         if (run.increments.empty())
-          report.notes.push_back(path + ": no increments overlap " + channels.ground_truth + " (check the time stamps)");
+          report.notes.push_back(path + ": no increments overlap " + channels.ground_truth +
+                                 " (check the time stamps)");
         std::cerr << "hmcl-calibrate: " << path << ": " << input.odometry.size() << " odometry"
                   << (input.odometry_computed ? " (computed)" : "") << ", " << input.truth.size() << " ground truth, "
                   << run.increments.size() << " increments\n";
@@ -141,8 +147,8 @@ int main(int argc, char** argv) {
       }
     }
 
-    std::vector<std::string> comment = {"hmcl-calibrate output: include it from a localization config (it sets only motion:).",
-                                        "Fitted on:"};
+    std::vector<std::string> comment = {
+        "hmcl-calibrate output: include it from a localization config (it sets only motion:).", "Fitted on:"};
     for (const auto& l : logs) comment.push_back("  " + std::filesystem::path(l).filename().string());
     std::ostringstream seg_text;
     seg_text << r.increments << " increments, " << modeName(seg.mode) << " segmentation";

@@ -82,14 +82,14 @@ class CalibrateApp : public ::testing::Test {
     if (fs::exists(out) || spec == kLogs.end()) return out.string();
     const LogSpec& l = spec->second;
     const fs::path raw = l.odometry ? dir / (name + "_raw.lcmlog") : out;
-    const auto sim = run(kBin + "hmcl-sim/hmcl-sim --world " + kSrc + "config/worlds/office.yaml --path " + kSrc + l.path +
-                             " --config " + kSrc + "test/calibration/sim_no_range_sensors.yaml --seed " +
+    const auto sim = run(kBin + "hmcl-sim/hmcl-sim --world " + kSrc + "config/worlds/office.yaml --path " + kSrc +
+                             l.path + " --config " + kSrc + "test/calibration/sim_no_range_sensors.yaml --seed " +
                              std::to_string(l.seed) + " --quiet --out " + raw.string(),
                          dir / "sim.txt");
     EXPECT_EQ(sim.exit_code, 0) << sim.output;
     if (l.odometry) {
-      const auto odo = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc + "config/robots/nao/odometry.yaml --log " +
-                               raw.string() + " --out " + out.string(),
+      const auto odo = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc +
+                               "config/robots/nao/odometry.yaml --log " + raw.string() + " --out " + out.string(),
                            dir / "odometry.txt");
       EXPECT_EQ(odo.exit_code, 0) << odo.output;
     }
@@ -104,10 +104,11 @@ Eigen::Vector3d vec3(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<d
 
 TEST_F(CalibrateApp, HeldOutDriftPerMetreIsAtMostOneFifthOfTheUncalibrated) {
   const fs::path report = dir / "report";
-  const auto r = calibrate("--log " + log("fit_a") + " --log " + log("fit_b") + " --holdout " + log("held_a") +
-                               " --holdout " + log("held_b") + " --holdout " + log("held_c") + " --holdout " + log("held_d") + " --out " + (dir / "calib.yaml").string() +
-                               " --report " + report.string(),
-                           "held_out");
+  const auto r =
+      calibrate("--log " + log("fit_a") + " --log " + log("fit_b") + " --holdout " + log("held_a") + " --holdout " +
+                    log("held_b") + " --holdout " + log("held_c") + " --holdout " + log("held_d") + " --out " +
+                    (dir / "calib.yaml").string() + " --report " + report.string(),
+                "held_out");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const YAML::Node y = YAML::LoadFile((report / "report.yaml").string());
   const YAML::Node before = y["held_out"]["before"], after = y["held_out"]["after"];
@@ -132,7 +133,8 @@ TEST_F(CalibrateApp, HeldOutDriftPerMetreIsAtMostOneFifthOfTheUncalibrated) {
   const char* names[] = {"fit_a", "fit_b", "held_a", "held_b", "held_c", "held_d"};
   ASSERT_EQ(y["runs"].size(), 6u);
   for (int i = 0; i < 6; ++i)
-    EXPECT_GT(fs::file_size(report / ("trajectory_" + std::to_string(i) + "_" + names[i] + ".png")), 10000u) << names[i];
+    EXPECT_GT(fs::file_size(report / ("trajectory_" + std::to_string(i) + "_" + names[i] + ".png")), 10000u)
+        << names[i];
   EXPECT_NE(y["ceres"].as<std::string>().find("CONVERGENCE"), std::string::npos);
   EXPECT_TRUE(y["cross_validation"]);
   EXPECT_NE(r.output.find("no ODOMETRY; odometry computed from JOINT_STATE"), std::string::npos) << r.output;
@@ -156,12 +158,12 @@ TEST_F(CalibrateApp, HeldOutDriftPerMetreIsAtMostOneFifthOfTheUncalibrated) {
 
 TEST_F(CalibrateApp, TurningOnlyLogReportsTheTranslationEntriesUnidentifiable) {
   const fs::path report = dir / "turning_report";
-  const auto r = calibrate("--log " + log("turning") + " --out " + (dir / "turning.yaml").string() + " --report " +
-                               report.string(),
-                           "turning");
+  const auto r = calibrate(
+      "--log " + log("turning") + " --out " + (dir / "turning.yaml").string() + " --report " + report.string(),
+      "turning");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* entry : {"M[0][0] (x from dx)", "M[1][0] (y from dx)", "M[2][0] (yaw from dx)", "M[0][1] (x from dy)",
-                            "M[1][1] (y from dy)", "M[2][1] (yaw from dy)"})
+  for (const char* entry : {"M[0][0] (x from dx)", "M[1][0] (y from dx)", "M[2][0] (yaw from dx)",
+                            "M[0][1] (x from dy)", "M[1][1] (y from dy)", "M[2][1] (yaw from dy)"})
     EXPECT_NE(r.output.find(entry), std::string::npos) << entry << "\n" << r.output;
   const YAML::Node y = YAML::LoadFile((report / "report.yaml").string());
   EXPECT_FALSE(y["identifiable_columns"][0].as<bool>());
@@ -192,9 +194,11 @@ TEST_F(CalibrateApp, LogsWithoutGroundTruthOrOdometryAreClearErrors) {
   EXPECT_EQ(no_truth.exit_code, 1);
   EXPECT_NE(no_truth.output.find("only_odometry.lcmlog: no GROUND_TRUTH (pose_t) messages"), std::string::npos)
       << no_truth.output;
-  const auto no_odometry = calibrate("--log " + log("only_truth") + " --out " + (dir / "x.yaml").string(), "no_odometry");
+  const auto no_odometry =
+      calibrate("--log " + log("only_truth") + " --out " + (dir / "x.yaml").string(), "no_odometry");
   EXPECT_EQ(no_odometry.exit_code, 1);
-  EXPECT_NE(no_odometry.output.find("only_truth.lcmlog: no ODOMETRY (odometry_t) and no JOINT_STATE"), std::string::npos)
+  EXPECT_NE(no_odometry.output.find("only_truth.lcmlog: no ODOMETRY (odometry_t) and no JOINT_STATE"),
+            std::string::npos)
       << no_odometry.output;
   EXPECT_FALSE(fs::exists(dir / "x.yaml"));
 }
@@ -218,8 +222,10 @@ TEST_F(CalibrateApp, GroundTruthJumpsAreLeftOutAndTheResultStaysClose) {
   ASSERT_EQ(clean.exit_code, 0) << clean.output;
   ASSERT_EQ(jumps.exit_code, 0) << jumps.output;
   EXPECT_NE(jumps.output.find("4 increments left out as ground-truth jumps"), std::string::npos) << jumps.output;
-  const Eigen::MatrixXd m_clean = hmcl::Config::load((dir / "clean.yaml").string()).getMatrix("motion.drift_matrix", 3, 3);
-  const Eigen::MatrixXd m_jumps = hmcl::Config::load((dir / "jumps.yaml").string()).getMatrix("motion.drift_matrix", 3, 3);
+  const Eigen::MatrixXd m_clean =
+      hmcl::Config::load((dir / "clean.yaml").string()).getMatrix("motion.drift_matrix", 3, 3);
+  const Eigen::MatrixXd m_jumps =
+      hmcl::Config::load((dir / "jumps.yaml").string()).getMatrix("motion.drift_matrix", 3, 3);
   EXPECT_TRUE(m_jumps.allFinite());
   EXPECT_LT((m_clean - m_jumps).cwiseAbs().maxCoeff(), 0.01) << m_clean << "\n\n" << m_jumps;
 }
@@ -236,7 +242,8 @@ TEST_F(CalibrateApp, TooLittleMotionIsAClearError) {
   }
   const auto r = calibrate("--log " + log("short") + " --out " + (dir / "short.yaml").string(), "short");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("increments with ground truth; need at least 10 to calibrate"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("increments with ground truth; need at least 10 to calibrate"), std::string::npos)
+      << r.output;
 }
 
 }  // namespace
@@ -254,8 +261,8 @@ TEST_F(CalibrateApp, LocalizationRunsWithTheCalibratedConfigUnchanged) {
                            "config/paths/office_5m.yaml --seed 5 --out " + raw + " --map-out " + map,
                        dir / "sim.txt");
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
-  const auto o = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc + "config/robots/nao/odometry.yaml --log " + raw +
-                         " --out " + odo,
+  const auto o = run(kBin + "hmcl-odometry/hmcl-odometry --config " + kSrc + "config/robots/nao/odometry.yaml --log " +
+                         raw + " --out " + odo,
                      dir / "odometry.txt");
   ASSERT_EQ(o.exit_code, 0) << o.output;
   const auto truth = hmcl::readChannel<hmcl::pose_t>(odo, "GROUND_TRUTH");

@@ -116,7 +116,8 @@ TEST(DriftCalibration, TurningOnlyLeavesTheTranslationEntriesUnidentifiable) {
 TEST(DriftCalibration, StraightOnlyLeavesTheYawColumnUnidentifiable) {
   Generator gen;
   std::vector<Increment> increments;
-  for (int k = 0; k < 400; ++k) increments.push_back(gen.make({0.05, (k % 2 ? 0.01 : -0.01), gen.uniform(-1e-4, 1e-4)}));
+  for (int k = 0; k < 400; ++k)
+    increments.push_back(gen.make({0.05, (k % 2 ? 0.01 : -0.01), gen.uniform(-1e-4, 1e-4)}));
   const CalibrationResult r = calibrate(increments, FitParams{});
   EXPECT_TRUE(r.identifiability.column_identifiable[0]);
   EXPECT_FALSE(r.identifiability.column_identifiable[2]);
@@ -178,7 +179,8 @@ TEST(DriftCalibration, TooFewIncrementsIsAClearError) {
 TEST(DriftEvaluation, CalibratedDeadReckoningMatchesNoiseFreeTruth) {
   Generator gen;
   std::vector<Increment> increments;
-  for (int k = 0; k < 200; ++k) increments.push_back(gen.make({0.05, 0.0, k < 100 ? 0.0 : 0.03}, kTrueM, Eigen::Matrix3d::Zero()));
+  for (int k = 0; k < 200; ++k)
+    increments.push_back(gen.make({0.05, 0.0, k < 100 ? 0.0 : 0.03}, kTrueM, Eigen::Matrix3d::Zero()));
   const DriftMetrics before = evaluateDrift(increments, Eigen::Matrix3d::Identity());
   const DriftMetrics after = evaluateDrift(increments, kTrueM);
   EXPECT_NEAR(before.distance, 200 * std::hypot(0.92 * 0.05, 0.02 * 0.05), 1e-3);

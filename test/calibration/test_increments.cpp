@@ -45,7 +45,7 @@ TEST(CutIncrements, DistanceModeCutsEveryFiveCentimetresInTheLocalFrame) {
   straightWalk(odometry, truth);
   const RunIncrements run = cutIncrements(odometry, truth, fiveCentimetres(), "straight");
   ASSERT_EQ(run.increments.size(), 19u);  // samples 0, 5, ..., 95 cut; 96..100 too short
-  EXPECT_EQ(run.without_truth, 1);         // sample 0 is before the first truth sample
+  EXPECT_EQ(run.without_truth, 1);        // sample 0 is before the first truth sample
   for (const auto& inc : run.increments) {
     EXPECT_NEAR(inc.odometry.x(), 0.05, 1e-9);
     EXPECT_NEAR(inc.truth.x(), 0.045, 1e-9);

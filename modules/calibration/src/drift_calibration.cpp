@@ -65,9 +65,12 @@ class NoiseRowNll : public ceres::FirstOrderFunction {
 
 ceres::LossFunction* makeLoss(RobustLoss loss, double scale) {
   switch (loss) {
-    case RobustLoss::Huber: return new ceres::HuberLoss(scale);
-    case RobustLoss::Cauchy: return new ceres::CauchyLoss(scale);
-    default: return nullptr;
+    case RobustLoss::Huber:
+      return new ceres::HuberLoss(scale);
+    case RobustLoss::Cauchy:
+      return new ceres::CauchyLoss(scale);
+    default:
+      return nullptr;
   }
 }
 
@@ -146,7 +149,8 @@ DriftFit fitDrift(const std::vector<Increment>& increments, const Eigen::Matrix<
     for (int j = 0; j < 3; ++j) fit.m(i, j) = m[3 * i + j];
 
   for (size_t k = 0; k < increments.size(); ++k) {
-    const Eigen::Vector3d r = (fit.m * increments[k].odometryPlanar() - increments[k].truthPlanar()).cwiseQuotient(sigma[k]);
+    const Eigen::Vector3d r =
+        (fit.m * increments[k].odometryPlanar() - increments[k].truthPlanar()).cwiseQuotient(sigma[k]);
     if (r.cwiseAbs().maxCoeff() > params.loss_scale) ++fit.downweighted;
   }
 
@@ -167,8 +171,7 @@ DriftFit fitDrift(const std::vector<Increment>& increments, const Eigen::Matrix<
 std::vector<Eigen::Vector3d> weights(const std::vector<Increment>& increments, const Eigen::Matrix3d& m,
                                      const Eigen::Matrix3d& a, const Eigen::Vector3d& floor) {
   std::vector<Eigen::Vector3d> sigma(increments.size());
-  for (size_t k = 0; k < increments.size(); ++k)
-    sigma[k] = a * (m * increments[k].odometryPlanar()).cwiseAbs() + floor;
+  for (size_t k = 0; k < increments.size(); ++k) sigma[k] = a * (m * increments[k].odometryPlanar()).cwiseAbs() + floor;
   return sigma;
 }
 
@@ -227,17 +230,23 @@ double perMetreNoise(const std::vector<double>& error, const std::vector<double>
 
 const char* formName(DriftForm form) {
   switch (form) {
-    case DriftForm::Planar: return "planar";
-    case DriftForm::Diagonal: return "diagonal";
-    default: return "full";
+    case DriftForm::Planar:
+      return "planar";
+    case DriftForm::Diagonal:
+      return "diagonal";
+    default:
+      return "full";
   }
 }
 
 const char* lossName(RobustLoss loss) {
   switch (loss) {
-    case RobustLoss::Huber: return "huber";
-    case RobustLoss::Cauchy: return "cauchy";
-    default: return "none";
+    case RobustLoss::Huber:
+      return "huber";
+    case RobustLoss::Cauchy:
+      return "cauchy";
+    default:
+      return "none";
   }
 }
 
@@ -307,7 +316,8 @@ Identifiability checkIdentifiability(const std::vector<Increment>& increments, c
     Eigen::MatrixXd design(n, cols.size());
     for (size_t k = 0; k < n; ++k) {
       const Eigen::Vector3d u = increments[k].odometryPlanar();
-      for (size_t j = 0; j < cols.size(); ++j) design(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) = u[cols[j]];
+      for (size_t j = 0; j < cols.size(); ++j)
+        design(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) = u[cols[j]];
     }
     for (Eigen::Index j = 0; j < design.cols(); ++j) design.col(j) /= std::max(design.col(j).norm(), 1e-12);
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(design, Eigen::ComputeThinV);
@@ -337,8 +347,9 @@ Identifiability checkIdentifiability(const std::vector<Increment>& increments, c
   return id;
 }
 
-Eigen::Matrix3d fitNoiseMatrix(const std::vector<Eigen::Vector3d>& calibrated, const std::vector<Eigen::Vector3d>& residuals,
-                               const std::vector<bool>& inlier, const Eigen::Vector3d& sigma_floor) {
+Eigen::Matrix3d fitNoiseMatrix(const std::vector<Eigen::Vector3d>& calibrated,
+                               const std::vector<Eigen::Vector3d>& residuals, const std::vector<bool>& inlier,
+                               const Eigen::Vector3d& sigma_floor) {
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
   for (int row = 0; row < 3; ++row) {
     auto* nll = new NoiseRowNll;
@@ -388,8 +399,8 @@ CalibrationResult calibrate(const std::vector<Increment>& increments, const FitP
   result.estimated = free;
 
   // Pass 1: weights from the prior noise; pass 2: from the noise fitted to pass 1's residuals.
-  DriftFit fit = fitDrift(increments, free, start, weights(increments, start, params.prior_noise_matrix, params.sigma_floor),
-                          params, false);
+  DriftFit fit = fitDrift(increments, free, start,
+                          weights(increments, start, params.prior_noise_matrix, params.sigma_floor), params, false);
   NoiseFit noise = fitNoise(increments, fit.m, params);
   fit = fitDrift(increments, free, fit.m, weights(increments, fit.m, noise.a, params.sigma_floor), params, true);
   noise = fitNoise(increments, fit.m, params);

@@ -52,9 +52,12 @@ SegmentationParams SegmentationParams::fromConfig(const Config& c) {
 
 const char* modeName(SegmentationParams::Mode mode) {
   switch (mode) {
-    case SegmentationParams::Mode::Step: return "step";
-    case SegmentationParams::Mode::Time: return "time";
-    default: return "distance";
+    case SegmentationParams::Mode::Step:
+      return "step";
+    case SegmentationParams::Mode::Time:
+      return "time";
+    default:
+      return "distance";
   }
 }
 
@@ -75,8 +78,12 @@ RunIncrements cutIncrements(const Trajectory& odometry, const Trajectory& truth,
       case SegmentationParams::Mode::Distance:
         cut = std::hypot(u.x(), u.y()) >= params.min_distance || std::abs(u.yaw()) >= params.min_rotation;
         break;
-      case SegmentationParams::Mode::Step: cut = b_sample.step_count != a_sample.step_count; break;
-      case SegmentationParams::Mode::Time: cut = b_sample.utime - a_sample.utime >= window_us; break;
+      case SegmentationParams::Mode::Step:
+        cut = b_sample.step_count != a_sample.step_count;
+        break;
+      case SegmentationParams::Mode::Time:
+        cut = b_sample.utime - a_sample.utime >= window_us;
+        break;
     }
     if (!cut) continue;
     const auto truth_a = interpolate(truth, a_sample.utime, max_gap_us);

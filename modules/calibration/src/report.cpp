@@ -102,7 +102,8 @@ std::string motionYaml(const CalibrationResult& r, const std::vector<std::string
   return s.str();
 }
 
-void writeMotionYaml(const std::string& path, const CalibrationResult& result, const std::vector<std::string>& comment) {
+void writeMotionYaml(const std::string& path, const CalibrationResult& result,
+                     const std::vector<std::string>& comment) {
   writeFile(path, motionYaml(result, comment));
 }
 
@@ -141,11 +142,12 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
     std::ostringstream gp;
     gp << "set terminal pngcairo size 900,750 font ',11'\n"
        << "set output '" << stem << ".png'\n"
-       << "set title \"" << safeName(run.run.name) << (run.held_out ? " (held out)" : " (fitted)")
-       << ": drift xy " << num(100 * run.before.translation_drift_per_m, 3) << " % -> "
-       << num(100 * run.after.translation_drift_per_m, 3) << " %, yaw " << num(run.before.drift_per_m.z(), 3)
-       << " -> " << num(run.after.drift_per_m.z(), 3) << " rad/m\" noenhanced\n"
-       << "set xlabel 'x [m] (map)'\nset ylabel 'y [m] (map)'\nset size ratio -1\nset grid\nset key outside bottom center horizontal\n"
+       << "set title \"" << safeName(run.run.name) << (run.held_out ? " (held out)" : " (fitted)") << ": drift xy "
+       << num(100 * run.before.translation_drift_per_m, 3) << " % -> "
+       << num(100 * run.after.translation_drift_per_m, 3) << " %, yaw " << num(run.before.drift_per_m.z(), 3) << " -> "
+       << num(run.after.drift_per_m.z(), 3) << " rad/m\" noenhanced\n"
+       << "set xlabel 'x [m] (map)'\nset ylabel 'y [m] (map)'\nset size ratio -1\nset grid\nset key outside bottom "
+          "center horizontal\n"
        << "plot '" << stem << ".dat' using 1:2 with lines lw 2 lc rgb '#000000' title 'ground truth', \\\n"
        << "     '' using 3:4 with lines lw 2 lc rgb '#d62728' title 'odometry', \\\n"
        << "     '' using 5:6 with lines lw 2 lc rgb '#1f77b4' title 'calibrated odometry'\n";
@@ -154,7 +156,8 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
     if (std::system(command.c_str()) == 0 && fs::exists(base / (stem + ".png"))) {
       pngs.push_back((base / (stem + ".png")).string());
     } else {
-      plot_notes.push_back("gnuplot failed for " + stem + ".gp (see " + stem + ".log); the data is in " + stem + ".dat");
+      plot_notes.push_back("gnuplot failed for " + stem + ".gp (see " + stem + ".log); the data is in " + stem +
+                           ".dat");
     }
   }
 
@@ -241,8 +244,10 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
     md << "| " << rows[i] << " |";
     for (int j = 0; j < 3; ++j) {
       md << " " << num(r.drift_matrix(i, j), 5);
-      if (!r.estimated(i, j)) md << " (fixed)";
-      else if (r.covariance_ok) md << " ± " << num(r.drift_stddev(i, j), 2);
+      if (!r.estimated(i, j))
+        md << " (fixed)";
+      else if (r.covariance_ok)
+        md << " ± " << num(r.drift_stddev(i, j), 2);
       md << " |";
     }
     md << "\n";
@@ -252,10 +257,12 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
   md << "\n## Motion noise (per update, sigma = A |M u'|)\n\n";
   md << "A = " << matrixFlow(r.noise_matrix) << "\n\n";
   md << "z: " << num(r.z_noise_per_m, 3) << " m/m, roll: " << num(r.roll_noise_per_m, 3)
-     << " rad/m, pitch: " << num(r.pitch_noise_per_m, 3) << " rad/m; " << r.noise_outliers
-     << " increments beyond " << report.fit.outlier_sigma << " sigma left out of the noise fit.\n\n";
-  md << "## Ceres\n\n" << r.ceres_summary << "\n\n" << r.robust_downweighted << " increments beyond the "
-     << lossName(report.fit.loss) << " scale (" << report.fit.loss_scale << " sigma).\n\n";
+     << " rad/m, pitch: " << num(r.pitch_noise_per_m, 3) << " rad/m; " << r.noise_outliers << " increments beyond "
+     << report.fit.outlier_sigma << " sigma left out of the noise fit.\n\n";
+  md << "## Ceres\n\n"
+     << r.ceres_summary << "\n\n"
+     << r.robust_downweighted << " increments beyond the " << lossName(report.fit.loss) << " scale ("
+     << report.fit.loss_scale << " sigma).\n\n";
   md << "## Drift per metre, before -> after\n\n"
      << "Drift: end-pose error over the distance walked (x forward, y left in the true end frame). RMS: over every "
         "1 m sub-trajectory, its relative error per metre.\n\n";
@@ -276,7 +283,8 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
   }
   if (!pngs.empty()) {
     md << "\n## Trajectories\n\n";
-    for (const auto& p : pngs) md << "![" << fs::path(p).filename().string() << "](" << fs::path(p).filename().string() << ")\n";
+    for (const auto& p : pngs)
+      md << "![" << fs::path(p).filename().string() << "](" << fs::path(p).filename().string() << ")\n";
   }
   if (!r.warnings.empty() || !report.notes.empty() || !plot_notes.empty()) {
     md << "\n## Warnings\n\n";

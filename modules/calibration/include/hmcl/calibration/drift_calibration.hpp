@@ -34,12 +34,12 @@ struct FitParams {
   // leaves at most a few centimetres per window) does not count as travel.
   int excitation_window = 10;
   Eigen::Vector3d excitation_dead_band{0.05, 0.05, 0.05};  // [m], [m], [rad] per window
-  double min_translation = 0.5;  // [m] coherent travel along x (resp. y)
-  double min_rotation = 0.5;     // [rad] coherent turning
+  double min_translation = 0.5;                            // [m] coherent travel along x (resp. y)
+  double min_rotation = 0.5;                               // [rad] coherent turning
   // Columns this collinear (smallest singular value of the column-normalized design) are not
   // separable (e.g. arcs of one curvature only: dyaw ∝ dx).
   double min_singular_value = 0.05;
-  double outlier_sigma = 5.0;  // noise fit: residuals beyond this many σ are left out
+  double outlier_sigma = 5.0;            // noise fit: residuals beyond this many σ are left out
   double min_distance_for_noise = 0.01;  // [m] z/roll/pitch noise per metre from increments at least this long
   // Floors of the standard deviations used to weight the fit, [m], [m], [rad].
   Eigen::Vector3d sigma_floor{2e-4, 2e-4, 2e-4};
@@ -86,7 +86,8 @@ CalibrationResult calibrate(const std::vector<Increment>& increments, const FitP
 
 // Noise matrix A maximizing the Gaussian likelihood of the residuals e_k with σ_k = A |c_k| + floor
 // (c_k the calibrated increments); rows independent, entries >= 0. `inlier` selects samples.
-Eigen::Matrix3d fitNoiseMatrix(const std::vector<Eigen::Vector3d>& calibrated, const std::vector<Eigen::Vector3d>& residuals,
-                               const std::vector<bool>& inlier, const Eigen::Vector3d& sigma_floor);
+Eigen::Matrix3d fitNoiseMatrix(const std::vector<Eigen::Vector3d>& calibrated,
+                               const std::vector<Eigen::Vector3d>& residuals, const std::vector<bool>& inlier,
+                               const Eigen::Vector3d& sigma_floor);
 
 }  // namespace hmcl::calibration

@@ -43,9 +43,9 @@ struct SegmentationParams {
   // the localization's filter.update_min_distance / update_min_rotation); Step: one per
   // support-foot change; Time: one per window_s.
   Mode mode = Mode::Distance;
-  double min_distance = 0.05;  // [m]
-  double min_rotation = 0.1;   // [rad]
-  double window_s = 0.5;       // [s]
+  double min_distance = 0.05;    // [m]
+  double min_rotation = 0.1;     // [rad]
+  double window_s = 0.5;         // [s]
   double max_truth_gap_s = 0.1;  // ground truth is interpolated only between samples this close
   // An increment whose truth differs from the odometry by more than this is a ground-truth
   // jump (or an odometry glitch) and is left out.
@@ -62,9 +62,9 @@ struct RunIncrements {
   std::string name;
   std::vector<Increment> increments;
   Eigen::Vector3d truth_start = Eigen::Vector3d::Zero();  // planar truth pose (map) where the first increment begins
-  int64_t without_truth = 0;  // cut points where no ground truth could be interpolated
-  int64_t jumps = 0;          // increments left out as ground-truth jumps
-  std::vector<std::string> jump_examples;  // a few of them, for the report
+  int64_t without_truth = 0;                              // cut points where no ground truth could be interpolated
+  int64_t jumps = 0;                                      // increments left out as ground-truth jumps
+  std::vector<std::string> jump_examples;                 // a few of them, for the report
 };
 
 // Cuts the odometry into increments and pairs each with the ground truth over the same interval.

@@ -19,7 +19,7 @@ void writeMotionYaml(const std::string& path, const CalibrationResult& result, c
 
 struct RunEvaluation {
   RunIncrements run;
-  bool held_out = false;  // evaluated only, not fitted
+  bool held_out = false;       // evaluated only, not fitted
   DriftMetrics before, after;  // identity vs calibrated drift matrix
 };
 
