@@ -157,11 +157,12 @@ DistanceField::~DistanceField() = default;
 void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& options) {
   const double res = map.resolution();
   const int margin = int(std::ceil(max_distance_ / res)) + 1;
-  const OccupancyGrid occupancy(map, margin);
+  const OccupancyGrid occupancy(map, margin, 0);  // occupancy bits only, no ray-casting acceleration
   geometry_ = occupancy.geometry();
   geometry_.size = ((geometry_.size.array() + kBlock - 1) / kBlock) * kBlock;  // whole blocks
   const Eigen::Vector3i n = geometry_.size;
-  dense_ = geometry_.numCells() <= options.dense_max_bytes;
+  // 32-bit cell indices in the inner loops: dense grids stay below 2^31 cells.
+  dense_ = geometry_.numCells() <= std::min<int64_t>(options.dense_max_bytes, (int64_t(1) << 31) - 1);
 
   // Storage: dense array, or the blocks within max_distance of an occupied cell.
   if (dense_) {

@@ -9,7 +9,7 @@
 namespace hmcl::observation {
 
 HeightModel::HeightModel(const map::OccupancyMap& map, const HeightParams& params)
-    : params_(params), grid_(std::make_shared<const map::OccupancyGrid>(map)) {
+    : params_(params), grid_(std::make_shared<const map::OccupancyGrid>(map, 1, 0)) {  // occupancy bits only
   const map::GridGeometry& g = grid_->geometry();
   const int nx = g.size.x(), ny = g.size.y(), nz = g.size.z();
   const double res = g.resolution;
