@@ -14,12 +14,24 @@
 #include <optional>
 #include <string>
 
+#include <unistd.h>
+
 namespace hmcl::sim::testing {
 
 inline std::string sourcePath(const std::string& relative) { return std::string(HMCL_SOURCE_DIR) + "/" + relative; }
 
+// Per process (ctest runs every test as its own process, possibly in parallel), removed at exit.
+struct TempDir {
+  std::filesystem::path path = std::filesystem::temp_directory_path() / ("hmcl_test_sim_" + std::to_string(::getpid()));
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+inline TempDir temp_dir;
+
 inline std::string tempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "hmcl_test_sim";
+  const auto& dir = temp_dir.path;
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
