@@ -127,6 +127,20 @@ modules:
   EXPECT_THROW(hmcl::launch::loadLaunchPlan(path, robot_only), hmcl::ConfigError);
 }
 
+TEST_F(LaunchTest, VariablesHaveDefaultsInTheFileThatSetOverrides) {
+  const std::string path = write(R"(
+variables: {SPEED: "1", LOG: run.lcmlog}
+modules:
+  - {name: player, program: lcm-logplayer, args: ["--speed=${SPEED}", "${LOG}"], pass_lcm_url: false}
+)");
+  LoadOptions options;
+  EXPECT_THAT(hmcl::launch::loadLaunchPlan(path, options).modules[0].argv,
+              ElementsAre("lcm-logplayer", "--speed=1", "run.lcmlog"));
+  options.variables["SPEED"] = "4";
+  EXPECT_THAT(hmcl::launch::loadLaunchPlan(path, options).modules[0].argv,
+              ElementsAre("lcm-logplayer", "--speed=4", "run.lcmlog"));
+}
+
 TEST_F(LaunchTest, FindsProgramsInTheBuildTreeLayout) {
   fs::create_directories(dir_ / "apps" / "hmcl-launch");
   fs::create_directories(dir_ / "apps" / "hmcl-odometry");

@@ -341,4 +341,32 @@ TEST_F(TwoHostTest, TracksWithTenPercentPacketLossAndReportsTheLoss) {
       base_gaps.c_str(), run.estimates.size(), batch_.size(), live_max, live_sum / run.estimates.size(), batch_max);
 }
 
+TEST_F(TwoHostTest, OneMachineReplayUnderTheLauncherEqualsTheBatchResult) {
+  // config/launch/replay.yaml: recorder, odometry, filter and the player in one launcher on one
+  // host (a namespace here, for the multicast); the player's end stops the others.
+  TwoHosts hosts("replay", 0);
+  if (!hosts.ok()) GTEST_SKIP() << "cannot create network namespaces (needs root and 'ip netns'): " << hosts.message();
+  const std::string d = dir_.string();
+  const std::string record = d + "/replay_result.lcmlog";
+  Proc launcher(inNamespace(hosts.a(), 120,
+                            {app("hmcl-launch"), std::string(HMCL_SOURCE_DIR) + "/config/launch/replay.yaml", "--set",
+                             "LOG=" + d + "/batch.lcmlog", "--set", "MAP=" + d + "/office.bt", "--set", "INIT=" + init_,
+                             "--set", "RECORD=" + record, "--set", "SPEED=" + std::to_string(kSpeed)}),
+                d + "/replay_launch.txt");
+  ASSERT_EQ(launcher.wait(100), 0) << launcher.output();
+  const std::string output = launcher.output();
+  EXPECT_THAT(output, HasSubstr("player ended (exit code 0)"));
+  EXPECT_THAT(output, HasSubstr("player ended, stopping the others in 2.0 s"));
+  EXPECT_THAT(output, HasSubstr("[localize] in: IMU 1866, JOINT_STATE 1866, ODOMETRY 1866, SCAN 187"));
+  EXPECT_EQ(gapsOf(output, "localize"), "none") << output;
+  const auto estimates = hmcl::readChannel<hmcl::pose_cov_t>(record, "POSE_ESTIMATE");
+  ASSERT_EQ(estimates.size(), batch_.size()) << output;
+  for (size_t i = 0; i < batch_.size(); ++i) {
+    EXPECT_EQ(estimates[i].utime, batch_[i].utime);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(estimates[i].pos[k], batch_[i].pos[k]) << "estimate " << i;
+  }
+  // The recording has the inputs too, like batch mode's --out.
+  EXPECT_EQ(hmcl::readChannel<hmcl::pose_t>(record, "GROUND_TRUTH").size(), truth_.size());
+}
+
 }  // namespace

@@ -164,6 +164,11 @@ LaunchPlan loadLaunchPlan(const std::string& path, const LoadOptions& options) {
   const fs::path dir = fs::absolute(path).parent_path();
   std::map<std::string, std::string> variables = options.variables;
   variables.emplace("LAUNCH_DIR", dir.lexically_normal().string());
+  if (root.has("variables")) {  // defaults; --set wins
+    const Node v = root.child("variables");
+    if (!v.isMap()) v.fail("expected a mapping NAME: default value");
+    for (const auto& name : v.mapKeys()) variables.emplace(name, v.child(name).as<std::string>());
+  }
 
   LaunchPlan plan;
   plan.file = path;

@@ -3,6 +3,7 @@
 // A launch file (YAML) lists the modules of a distributed set-up once, for every machine:
 //
 //   lcm_url: udpm://239.255.76.67:7667?ttl=1      # default for every module
+//   variables: {SPEED: "1"}                       # defaults for ${VAR}; --set overrides
 //   hosts:                                        # optional; names checked against --host
 //     robot: {}
 //     base: {lcm_url: "udpm://239.255.76.67:7667?ttl=1"}
