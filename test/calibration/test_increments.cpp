@@ -1,9 +1,11 @@
-// Association of odometry and ground truth by time, and cutting into increments.
+// Association of odometry and ground truth by time, cutting into increments; the settings file.
+#include "hmcl/calibration/drift_calibration.hpp"
 #include "hmcl/calibration/increments.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 namespace hmcl::calibration {
 namespace {
@@ -106,6 +108,57 @@ TEST(CutIncrements, NoOverlapGivesNoIncrements) {
   const RunIncrements run = cutIncrements(odometry, truth, fiveCentimetres());
   EXPECT_TRUE(run.increments.empty());
   EXPECT_EQ(run.without_truth, 20);
+}
+
+}  // namespace
+}  // namespace hmcl::calibration
+
+namespace hmcl::calibration {
+namespace {
+
+// config/calibration/calibration.yaml documents the defaults: it must hold exactly them, and
+// nothing the reader does not know.
+TEST(CalibrationConfig, ShippedFileHoldsTheDefaults) {
+  const Config config = Config::load(HMCL_SOURCE_DIR "/config/calibration/calibration.yaml");
+  const Config section = config.section("calibration");
+  const SegmentationParams seg = SegmentationParams::fromConfig(section.section("segmentation"));
+  const FitParams fit = FitParams::fromConfig(section.section("fit"));
+  EXPECT_TRUE(std::filesystem::exists(section.getPath("odometry_config")));
+  EXPECT_NO_THROW(config.requireAllKeysUsed());
+  const SegmentationParams s0;
+  const FitParams f0;
+  EXPECT_EQ(seg.mode, s0.mode);
+  EXPECT_EQ(seg.min_distance, s0.min_distance);
+  EXPECT_EQ(seg.min_rotation, s0.min_rotation);
+  EXPECT_EQ(seg.window_s, s0.window_s);
+  EXPECT_EQ(seg.max_truth_gap_s, s0.max_truth_gap_s);
+  EXPECT_EQ(seg.max_error_translation, s0.max_error_translation);
+  EXPECT_EQ(seg.max_error_rotation, s0.max_error_rotation);
+  EXPECT_EQ(fit.form, f0.form);
+  EXPECT_EQ(fit.loss, f0.loss);
+  EXPECT_EQ(fit.loss_scale, f0.loss_scale);
+  EXPECT_EQ(fit.excitation_window, f0.excitation_window);
+  EXPECT_EQ(fit.excitation_dead_band, f0.excitation_dead_band);
+  EXPECT_EQ(fit.min_translation, f0.min_translation);
+  EXPECT_EQ(fit.min_rotation, f0.min_rotation);
+  EXPECT_EQ(fit.min_singular_value, f0.min_singular_value);
+  EXPECT_EQ(fit.outlier_sigma, f0.outlier_sigma);
+  EXPECT_EQ(fit.min_distance_for_noise, f0.min_distance_for_noise);
+  EXPECT_EQ(fit.sigma_floor, f0.sigma_floor);
+  EXPECT_EQ(fit.prior_noise_matrix, f0.prior_noise_matrix);
+  EXPECT_EQ(fit.max_iterations, f0.max_iterations);
+}
+
+TEST(CalibrationConfig, BadValuesNameTheKey) {
+  const Config bad = Config::fromString("fit:\n  form: triangular\n", "calib.yaml");
+  try {
+    FitParams::fromConfig(bad.section("fit"));
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("fit.form"), std::string::npos) << e.what();
+  }
+  const Config negative = Config::fromString("segmentation:\n  min_distance: -1\n", "calib.yaml");
+  EXPECT_THROW(SegmentationParams::fromConfig(negative.section("segmentation")), ConfigError);
 }
 
 }  // namespace
