@@ -71,21 +71,19 @@ Supervisor::Supervisor(LaunchPlan plan, FILE* out, FILE* err) : plan_(std::move(
   ::signal(SIGPIPE, SIG_IGN);  // a closed terminal must not kill the supervisor
   g_stop_requested = 0;
   for (const auto& spec : plan_.modules) {
-    auto* child = new Child;
-    child->spec = spec;
-    children_.push_back(child);
+    children_.push_back(std::make_unique<Child>());
+    children_.back()->spec = spec;
   }
 }
 
 Supervisor::~Supervisor() {
-  for (Child* child : children_) {
+  for (const auto& child : children_) {
     if (child->pid > 0) {
       ::kill(-child->pid, SIGKILL);
       ::waitpid(child->pid, nullptr, 0);
     }
     if (child->out_fd >= 0) ::close(child->out_fd);
     if (child->err_fd >= 0) ::close(child->err_fd);
-    delete child;
   }
 }
 
@@ -101,7 +99,7 @@ void Supervisor::installSignalHandlers() {
 }
 
 int Supervisor::restarts(const std::string& module) const {
-  for (const Child* child : children_)
+  for (const auto& child : children_)
     if (child->spec.name == module) return child->restarts;
   return 0;
 }
@@ -113,20 +111,20 @@ double Supervisor::now() const {
 
 int Supervisor::run() {
   const double t0 = now();
-  for (Child* child : children_) child->next_start = t0 + child->spec.start_delay_s;
+  for (const auto& child : children_) child->next_start = t0 + child->spec.start_delay_s;
   std::fprintf(err_, "hmcl-launch: %zu module(s) from %s\n", children_.size(), plan_.file.c_str());
   std::fflush(err_);
   while (!g_stop_requested) {
     const double t = now();
-    for (Child* child : children_) {
+    for (const auto& child : children_) {
       if (child->pid < 0 && !child->done && child->next_start >= 0 && t >= child->next_start) start(*child);
     }
     reapAll();
     if (stop_all_at_ >= 0 && now() >= stop_all_at_) break;
-    const bool all_done = std::all_of(children_.begin(), children_.end(), [](const Child* c) { return c->done; });
+    const bool all_done = std::all_of(children_.begin(), children_.end(), [](const auto& c) { return c->done; });
     if (all_done) break;
     double timeout = 1.0;
-    for (const Child* child : children_)
+    for (const auto& child : children_)
       if (child->pid < 0 && !child->done && child->next_start >= 0)
         timeout = std::min(timeout, child->next_start - now());
     if (stop_all_at_ >= 0) timeout = std::min(timeout, stop_all_at_ - now());
@@ -207,11 +205,11 @@ void Supervisor::waitForEvents(double timeout_s) {
   std::vector<std::pair<Child*, int>> owners;
   fds.push_back({g_wake_pipe[0], POLLIN, 0});
   owners.push_back({nullptr, -1});
-  for (Child* child : children_) {
+  for (const auto& child : children_) {
     for (int fd : {child->out_fd, child->err_fd}) {
       if (fd < 0) continue;
       fds.push_back({fd, POLLIN, 0});
-      owners.push_back({child, fd});
+      owners.push_back({child.get(), fd});
     }
   }
   const int n = ::poll(fds.data(), fds.size(), static_cast<int>(std::ceil(timeout_s * 1000.0)));
@@ -227,7 +225,7 @@ void Supervisor::waitForEvents(double timeout_s) {
 }
 
 void Supervisor::reapAll() {
-  for (Child* child : children_) {
+  for (const auto& child : children_) {
     if (child->pid <= 0) continue;
     int status = 0;
     const pid_t r = ::waitpid(child->pid, &status, WNOHANG);
@@ -284,7 +282,7 @@ void Supervisor::onExit(Child& child, int status) {
 }
 
 void Supervisor::stopAll() {
-  for (Child* child : children_) {
+  for (const auto& child : children_) {
     child->next_start = -1.0;
     child->stopping = true;  // whatever ends from now on ends for good
     if (child->pid < 0) child->done = true;

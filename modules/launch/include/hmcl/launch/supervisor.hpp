@@ -6,6 +6,7 @@
 #include "hmcl/launch/launch_plan.hpp"
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,7 +55,7 @@ class Supervisor {
   LaunchPlan plan_;
   FILE* out_;
   FILE* err_;
-  std::vector<Child*> children_;
+  std::vector<std::unique_ptr<Child>> children_;
   std::vector<ExitRecord> exits_;
   bool failed_ = false;
   double stop_all_at_ = -1.0;
