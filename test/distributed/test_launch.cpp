@@ -141,6 +141,31 @@ modules:
               ElementsAre("lcm-logplayer", "--speed=4", "run.lcmlog"));
 }
 
+TEST_F(LaunchTest, TheShippedLaunchFilesLoad) {
+  LoadOptions options;
+  options.variables = {{"MAP", "office.bt"}, {"INIT", "--global"}, {"RECORD", "out.lcmlog"}, {"LOG", "run.lcmlog"}};
+  options.program_dirs = {std::string(HMCL_BINARY_DIR) + "/apps/hmcl-launch"};
+  const std::string dir = std::string(HMCL_SOURCE_DIR) + "/config/launch/";
+  options.host = "robot";
+  const LaunchPlan robot = hmcl::launch::loadLaunchPlan(dir + "two_hosts.yaml", options);
+  ASSERT_EQ(robot.modules.size(), 2u);
+  EXPECT_EQ(robot.modules[0].argv[0], "lcm-logger");
+  EXPECT_EQ(fs::path(robot.modules[1].argv[0]).filename(), "hmcl-odometry");
+  EXPECT_EQ(robot.modules[1].argv[1], "--config");
+  EXPECT_TRUE(fs::exists(robot.modules[1].argv[2]));
+  options.host = "base";
+  const LaunchPlan base = hmcl::launch::loadLaunchPlan(dir + "two_hosts.yaml", options);
+  ASSERT_EQ(base.modules.size(), 1u);
+  EXPECT_THAT(base.modules[0].argv, ::testing::Contains("--global"));
+  options.host = "";
+  const LaunchPlan replay = hmcl::launch::loadLaunchPlan(dir + "replay.yaml", options);
+  ASSERT_EQ(replay.modules.size(), 4u);
+  EXPECT_TRUE(replay.modules[3].stops_all);
+  EXPECT_EQ(replay.modules[3].restart, hmcl::launch::RestartPolicy::kNever);
+  EXPECT_THAT(replay.modules[3].argv, ::testing::Contains("--speed=1"));
+  EXPECT_EQ(replay.modules[3].env.at("LCM_DEFAULT_URL"), "udpm://239.255.76.67:7667?ttl=0");
+}
+
 TEST_F(LaunchTest, FindsProgramsInTheBuildTreeLayout) {
   fs::create_directories(dir_ / "apps" / "hmcl-launch");
   fs::create_directories(dir_ / "apps" / "hmcl-odometry");
