@@ -166,6 +166,26 @@ TEST(DriftCalibration, ConstrainedFormsFixTheOtherEntries) {
   EXPECT_NEAR(p.drift_matrix(0, 1), 0.0, 0.01);
 }
 
+TEST(DriftCalibration, NoiseFreeDataGiveTheExactMatrixAndNoNaN) {
+  Generator gen;
+  std::vector<Increment> increments;
+  for (int k = 0; k < 500; ++k)
+    increments.push_back(gen.make({gen.uniform(-0.02, 0.07), gen.uniform(-0.04, 0.04), gen.uniform(-0.12, 0.12)},
+                                  kTrueM, Eigen::Matrix3d::Zero()));
+  Increment broken = increments.front();
+  broken.truth = mrpt::poses::CPose3D(std::nan(""), 0, 0, 0, 0, 0);
+  increments.push_back(broken);
+  const CalibrationResult r = calibrate(increments, FitParams{});
+  EXPECT_LT((r.drift_matrix - kTrueM).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_TRUE(r.noise_matrix.allFinite());
+  EXPECT_LT(r.noise_matrix.maxCoeff(), 1e-3);
+  EXPECT_TRUE(std::isfinite(r.z_noise_per_m) && std::isfinite(r.roll_noise_per_m) &&
+              std::isfinite(r.pitch_noise_per_m));
+  EXPECT_EQ(r.increments, 500);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_EQ(r.warnings.front(), "1 increments with NaN/inf poses left out");
+}
+
 TEST(DriftCalibration, TooFewIncrementsIsAClearError) {
   Generator gen;
   try {

@@ -384,11 +384,17 @@ Eigen::Matrix3d fitNoiseMatrix(const std::vector<Eigen::Vector3d>& calibrated,
   return a;
 }
 
-CalibrationResult calibrate(const std::vector<Increment>& increments, const FitParams& params) {
+CalibrationResult calibrate(const std::vector<Increment>& all_increments, const FitParams& params) {
+  std::vector<Increment> increments;
+  for (const auto& inc : all_increments)
+    if (inc.odometryPlanar().allFinite() && inc.truthPlanar().allFinite()) increments.push_back(inc);
   if (increments.size() < 10)
     throw std::invalid_argument("only " + std::to_string(increments.size()) +
                                 " increments with ground truth; need at least 10 to calibrate");
   CalibrationResult result;
+  if (increments.size() < all_increments.size())
+    result.warnings.push_back(std::to_string(all_increments.size() - increments.size()) +
+                              " increments with NaN/inf poses left out");
   result.form = params.form;
   result.increments = static_cast<int64_t>(increments.size());
   result.identifiability = checkIdentifiability(increments, params);
