@@ -279,6 +279,7 @@ TEST(HeightModelTest, StaircasePicksTheRightLevel) {
   const OccupancyMap map = stairs.map(0.05);
   HeightParams params;
   params.hole_fill_radius = 0;
+  params.surface_offset = 0;  // the boxes are filled volumes: the top of a cell is the surface
   const HeightModel model(map, params);
   EXPECT_THAT(model.groundLevels(0.15, 0.5),
               ::testing::ElementsAre(::testing::DoubleNear(2.05, 1e-6), ::testing::DoubleNear(0.0, 1e-6)));
@@ -325,9 +326,13 @@ TEST(HeightModelTest, HolesInTheFloorBorrowNearbyGround) {
   for (const auto& p : floor.cellCentres(0.05))
     if ((p - Eigen::Vector3f(1, 1, p.z())).norm() > 0.12f) points.push_back(p);  // a hole of ~12 cm radius
   const OccupancyMap map = OccupancyMap::fromPoints(points, 0.05);
-  const HeightModel model(map, HeightParams{});
+  HeightParams params;
+  params.surface_offset = 0;
+  const HeightModel model(map, params);
   EXPECT_THAT(model.groundLevels(1.01, 1.01), ::testing::ElementsAre(::testing::DoubleNear(0.0, 1e-6)));
-  HeightParams no_fill;
+  EXPECT_THAT(HeightModel(map, HeightParams{}).groundLevels(1.01, 1.01),  // default: the cell centre
+              ::testing::ElementsAre(::testing::DoubleNear(-0.025, 1e-6)));
+  HeightParams no_fill = params;
   no_fill.hole_fill_radius = 0;
   EXPECT_TRUE(HeightModel(map, no_fill).groundLevels(1.01, 1.01).empty());
 }

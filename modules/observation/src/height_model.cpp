@@ -57,6 +57,8 @@ HeightModel::HeightModel(const map::OccupancyMap& map, const HeightParams& param
       levels_.insert(levels_.end(), raw_levels.begin() + raw_begin[source], raw_levels.begin() + raw_begin[source + 1]);
     }
   column_begin_.back() = uint32_t(levels_.size());
+  surface_offset_ = params_.surface_offset >= 0 ? params_.surface_offset : res / 2;
+  for (float& level : levels_) level = float(level - surface_offset_);
 }
 
 int64_t HeightModel::column(double x, double y) const {
@@ -102,7 +104,7 @@ std::vector<Eigen::Vector3d> HeightModel::standableCells(double spacing, double 
       for (uint32_t l = column_begin_[size_t(c)]; l < column_begin_[size_t(c) + 1]; ++l) {
         // The column must be free from the ground up to the clearance height.
         const double ground = levels_[l];
-        const int first = int(std::lround(ground / g.resolution)) - g.min_key.z();
+        const int first = int(std::lround((ground + surface_offset_) / g.resolution)) - g.min_key.z();
         const int top = int(std::ceil((ground + clearance_height) / g.resolution - 1e-9)) - g.min_key.z();
         bool free = true;
         for (int z = first; z < top && free; ++z) free = !grid_->occupied(Eigen::Vector3i(cx, cy, z));

@@ -46,6 +46,7 @@ RaycastParams RaycastParams::fromConfig(const Config& root) {
   p.z_max = c.getInRange<double>("z_max", 0.0, 1.0, p.z_max);
   p.z_rand = c.getInRange<double>("z_rand", 0.0, 1.0, p.z_rand);
   p.max_range = c.getInRange<double>("max_range", 0.1, 1e3, p.max_range);
+  p.surface_offset = c.getInRange<double>("surface_offset", -1.0, 10.0, p.surface_offset);
   requirePositiveSum(c, p.z_hit + p.z_short + p.z_max + p.z_rand, "z_hit");
   return p;
 }
@@ -57,6 +58,7 @@ HeightParams HeightParams::fromConfig(const Config& root) {
   p.min_headroom = c.getInRange<double>("min_headroom", 0.0, 10.0, p.min_headroom);
   p.hole_fill_radius = c.getInRange<double>("hole_fill_radius", 0.0, 5.0, p.hole_fill_radius);
   p.no_ground_sigmas = c.getInRange<double>("no_ground_sigmas", 0.0, 100.0, p.no_ground_sigmas);
+  p.surface_offset = c.getInRange<double>("surface_offset", -1.0, 10.0, p.surface_offset);
   return p;
 }
 

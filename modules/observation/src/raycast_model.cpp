@@ -9,6 +9,7 @@ RaycastModel::RaycastModel(const map::OccupancyMap& map, const RaycastParams& pa
     : params_(params), grid_(std::make_shared<const map::OccupancyGrid>(map)) {
   const double sum = params_.z_hit + params_.z_short + params_.z_max + params_.z_rand;
   params_.z_hit /= sum, params_.z_short /= sum, params_.z_max /= sum, params_.z_rand /= sum;
+  surface_offset_ = float(params_.surface_offset >= 0 ? params_.surface_offset : map.resolution() / 2);
 }
 
 double RaycastModel::logLikelihoodOfRange(float measured, bool is_max_range, float expected) const {
@@ -34,7 +35,8 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
     const Eigen::Vector3f origin = sensor_in_map[i].translation();
     double sum = 0;
     for (size_t k = 0; k < beams.size(); ++k) {
-      const float expected = grid_->castRay(origin, rotation * beams.directions[k], max_range).range;
+      const map::RayHit hit = grid_->castRay(origin, rotation * beams.directions[k], max_range);
+      const float expected = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
       sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
     }
     out[i] = sum;

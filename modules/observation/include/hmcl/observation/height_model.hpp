@@ -17,6 +17,10 @@ struct HeightParams {
   double min_headroom = 0.3;       // an occupied cell is ground if this much free space is above it [m]
   double hole_fill_radius = 0.25;  // columns without ground borrow the nearest ground within this [m]
   double no_ground_sigmas = 5;     // no ground below the particle scores like an error of this many sigmas
+  // The walkable surface lies this far below the top of its occupied cell [m]; < 0: half the map
+  // resolution. A surface seen by a sensor or sampled lies anywhere inside its cell, so the
+  // centre is the unbiased guess; 0 for maps whose cells are filled volumes (top = surface).
+  double surface_offset = -1;
   // Reads the `height:` section of `config` if it has one, else `config` itself is the section.
   static HeightParams fromConfig(const hmcl::Config& config);
 };
@@ -43,6 +47,7 @@ class HeightModel {
   std::shared_ptr<const map::OccupancyGrid> grid_;
   std::vector<uint32_t> column_begin_;  // CSR: levels of column c are levels_[begin[c], begin[c + 1])
   std::vector<float> levels_;
+  double surface_offset_ = 0;
 };
 
 }  // namespace hmcl::observation

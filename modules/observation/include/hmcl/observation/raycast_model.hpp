@@ -15,6 +15,9 @@ struct RaycastParams {
   double lambda_short = 1.0;  // rate of the exponential for unexpected short readings [1/m]
   double z_hit = 0.8, z_short = 0.1, z_max = 0.05, z_rand = 0.05;  // mixture weights (normalized to sum 1)
   double max_range = 5.6;  // [m]: rays are cast this far; readings at max_range are "max" readings
+  // Added to the range where a ray enters an occupied cell [m]; < 0: half the map resolution. A
+  // surface lies anywhere inside its cell, on average at the centre, not on the entry face.
+  double surface_offset = -1;
   // Reads the `raycast:` section of `config` if it has one, else `config` itself is the section.
   static RaycastParams fromConfig(const hmcl::Config& config);
 };
@@ -38,6 +41,7 @@ class RaycastModel : public RangeModel {
  private:
   RaycastParams params_;
   std::shared_ptr<const map::OccupancyGrid> grid_;
+  float surface_offset_ = 0;
 };
 
 }  // namespace hmcl::observation
