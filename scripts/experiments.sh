@@ -61,7 +61,9 @@ for app in $apps; do [ -x "$bin/$app/$app" ] || { echo "experiments: $bin/$app/$
 command -v gnuplot >/dev/null || { echo "experiments: gnuplot is needed for the plots" >&2; exit 1; }
 
 stamp=$(date -u +%Y%m%d-%H%M%S)
-exp_dir=$root/runs/experiments-$stamp$([ "$quick" = 1 ] && echo -quick)
+suffix=""
+[ "$quick" = 0 ] || suffix=-quick
+exp_dir=$root/runs/experiments-$stamp$suffix
 mkdir -p "$exp_dir"/{configs,sim,calibration}
 touch "$exp_dir/failures.txt"
 echo "experiments: run directory ${exp_dir#"$root"/}" >&2
