@@ -27,7 +27,7 @@ case "$world" in
     path_file=config/paths/office_5m.yaml ;;
   geb079)
     world_file=config/worlds/geb079.yaml
-    path_file=config/paths/geb079_corridor.yaml
+    path_file=config/paths/geb079_corridor_5m.yaml
     [ -f ../shared/data/maps/geb079.bt ] || { echo "demo: ../shared/data/maps/geb079.bt not found"; exit 1; } ;;
   *) echo "usage: $0 [office|geb079]"; exit 2 ;;
 esac

@@ -18,6 +18,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -101,31 +105,54 @@ std::string initialPoseArg(const std::string& log) {
 
 class LocalizeSim : public ::testing::Test {
  protected:
+  // The simulated input logs are made once per build and shared by every test process (ctest runs
+  // each test in its own process, possibly two at a time): a file lock guards the generation, and a
+  // stamp of the simulator and odometry binaries decides whether the cached logs are current.
   static void SetUpTestSuite() {
+    input_dir_ = fs::path(HMCL_BINARY_DIR) / "test_cache" / "localize_sim";
+    fs::create_directories(input_dir_);
     dir_ = fs::temp_directory_path() / ("hmcl_localize_sim_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    for (const std::string path : {"office_5m", "office_tour"}) {
-      const std::string log = (dir_ / (path + ".lcmlog")).string();
-      const Cmd sim = run(std::string(HMCL_SIM_EXE) + " --quiet --world " + kSource + "/config/worlds/office.yaml --path " +
-                          kSource + "/config/paths/" + path + ".yaml --seed 3 --out " + log + " --map-out " +
-                          (dir_ / "office.bt").string());
-      ASSERT_EQ(sim.rc, 0) << sim.output;
-      const Cmd odo = run(std::string(HMCL_ODOMETRY_EXE) + " --config " + kSource +
-                          "/config/robots/nao/odometry.yaml --log " + log + " --out " + odoLog(path));
-      ASSERT_EQ(odo.rc, 0) << odo.output;
+    const int lock = ::open((input_dir_ / ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+    ASSERT_GE(lock, 0);
+    ::flock(lock, LOCK_EX);
+    const std::string stamp = binaryStamp(HMCL_SIM_EXE) + " " + binaryStamp(HMCL_ODOMETRY_EXE);
+    std::string cached;
+    std::getline(std::ifstream(input_dir_ / "stamp"), cached);
+    if (cached != stamp) {
+      fs::remove(input_dir_ / "stamp");
+      for (const std::string path : {"office_5m", "office_tour"}) {
+        const std::string log = (input_dir_ / (path + ".lcmlog")).string();
+        const Cmd sim = run(std::string(HMCL_SIM_EXE) + " --quiet --world " + kSource +
+                            "/config/worlds/office.yaml --path " + kSource + "/config/paths/" + path +
+                            ".yaml --seed 3 --out " + log + " --map-out " + map());
+        ASSERT_EQ(sim.rc, 0) << sim.output;
+        const Cmd odo = run(std::string(HMCL_ODOMETRY_EXE) + " --config " + kSource +
+                            "/config/robots/nao/odometry.yaml --log " + log + " --out " + odoLog(path));
+        ASSERT_EQ(odo.rc, 0) << odo.output;
+      }
+      std::ofstream(input_dir_ / "stamp") << stamp << "\n";
     }
+    ::flock(lock, LOCK_UN);
+    ::close(lock);
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
-  static std::string odoLog(const std::string& path) { return (dir_ / (path + "_odo.lcmlog")).string(); }
-  static std::string map() { return (dir_ / "office.bt").string(); }
+  static std::string binaryStamp(const std::string& path) {
+    const auto time = fs::last_write_time(path).time_since_epoch().count();
+    return std::to_string(fs::file_size(path)) + ":" + std::to_string(time);
+  }
+
+  static std::string odoLog(const std::string& path) { return (input_dir_ / (path + "_odo.lcmlog")).string(); }
+  static std::string map() { return (input_dir_ / "office.bt").string(); }
 
   static Cmd localize(const std::string& config, const std::string& in, const std::string& out, const std::string& init) {
     return run(std::string(HMCL_LOCALIZE_EXE) + " --config " + kSource + "/config/localization/" + config +
                " --map " + map() + " --log " + in + " --out " + out + " " + init);
   }
 
-  static inline fs::path dir_;
+  static inline fs::path dir_;        // this process's outputs
+  static inline fs::path input_dir_;  // shared simulated inputs
 };
 
 TEST_F(LocalizeSim, LaserRaycastingTracksThe5mOfficeWalkWithin5cmAnd3deg) {
