@@ -151,6 +151,9 @@ void Supervisor::start(Child& child) {
   if (pid == 0) {
     // Own process group: a terminal's Ctrl-C reaches the supervisor only, which stops modules in order.
     ::setpgid(0, 0);
+    // Not in the terminal's foreground group: reading the terminal would stop it (SIGTTIN).
+    const int null_fd = ::open("/dev/null", O_RDONLY);
+    if (null_fd >= 0) ::dup2(null_fd, STDIN_FILENO);
     ::dup2(out_pipe[1], STDOUT_FILENO);
     ::dup2(err_pipe[1], STDERR_FILENO);
     for (int sig : {SIGINT, SIGTERM, SIGCHLD, SIGPIPE}) ::signal(sig, SIG_DFL);
