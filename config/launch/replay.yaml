@@ -4,8 +4,9 @@
 # The player starts once the filter has loaded its map, keeps the recording's own outputs out of
 # the replay, and ends the run stop_all_delay_s after the end of the log. RECORD gets every
 # channel (inputs and outputs, like batch mode's --out), for hmcl-eval.
-lcm_url: udpm://239.255.76.67:7667?ttl=0   # ttl=0: this machine only
-variables: {SPEED: "1"}
+# ttl=0: this machine only; --set LCM_URL=... to change
+variables: {LCM_URL: "udpm://239.255.76.67:7667?ttl=0", SPEED: "1"}
+lcm_url: ${LCM_URL}
 stop_all_delay_s: 2
 modules:
   - name: recorder

@@ -4,7 +4,9 @@
 #   base$  hmcl-launch config/launch/two_hosts.yaml --host base --set MAP=office.bt \
 #              --set INIT=--initial-pose=0.9,2.1,0.33,0,0,0        # or --set INIT=--global
 # Stop the base first (Ctrl-C), then the robot, so the recorder sees the last estimates.
-lcm_url: udpm://239.255.76.67:7667?ttl=1   # ttl=1: one hop, robot and base on the same subnet
+# ttl=1: one hop, robot and base on the same subnet; --set LCM_URL=... to change
+variables: {LCM_URL: "udpm://239.255.76.67:7667?ttl=1"}
+lcm_url: ${LCM_URL}
 hosts:
   robot:
   base:
