@@ -11,8 +11,9 @@
 namespace hmcl::localization {
 namespace {
 
-// Below this many particles waking a second thread costs more than it saves.
-constexpr size_t kMinParallelParticles = 2048;
+// Below this much work (particle-beams × the model's relative cost) waking a second thread costs
+// more than it saves; on a loaded machine a parallel region can wait milliseconds for its thread.
+constexpr double kMinParallelWork = 300000;
 
 }  // namespace
 
@@ -133,10 +134,13 @@ void Localizer::computeLogLikelihoods(const Measurement& m, std::vector<double>&
   if (use_range) sensor_poses_.resize(n);
   const bool use_height = params_.use_height && height_model_ && m.torso_height;
   const bool use_attitude = params_.use_attitude && attitude_model_ && m.roll_pitch;
-  const int threads = std::max(1, params_.threads);
+  const double work = static_cast<double>(n) * (use_range ? static_cast<double>(m.beams->size()) *
+                                                                   range_model_->relativeCostPerBeam()
+                                                             : 1.0);
+  const int threads = work >= kMinParallelWork ? std::max(1, params_.threads) : 1;
   const size_t chunk = (n + threads - 1) / threads;
   // Each particle's value depends only on its own pose, so any thread count gives identical results.
-#pragma omp parallel for num_threads(threads) schedule(static, 1) if (n >= kMinParallelParticles)
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
   for (int t = 0; t < threads; ++t) {
     const size_t begin = std::min(n, t * chunk), end = std::min(n, begin + chunk);
     for (size_t i = begin; i < end; ++i) {

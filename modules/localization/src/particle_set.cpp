@@ -26,11 +26,14 @@ void ParticleSet::addLogLikelihoods(const std::vector<double>& log_likelihoods) 
   for (double l : log_likelihoods)
     if (std::isfinite(l)) lowest = std::min(lowest, l);
   if (lowest == std::numeric_limits<double>::max()) lowest = 0.0;  // nothing finite: weights unchanged
+  double max_log_w = -std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < m_particles.size(); ++i) {
     const double l = log_likelihoods[i];
-    m_particles[i].log_w += std::isfinite(l) ? l : lowest;
+    max_log_w = std::max(max_log_w, m_particles[i].log_w += std::isfinite(l) ? l : lowest);
   }
-  normalizeWeights();  // MRPT: subtract the max log weight
+  // As MRPT's normalizeWeights (shift the largest log weight to 0), without its per-element
+  // dynamic_cast, which costs ~10 ms per 100,000 particles.
+  for (auto& p : m_particles) p.log_w -= max_log_w;
 }
 
 std::vector<double> ParticleSet::normalizedWeights() const {
@@ -89,12 +92,14 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   // Pass 1: weighted mean position and Σ w q qᵀ (sign-invariant: q and -q are the same rotation).
   std::vector<Eigen::Vector3d> t_sums(chunks, Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix4d> q_sums(chunks, Eigen::Matrix4d::Zero());
+  std::vector<Eigen::Quaterniond> quats(n);
 #pragma omp parallel for num_threads(threads) schedule(static) if (chunks > 1)
   for (size_t c = 0; c < chunks; ++c) {
     for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
       const auto& p = particles.pose(i);
       t_sums[c] += w[i] * Eigen::Vector3d(p.x(), p.y(), p.z());
       const Eigen::Quaterniond q(p.getRotationMatrix().asEigen());
+      quats[i] = q;
       const Eigen::Vector4d v(q.w(), q.x(), q.y(), q.z());
       q_sums[c].noalias() += w[i] * v * v.transpose();
     }
@@ -104,7 +109,9 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   for (size_t c = 0; c < chunks; ++c) mean_t += t_sums[c], q_accum += q_sums[c];
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(q_accum);
   const Eigen::Vector4d v = solver.eigenvectors().col(3);
-  const Eigen::Matrix3d mean_r = Eigen::Quaterniond(v(0), v(1), v(2), v(3)).normalized().toRotationMatrix();
+  const Eigen::Quaterniond mean_q = Eigen::Quaterniond(v(0), v(1), v(2), v(3)).normalized();
+  const Eigen::Matrix3d mean_r = mean_q.toRotationMatrix();
+  const Eigen::Quaterniond mean_q_inv = mean_q.conjugate();
   estimate.mean = toPose(mean_r, mean_t);
 
   // Pass 2: covariance of (translation, rotation vector of R_mean⁻¹ R_i).
@@ -113,10 +120,13 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   for (size_t c = 0; c < chunks; ++c) {
     for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
       const auto& p = particles.pose(i);
-      const Eigen::AngleAxisd delta(mean_r.transpose() * p.getRotationMatrix().asEigen());
+      Eigen::Quaterniond delta = mean_q_inv * quats[i];  // R_mean⁻¹ R_i
+      if (delta.w() < 0) delta.coeffs() = -delta.coeffs();
+      const Eigen::Vector3d axis_sin = delta.vec();  // sin(θ/2) · axis
+      const double s = axis_sin.norm();
       Vector6d d;
       d.head<3>() = Eigen::Vector3d(p.x(), p.y(), p.z()) - mean_t;
-      d.tail<3>() = delta.angle() * delta.axis();
+      d.tail<3>() = s > 1e-12 ? (2.0 * std::atan2(s, delta.w()) / s) * axis_sin : Eigen::Vector3d(2.0 * axis_sin);
       cov_sums[c].noalias() += w[i] * d * d.transpose();
     }
   }

@@ -16,6 +16,9 @@ class RangeModel {
   // Const and thread-safe: callers may split the particles over threads and pass sub-ranges.
   virtual void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                               double* out) const = 0;
+  // Rough cost of one particle-beam relative to a field lookup (1): callers use it to decide
+  // whether splitting the work over threads pays.
+  virtual double relativeCostPerBeam() const { return 1.0; }
 };
 
 }  // namespace hmcl::observation
