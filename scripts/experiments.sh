@@ -2,7 +2,7 @@
 # Reproduces the seed's evaluation (Hornung et al. 2014) on simulator data, in one command:
 #   office, 10 random 5 m walks (seeds 1-10), tracking from the first ground-truth pose:
 #     laser ray casting vs endpoint, depth ray casting vs endpoint (500 particles, uncalibrated);
-#     laser ray casting, calibrated vs uncalibrated motion model, 100/250/500/1000/2000 particles
+#     laser ray casting, calibrated vs uncalibrated motion model, 25/50/100/250/500/1000/2000 particles
 #     (the model is calibrated in the run on two separate calibration sessions, seeds 101 and 102);
 #   global localization (laser ray casting, 20000 particles until converged): success rate and
 #     distance walked until convergence, office (the same 10 walks) and two-level world (10 walks
@@ -32,9 +32,11 @@ jobs=${HMCL_JOBS:-2}
 if [ "$quick" = 1 ]; then
   num_runs=3 particle_counts="100 500"
 else
-  num_runs=10 particle_counts="100 250 500 1000 2000"
+  num_runs=10 particle_counts="25 50 100 250 500 1000 2000"
 fi
 t_start=$(date +%s)
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+dirty=$(git status --porcelain -- modules apps config scripts 2>/dev/null | head -1)
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)
 phase_times=""
 phase() {  # phase NAME: closes the previous phase's timer
@@ -173,12 +175,10 @@ example global-two_level:laser-raycasting-uncalibrated-500 two_level_01 "$two_le
 phase end
 t_end=$(date +%s)
 
-commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
-dirty=$(git status --porcelain -- modules apps config 2>/dev/null | head -1)
 cat >"$exp_dir/manifest.yaml" <<MANIFEST
 # hmcl experiments run
 command: "$command_line"
-commit: $commit$([ -n "$dirty" ] && echo " (with uncommitted changes in modules/apps/config)")
+commit: $commit$([ -n "$dirty" ] && echo " (the tree had uncommitted changes in modules/apps/config/scripts)")
 date: $(date -u +%Y-%m-%dT%H:%M:%SZ)
 host: {cpus: $(nproc), load_average_at_start: "$load_start", load_average_at_end: "$(cut -d' ' -f1-3 /proc/loadavg)"}
 build_dir: $build_dir

@@ -142,7 +142,7 @@ def main():
     odo = select(track, sensor="laser", model="raycasting", motion="uncalibrated", particles=500)
     odometry_line = (f"Walking odometry alone over the same runs (aligned at the start): xy "
                      f"{fmt([r['odo_xy_mean'] for r in odo], CM)} cm, yaw {fmt([r['odo_yaw_mean'] for r in odo], DEG)}"
-                     f" deg (mean error per run), final xy {fmt([r['odo_xy_max'] for r in odo], CM)} cm max per run; "
+                     f" deg (mean error per run), largest xy error per run {fmt([r['odo_xy_max'] for r in odo], CM)} cm; "
                      f"torso path {fmt([r['distance_m'] for r in odo])} m per run.") if odo else ""
     if model_dat:
         write_dat(plots_dir, "models.dat", "index name xy_mean_cm xy_std_cm yaw_mean_deg yaw_std_deg", model_dat)
@@ -186,11 +186,11 @@ unset multiplot
     if particle_dat:
         write_dat(plots_dir, "particles.dat", "particles uncal_xy_mean uncal_xy_std uncal_yaw_mean uncal_yaw_std "
                   "cal_xy_mean cal_xy_std cal_yaw_mean cal_yaw_std (cm, deg)", particle_dat)
-        pngs["results_particles.png"] = gnuplot(plots_dir, "results_particles", """
+        pngs["results_particles.png"] = gnuplot(plots_dir, "results_particles", f"""
 set multiplot layout 1,2 title 'Laser ray casting in the office: error vs particle count (mean ± std over runs)'
 set logscale x
-set xrange [70:2800]
-set xtics (100, 250, 500, 1000, 2000)
+set xrange [{min(particle_counts) * 0.7}:{max(particle_counts) * 1.4}]
+set xtics ({', '.join(str(n) for n in particle_counts)})
 set grid
 set key top right
 set xlabel 'particles'
@@ -319,6 +319,15 @@ plot {', '.join(series)}
         else:
             findings.append(f"- **calibrated vs uncalibrated**: no particle count reached its {largest}-particle "
                             f"error without a lost run (uncalibrated: {nu}, calibrated: {nc}); see the table.")
+
+    lost = sorted(f"{r.label.split(':')[1]} {r.run_id} (final xy {r['final_xy'] * CM:.1f} cm, max {r['est_xy_max'] * CM:.1f} cm)"
+                  for r in track if not r.converged)
+    findings.append("- **lost tracks** (xy error not below 10 cm at the end): " + ("; ".join(lost) if lost else "none") + ".")
+    if sweep:
+        findings.append(
+            "- The uncalibrated model's noise (common.yaml, per increment (dx, dy, dyaw): σx = 0.15|dx| + 0.02|dy| + 0.02|dyaw|, σyaw = 0.1|dx| + 0.05|dy| + 0.2|dyaw|) is wider than the "
+            "simulated slip it has to absorb (8 % short steps, 2 cm/m lateral, 3°/m yaw, docs/simulator.md), and the "
+            "laser corrects every 5 cm; a likely reason why even small particle sets track here with either model.")
 
     # ---- calibration of this run ----
     calibration_text = ""
