@@ -52,6 +52,8 @@ struct Options {
 
 class LocalizeModule : public hmcl::Module {
  public:
+  static constexpr double kGlobalVariance = 1e4;  // [m²]
+
   LocalizeModule(const hmcl::ModuleContext& ctx, const Options& options)
       : bus_(ctx.bus), channels_(ctx.channels), robot_(hmcl::kinematics::RobotConfig::fromConfig(ctx.config)) {
     const hmcl::Config& config = ctx.config;
@@ -135,6 +137,11 @@ class LocalizeModule : public hmcl::Module {
   }
 
   void onInitialPose(const hmcl::pose_cov_t& m) {
+    // An x or y variance of 10^4 m² or more means "anywhere": global localization at the next scan.
+    if (m.covariance[0][0] >= kGlobalVariance || m.covariance[1][1] >= kGlobalVariance) {
+      global_pending_ = true;
+      return;
+    }
     Matrix6d cov;
     for (int r = 0; r < 6; ++r)
       for (int c = 0; c < 6; ++c) cov(r, c) = m.covariance[r][c];

@@ -308,6 +308,17 @@ void editLog(const std::string& in, const std::string& out, Edit edit) {
   }
 }
 
+// Copies a log; `before(writer, t)` runs before each event is copied (to insert messages).
+template <class Before>
+void editLogWithPrefix(const std::string& in, const std::string& out, Before before) {
+  hmcl::LogReader reader(in);
+  hmcl::LogWriter writer(out);
+  while (const auto* e = reader.next()) {
+    before(writer, e->timestamp);
+    writer.writeRaw(e->channel, e->timestamp, e->data, static_cast<int>(e->datalen));
+  }
+}
+
 template <class Msg, class F>
 void modify(std::vector<uint8_t>& data, F f) {
   Msg m{};
@@ -402,6 +413,38 @@ TEST_F(LocalizeSim, OdometryJumpIsReported) {
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_THAT(r.output, ::testing::HasSubstr("1 odometry jumps"));
   EXPECT_THAT(r.output, ::testing::HasSubstr("warning: odometry jump beyond filter.max_odometry_jump"));
+}
+
+// Writes `in` with an INITIAL_POSE message (truth at the start, covariance `variance_xy` on x, y)
+// in front of everything.
+void withInitialPoseMessage(const std::string& in, const std::string& out, double variance_xy) {
+  const auto gt = hmcl::readChannel<hmcl::pose_t>(in, "GROUND_TRUTH");
+  hmcl::pose_cov_t init{};
+  init.utime = gt.front().utime;
+  std::copy(gt.front().pos, gt.front().pos + 3, init.pos);
+  std::copy(gt.front().orientation, gt.front().orientation + 4, init.orientation);
+  const double diag[6] = {variance_xy, variance_xy, 1e-4, 1e-4, 1e-4, 2.5e-3};
+  for (int k = 0; k < 6; ++k) init.covariance[k][k] = diag[k];
+  bool written = false;
+  editLogWithPrefix(in, out, [&](hmcl::LogWriter& w, int64_t t) {
+    if (!written) w.write("INITIAL_POSE", t, init), written = true;
+  });
+}
+
+TEST_F(LocalizeSim, InitialPoseMessageStartsTrackingAndAHugeOneStartsGlobal) {
+  const std::string tracked = (dir_ / "init_msg.lcmlog").string(), global = (dir_ / "init_global.lcmlog").string();
+  withInitialPoseMessage(odoLog("office_5m"), tracked, 0.0025);
+  withInitialPoseMessage(odoLog("office_tour"), global, 1e6);
+  const std::string a = (dir_ / "init_msg_result.lcmlog").string(), b = (dir_ / "init_global_result.lcmlog").string();
+  ASSERT_EQ(localize("nao_laser_endpoint.yaml", tracked, a, "").rc, 0);
+  const Errors e = evaluate(a);
+  EXPECT_GT(e.estimates, 80u);
+  EXPECT_LT(e.max_xy, 0.05);
+  ASSERT_EQ(localize("nao_laser_endpoint.yaml", global, b, "").rc, 0);
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(b, "LOCALIZATION_STATUS");
+  ASSERT_FALSE(status.empty());
+  EXPECT_EQ(status.front().mode, hmcl::localization_status_t::GLOBAL);
+  EXPECT_LT(evaluate(b).final_xy, 0.10);
 }
 
 }  // namespace
