@@ -3,7 +3,8 @@
 #   office, 10 random 5 m walks (seeds 1-10), tracking from the first ground-truth pose:
 #     laser ray casting vs endpoint, depth ray casting vs endpoint (500 particles, uncalibrated);
 #     laser ray casting, calibrated vs uncalibrated motion model, 25/50/100/250/500/1000/2000 particles
-#     (the model is calibrated in the run on two separate calibration sessions, seeds 101 and 102);
+#     (the model is calibrated in the run on two separate calibration sessions, seeds 101 and 102),
+#     and a third model with the calibrated noise but the identity drift matrix (M's share alone);
 #   global localization (laser ray casting, 20000 particles until converged): success rate and
 #     distance walked until convergence, office (the same 10 walks) and two-level world (10 walks
 #     up the stairs, along the upper level and back down, seeds 1-10).
@@ -18,7 +19,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-command_line="bash scripts/experiments.sh $*"
+command_line="bash scripts/experiments.sh${*:+ $*}"
 
 quick=0
 for arg in "$@"; do
@@ -114,11 +115,21 @@ phase calibrate
 cat "$exp_dir/calibration/stdout.txt" "$exp_dir/calibration/stderr.txt" | grep -A3 'M =' | head -4 >&2 || true
 
 # ---- 3. configurations: the repository's, with particle count and one filter thread per run ----
-make_config() {  # NAME BASE PARTICLES CALIBRATED(0|1)
-  local includes="$root/config/localization/$2.yaml"
-  [ "$4" = 1 ] && includes="$exp_dir/calibration/motion.yaml, $includes"  # among includes the first wins
+# The calibrated noise with the identity drift matrix: separates what M does from the narrower noise.
+sed 's/^\( *drift_matrix:\).*/\1 [[1, 0, 0], [0, 1, 0], [0, 0, 1]]/' "$exp_dir/calibration/motion.yaml" \
+  >"$exp_dir/calibration/motion_identity.yaml"
+grep -q 'drift_matrix: \[\[1, 0, 0\]' "$exp_dir/calibration/motion_identity.yaml" ||
+  { echo "experiments: no drift_matrix in calibration/motion.yaml" >&2; exit 1; }
+make_config() {  # NAME BASE PARTICLES MOTION(uncalibrated|calibrated|identity)
+  local includes="$root/config/localization/$2.yaml" note=""
+  # Among includes the first listed wins, so the motion file goes before the base config.
+  case "$4" in
+    calibrated) includes="$exp_dir/calibration/motion.yaml, $includes" note=" with the motion model calibrated in this run" ;;
+    identity) includes="$exp_dir/calibration/motion_identity.yaml, $includes"
+      note=" with the calibrated noise but the identity drift matrix" ;;
+  esac
   cat >"$exp_dir/configs/$1.yaml" <<YAML
-# scripts/experiments.sh: config/localization/$2.yaml$([ "$4" = 1 ] && echo " with the motion model calibrated in this run"), $3 particles
+# scripts/experiments.sh: config/localization/$2.yaml$note, $3 particles
 include: [$includes]
 filter: {num_particles: $3, threads: 1, seed: 1}
 YAML
@@ -138,13 +149,13 @@ for ((i = 1; i <= num_runs; i++)); do
   for sensor_model in laser-raycasting:nao_laser:laser laser-endpoint:nao_laser_endpoint:laser \
     depth-raycasting:nao_depth_raycasting:odo depth-endpoint:nao_depth:odo; do
     IFS=: read -r name base input <<<"$sensor_model"
-    add_job "track:$name-uncalibrated-500" "$(make_config "$name-uncalibrated-500" "$base" 500 0)" "$input" truth "$office_map" "$run"
+    add_job "track:$name-uncalibrated-500" "$(make_config "$name-uncalibrated-500" "$base" 500 uncalibrated)" "$input" truth "$office_map" "$run"
   done
   for n in $particle_counts; do
-    [ "$n" = 500 ] || add_job "track:laser-raycasting-uncalibrated-$n" \
-      "$(make_config "laser-raycasting-uncalibrated-$n" nao_laser "$n" 0)" laser truth "$office_map" "$run"
-    add_job "track:laser-raycasting-calibrated-$n" \
-      "$(make_config "laser-raycasting-calibrated-$n" nao_laser "$n" 1)" laser truth "$office_map" "$run"
+    for motion in uncalibrated calibrated identity; do
+      [ "$n-$motion" = 500-uncalibrated ] || add_job "track:laser-raycasting-$motion-$n" \
+        "$(make_config "laser-raycasting-$motion-$n" nao_laser "$n" "$motion")" laser truth "$office_map" "$run"
+    done
   done
   add_job "global-office:laser-raycasting-uncalibrated-500" "$exp_dir/configs/laser-raycasting-uncalibrated-500.yaml" \
     laser global "$office_map" "$run"

@@ -162,30 +162,40 @@ plot 'models.dat' using 1:5:6:xtic(2) with boxerrorbars lc rgb '#cc6677' notitle
 unset multiplot
 """)
 
-    # ---- particle counts, calibrated vs uncalibrated (laser ray casting) ----
-    particle_table = ["| particles | uncalibrated xy [cm] | calibrated xy [cm] | uncalibrated yaw [deg] "
-                      "| calibrated yaw [deg] | lost (uncal. / cal.) | update [ms] (uncal. / cal.) |",
-                      "|---|---|---|---|---|---|---|"]
+    # ---- particle counts, motion models (laser ray casting) ----
+    motions = [("uncalibrated", "uncalibrated", "#cc6677", 7), ("calibrated", "calibrated", "#4477aa", 5),
+               ("identity", "identity M, calibrated noise", "#999933", 9)]
+    motions = [m for m in motions if select(track, sensor="laser", model="raycasting", motion=m[0])]
+    particle_table = ["| particles | " + " | ".join(f"{title} xy [cm]" for _, title, _, _ in motions) + " | "
+                      + " | ".join(f"{title} yaw [deg]" for _, title, _, _ in motions) + " | lost ("
+                      + " / ".join(m for m, _, _, _ in motions) + ") | update [ms] (" + " / ".join(m for m, _, _, _ in motions) + ") |",
+                      "|---" * (2 + 2 * len(motions) + 1) + "|"]
     particle_dat = []
     sweep = {}
     for n in particle_counts:
-        u = select(track, sensor="laser", model="raycasting", motion="uncalibrated", particles=n)
-        c = select(track, sensor="laser", model="raycasting", motion="calibrated", particles=n)
-        sweep[n] = (u, c)
+        sets = [select(track, sensor="laser", model="raycasting", motion=m, particles=n) for m, _, _, _ in motions]
+        sweep[n] = sets
         particle_table.append(
-            f"| {n} | {fmt([r['est_xy_mean'] for r in u], CM)} | {fmt([r['est_xy_mean'] for r in c], CM)} "
-            f"| {fmt([r['est_yaw_mean'] for r in u], DEG)} | {fmt([r['est_yaw_mean'] for r in c], DEG)} "
-            f"| {sum(not r.converged for r in u)} / {sum(not r.converged for r in c)} "
-            f"| {fmt([r['update_ms_mean'] for r in u], 1, 1)} / {fmt([r['update_ms_mean'] for r in c], 1, 1)} |")
+            f"| {n} | " + " | ".join(fmt([r['est_xy_mean'] for r in rs], CM) for rs in sets) + " | "
+            + " | ".join(fmt([r['est_yaw_mean'] for r in rs], DEG) for rs in sets) + " | "
+            + " / ".join(str(sum(not r.converged for r in rs)) for rs in sets) + " | "
+            + " / ".join(fmt([r['update_ms_mean'] for r in rs], 1, 1) for rs in sets) + " |")
         row = [n]
-        for rs in (u, c):
+        for rs in sets:
             for key, scale in (("est_xy_mean", CM), ("est_yaw_mean", DEG)):
-                m, s, k = mean_std([r[key] for r in rs])
-                row += [m * scale, s * scale] if k else ["NaN", "NaN"]
+                m, sd, k = mean_std([r[key] for r in rs])
+                row += [m * scale, sd * scale] if k else ["NaN", "NaN"]
         particle_dat.append(row)
     if particle_dat:
-        write_dat(plots_dir, "particles.dat", "particles uncal_xy_mean uncal_xy_std uncal_yaw_mean uncal_yaw_std "
-                  "cal_xy_mean cal_xy_std cal_yaw_mean cal_yaw_std (cm, deg)", particle_dat)
+        write_dat(plots_dir, "particles.dat", "particles, then per motion model (" + ", ".join(m for m, _, _, _ in motions)
+                  + "): xy_mean xy_std (cm) yaw_mean yaw_std (deg)", particle_dat)
+        offsets = [0.96, 1.0, 1.04]
+
+        def series(column):
+            return ", \\\n     ".join(
+                f"'particles.dat' using ($1*{offsets[i]}):{2 + 4 * i + column}:{3 + 4 * i + column} with yerrorlines "
+                f"lw 2 pt {pt} lc rgb '{colour}' title '{title}'" for i, (_, title, colour, pt) in enumerate(motions))
+
         pngs["results_particles.png"] = gnuplot(plots_dir, "results_particles", f"""
 set multiplot layout 1,2 title 'Laser ray casting in the office: error vs particle count (mean ± std over runs)'
 set logscale x
@@ -196,11 +206,9 @@ set key top right
 set xlabel 'particles'
 set ylabel 'xy error [cm]'
 set yrange [0:*]
-plot 'particles.dat' using ($1*0.97):2:3 with yerrorlines lw 2 pt 7 lc rgb '#cc6677' title 'uncalibrated', \\
-     '' using ($1*1.03):6:7 with yerrorlines lw 2 pt 5 lc rgb '#4477aa' title 'calibrated'
+plot {series(0)}
 set ylabel 'yaw error [deg]'
-plot 'particles.dat' using ($1*0.97):4:5 with yerrorlines lw 2 pt 7 lc rgb '#cc6677' title 'uncalibrated', \\
-     '' using ($1*1.03):8:9 with yerrorlines lw 2 pt 5 lc rgb '#4477aa' title 'calibrated'
+plot {series(2)}
 unset multiplot
 """)
 
@@ -288,37 +296,48 @@ plot {', '.join(series)}
     if sweep:
         largest = max(sweep)
 
-        def enough(rs_by_n, which):
-            """Smallest particle count whose mean xy error is within 10 % (or 0.2 cm) of the largest count's
+        def enough(which):
+            """Smallest particle count whose mean xy error is within 10 % (or 2 mm) of the largest count's
             and that loses no run."""
-            ref, _, _ = mean_std([r["est_xy_mean"] for r in rs_by_n[largest][which]])
-            for n in sorted(rs_by_n):
-                rs = rs_by_n[n][which]
+            ref, _, _ = mean_std([r["est_xy_mean"] for r in sweep[largest][which]])
+            for n in sorted(sweep):
+                rs = sweep[n][which]
                 m, _, k = mean_std([r["est_xy_mean"] for r in rs])
                 if k and all(r.converged for r in rs) and m <= max(ref * 1.1, ref + 0.002):
                     return n, m, ref
             return None, None, ref
 
-        nu, mu, refu = enough(sweep, 0)
-        nc, mc, refc = enough(sweep, 1)
-        same_n = []
-        for n in sorted(sweep):
-            diffs, wins = paired(sweep[n][1], sweep[n][0], "est_xy_mean")
-            d_m, d_s, k = mean_std(diffs)
-            if k:
-                same_n.append(f"{n}: {d_m * CM:+.2f} ± {d_s * CM:.2f} cm ({wins}/{k})")
+        needed = {motions[i][0]: enough(i) for i in range(len(motions))}
+        parts = [f"{n if n else 'none'} {m}" + (f" ({e * CM:.2f} cm vs {ref * CM:.2f} cm)" if n else "")
+                 for m, (n, e, ref) in needed.items()]
+        nu, nc = needed.get("uncalibrated", (None,))[0], needed.get("calibrated", (None,))[0]
         if nu and nc:
             verdict = ("agrees with the seed (the calibrated model needs fewer particles)" if nc < nu else
                        "does not show the seed's finding (the calibrated model does not need fewer particles here)")
-            findings.append(
-                f"- **calibrated vs uncalibrated motion model** (laser ray casting): the smallest particle count within "
-                f"10 % (or 2 mm) of its own {largest}-particle error without losing a run is {nu} uncalibrated "
-                f"({mu * CM:.2f} cm vs {refu * CM:.2f} cm) and {nc} calibrated ({mc * CM:.2f} cm vs {refc * CM:.2f} cm): "
-                f"this {verdict}. Per-run xy difference calibrated − uncalibrated (calibrated better in k of n runs) "
-                f"per particle count: {'; '.join(same_n)}.")
         else:
-            findings.append(f"- **calibrated vs uncalibrated**: no particle count reached its {largest}-particle "
-                            f"error without a lost run (uncalibrated: {nu}, calibrated: {nc}); see the table.")
+            verdict = "cannot be decided from these runs (a model never reached its own large-count error without losses)"
+
+        def per_count(a, b):
+            out = []
+            for n in sorted(sweep):
+                diffs, wins = paired(sweep[n][a], sweep[n][b], "est_xy_mean")
+                d_m, d_s, k = mean_std(diffs)
+                if k:
+                    out.append(f"{n}: {d_m * CM:+.2f} ± {d_s * CM:.2f} cm ({wins}/{k})")
+            return "; ".join(out)
+
+        findings.append(
+            f"- **calibrated vs uncalibrated motion model** (laser ray casting): the smallest particle count within "
+            f"10 % (or 2 mm) of its own {largest}-particle error without losing a run is " + ", ".join(parts)
+            + f": this {verdict}. Per-run xy difference calibrated − uncalibrated (calibrated better in k of n runs) "
+            f"per particle count: {per_count(1, 0)}.")
+        if len(motions) == 3:
+            lost_identity = sum(not r.converged for n in sweep for r in sweep[n][2])
+            findings.append(
+                f"- **the drift matrix alone** (identity M with the calibrated, narrower noise, against the calibrated "
+                f"model): per-run xy difference identity − calibrated (identity better in k of n runs) per particle count: "
+                f"{per_count(2, 1)}; "
+                f"lost runs with identity M: {lost_identity} of {sum(len(sweep[n][2]) for n in sweep)}.")
 
     lost = sorted(f"{r.label.split(':')[1]} {r.run_id} (final xy {r['final_xy'] * CM:.1f} cm, max {r['est_xy_max'] * CM:.1f} cm)"
                   for r in track if not r.converged)
@@ -380,7 +399,8 @@ Do not edit by hand: rerun the command (`--quick`: 3 runs, 100/500 particles, le
   known pose), `filter.seed: 1`, one filter thread per run. Configurations are the repository's
   (`config/localization/nao_laser.yaml` laser ray casting, `nao_laser_endpoint.yaml`, `nao_depth_raycasting.yaml`,
   `nao_depth.yaml` depth endpoint) with only `filter.num_particles` changed; "calibrated" adds the motion model
-  fitted in the run (below). The particle-count sweep uses **laser ray casting**.
+  fitted in the run (below); "identity M, calibrated noise" takes its noise but leaves the drift uncorrected, to
+  separate the two. The particle-count sweep uses **laser ray casting**.
 - **Errors** by `hmcl-eval` (docs/evaluation.md): per run the mean absolute error over all estimates; the tables
   give **mean ± standard deviation over the runs** of those per-run means. "lost": runs whose xy error is not
   below 10 cm at the end. "update": the filter's mean time per update (LOCALIZATION_STATUS), under load.
@@ -398,7 +418,7 @@ Do not edit by hand: rerun the command (`--quick`: 3 runs, 100/500 particles, le
 {odometry_line}
 
 {image('results_models.png', 'error per configuration')}
-## Particle count, calibrated vs uncalibrated motion model (laser ray casting, office)
+## Particle count and motion model (laser ray casting, office)
 
 {chr(10).join(particle_table)}
 
