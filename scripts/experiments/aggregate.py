@@ -337,7 +337,13 @@ plot {', '.join(series)}
                 f"- **the drift matrix alone** (identity M with the calibrated, narrower noise, against the calibrated "
                 f"model): per-run xy difference identity − calibrated (identity better in k of n runs) per particle count: "
                 f"{per_count(2, 1)}; "
-                f"lost runs with identity M: {lost_identity} of {sum(len(sweep[n][2]) for n in sweep)}.")
+                f"lost runs with identity M: {lost_identity} of {sum(len(sweep[n][2]) for n in sweep)}. "
+                + (f"At equal (narrow) noise the calibrated drift matrix reaches its own {largest}-particle accuracy with "
+                   f"{nc} particles and the identity matrix with {needed['identity'][0]}: in that sense the seed's finding "
+                   f"holds; the repository's uncalibrated model (identity M, wider noise) gets by with few particles because "
+                   f"its noise covers the drift."
+                   if nc and needed["identity"][0] and nc < needed["identity"][0] else
+                   "At equal noise the calibrated drift matrix does not need fewer particles than the identity either."))
 
     lost = sorted(f"{r.label.split(':')[1]} {r.run_id} (final xy {r['final_xy'] * CM:.1f} cm, max {r['est_xy_max'] * CM:.1f} cm)"
                   for r in track if not r.converged)
@@ -438,10 +444,10 @@ Run office_01 tracked with laser ray casting (500 particles, uncalibrated): top 
 estimate over the floor plan, and the error over time (the seed's "trajectory and error over time" figures).
 
 {image('results_tracking_office_trajectory.png', 'office trajectory')}{image('results_tracking_office_errors.png', 'office errors over time')}
-Global localization in the two-level world, run two_level_01: particle clouds from the spread over both levels to
-the converged set, and the error over time (log axis while the error exceeds 1 m).
+Global localization in the two-level world, run two_level_01: top view (stairs and upper level light), particle
+clouds from the spread over both levels to the converged set, and the error over time (log axis above 1 m).
 
-{image('results_global_two_level_particles.png', 'two-level particles')}{image('results_global_two_level_errors.png', 'two-level errors over time')}
+{image('results_global_two_level_trajectory.png', 'two-level trajectory')}{image('results_global_two_level_particles.png', 'two-level particles')}{image('results_global_two_level_errors.png', 'two-level errors over time')}
 ## Reproducing, and the files of a run
 
 `bash scripts/experiments.sh` (builds what is missing with scripts/build.sh; `HMCL_BUILD_DIR=DIR` uses another
