@@ -204,10 +204,10 @@ set xtics ({', '.join(str(n) for n in particle_counts)})
 set grid
 set key top right
 set xlabel 'particles'
-set ylabel 'xy error [cm]'
-set yrange [0:*]
+set logscale y
+set ylabel 'xy error [cm] (log)'
 plot {series(0)}
-set ylabel 'yaw error [deg]'
+set ylabel 'yaw error [deg] (log)'
 plot {series(2)}
 unset multiplot
 """)
