@@ -38,6 +38,56 @@ inline int fastFloor(float x) {
   const int i = int(x);
   return i - (x < float(i));
 }
+
+// A ray in grid units (1 = one cell, origin at the grid's minimum corner), clipped to the grid:
+// the state both 3D-DDA casters start from.
+struct DdaRay {
+  Eigen::Vector3f g;  // origin
+  int step[3];
+  float inv_d[3];
+  float t, t_max;     // current and last ray parameter
+  int c[3];           // current cell
+  float t_next[3];    // where the ray leaves c along each axis
+  float t_delta[3];   // parameter per cell along each axis
+  float boundary(int a, int cell) const {  // where the ray leaves `cell` along axis a
+    return step[a] == 0 ? std::numeric_limits<float>::infinity() : (float(cell + (step[a] > 0)) - g[a]) * inv_d[a];
+  }
+};
+
+// False when the ray is not finite or misses the grid within max_range.
+inline bool startRay(const GridGeometry& geometry, const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
+                     float max_range, DdaRay& r) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  if (!origin.allFinite() || !direction.allFinite()) return false;
+  const float inv_res = float(1.0 / geometry.resolution);
+  const Eigen::Vector3i& n = geometry.size;
+  r.g = origin * inv_res - geometry.min_key.cast<float>();
+  r.t_max = max_range * inv_res;
+  for (int a = 0; a < 3; ++a) {
+    r.step[a] = direction[a] > 0 ? 1 : (direction[a] < 0 ? -1 : 0);
+    r.inv_d[a] = direction[a] != 0 ? 1.0f / direction[a] : kInf;
+  }
+  // Clip the ray to the grid box (slab method).
+  r.t = 0;
+  float t_exit = r.t_max;
+  for (int a = 0; a < 3; ++a) {
+    if (r.step[a] == 0) {
+      if (r.g[a] < 0 || r.g[a] >= float(n[a])) return false;
+      continue;
+    }
+    float t0 = (0 - r.g[a]) * r.inv_d[a], t1 = (float(n[a]) - r.g[a]) * r.inv_d[a];
+    if (t0 > t1) std::swap(t0, t1);
+    r.t = std::max(r.t, t0);
+    t_exit = std::min(t_exit, t1);
+  }
+  if (r.t > t_exit) return false;
+  for (int a = 0; a < 3; ++a) {
+    r.c[a] = std::clamp(fastFloor(r.g[a] + r.t * direction[a]), 0, n[a] - 1);
+    r.t_next[a] = r.boundary(a, r.c[a]);
+    r.t_delta[a] = std::abs(r.inv_d[a]);
+  }
+  return true;
+}
 }  // namespace
 
 GridGeometry GridGeometry::around(const OccupancyMap& map, int margin_cells) {
@@ -92,43 +142,19 @@ OccupancyGrid::OccupancyGrid(const OccupancyMap& map, int margin_cells, int64_t 
 RayHit OccupancyGrid::castRay(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const {
   if (!cell_distance_.empty()) return castRayCells(origin, direction, max_range);
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  const float inv_res = float(1.0 / geometry_.resolution);
   const Eigen::Vector3i& n = geometry_.size;
   const RayHit miss{max_range, false, Eigen::Vector3i::Zero()};
-  if (!origin.allFinite() || !direction.allFinite()) return miss;
-  // Ray in grid units (1 = one cell), origin at the grid's minimum corner.
-  const Eigen::Vector3f g = origin * inv_res - geometry_.min_key.cast<float>();
-  const float t_max = max_range * inv_res;
-
-  int step[3];
-  float inv_d[3];
-  for (int a = 0; a < 3; ++a) {
-    step[a] = direction[a] > 0 ? 1 : (direction[a] < 0 ? -1 : 0);
-    inv_d[a] = direction[a] != 0 ? 1.0f / direction[a] : kInf;
-  }
-
-  // Clip the ray to the grid box (slab method).
-  float t = 0;
-  float t_exit = t_max;
-  for (int a = 0; a < 3; ++a) {
-    if (step[a] == 0) {
-      if (g[a] < 0 || g[a] >= float(n[a])) return miss;
-      continue;
-    }
-    float t0 = (0 - g[a]) * inv_d[a], t1 = (float(n[a]) - g[a]) * inv_d[a];
-    if (t0 > t1) std::swap(t0, t1);
-    t = std::max(t, t0);
-    t_exit = std::min(t_exit, t1);
-  }
-  if (t > t_exit) return miss;
-
-  int c[3];
-  for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor(g[a] + t * direction[a])), 0, n[a] - 1);
-  const auto boundary_t = [&](int a, int cell) {  // where the ray leaves `cell` along axis a
-    return step[a] == 0 ? kInf : (float(cell + (step[a] > 0)) - g[a]) * inv_d[a];
-  };
-  float t_next[3] = {boundary_t(0, c[0]), boundary_t(1, c[1]), boundary_t(2, c[2])};
-  const float t_delta[3] = {std::abs(inv_d[0]), std::abs(inv_d[1]), std::abs(inv_d[2])};
+  DdaRay ray;
+  if (!startRay(geometry_, origin, direction, max_range, ray)) return miss;
+  const Eigen::Vector3f& g = ray.g;
+  const int(&step)[3] = ray.step;
+  const float(&inv_d)[3] = ray.inv_d;
+  const float t_max = ray.t_max;
+  float& t = ray.t;
+  int(&c)[3] = ray.c;
+  float(&t_next)[3] = ray.t_next;
+  const float(&t_delta)[3] = ray.t_delta;
+  const auto boundary_t = [&ray](int a, int cell) { return ray.boundary(a, cell); };
   const int64_t stride_y = n.x(), stride_z = int64_t(n.x()) * n.y();
   const int64_t brick_stride_y = brick_size_.x(), brick_stride_z = int64_t(brick_size_.x()) * brick_size_.y();
 
@@ -176,43 +202,19 @@ RayHit OccupancyGrid::castRay(const Eigen::Vector3f& origin, const Eigen::Vector
 RayHit OccupancyGrid::castRayCells(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
                                    float max_range) const {
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  const float inv_res = float(1.0 / geometry_.resolution);
   const Eigen::Vector3i& n = geometry_.size;
   const RayHit miss{max_range, false, Eigen::Vector3i::Zero()};
-  if (!origin.allFinite() || !direction.allFinite()) return miss;
-  // Ray in grid units (1 = one cell), origin at the grid's minimum corner.
-  const Eigen::Vector3f g = origin * inv_res - geometry_.min_key.cast<float>();
-  const float t_max = max_range * inv_res;
-
-  int step[3];
-  float inv_d[3];
-  for (int a = 0; a < 3; ++a) {
-    step[a] = direction[a] > 0 ? 1 : (direction[a] < 0 ? -1 : 0);
-    inv_d[a] = direction[a] != 0 ? 1.0f / direction[a] : kInf;
-  }
-
-  // Clip the ray to the grid box (slab method).
-  float t = 0;
-  float t_exit = t_max;
-  for (int a = 0; a < 3; ++a) {
-    if (step[a] == 0) {
-      if (g[a] < 0 || g[a] >= float(n[a])) return miss;
-      continue;
-    }
-    float t0 = (0 - g[a]) * inv_d[a], t1 = (float(n[a]) - g[a]) * inv_d[a];
-    if (t0 > t1) std::swap(t0, t1);
-    t = std::max(t, t0);
-    t_exit = std::min(t_exit, t1);
-  }
-  if (t > t_exit) return miss;
-
-  int c[3];
-  for (int a = 0; a < 3; ++a) c[a] = std::clamp(fastFloor(g[a] + t * direction[a]), 0, n[a] - 1);
-  const auto boundary_t = [&](int a, int cell) {  // where the ray leaves `cell` along axis a
-    return step[a] == 0 ? kInf : (float(cell + (step[a] > 0)) - g[a]) * inv_d[a];
-  };
-  float t_next[3] = {boundary_t(0, c[0]), boundary_t(1, c[1]), boundary_t(2, c[2])};
-  const float t_delta[3] = {std::abs(inv_d[0]), std::abs(inv_d[1]), std::abs(inv_d[2])};
+  DdaRay ray;
+  if (!startRay(geometry_, origin, direction, max_range, ray)) return miss;
+  const Eigen::Vector3f& g = ray.g;
+  const int(&step)[3] = ray.step;
+  const float(&inv_d)[3] = ray.inv_d;
+  const float t_max = ray.t_max;
+  float& t = ray.t;
+  int(&c)[3] = ray.c;
+  float(&t_next)[3] = ray.t_next;
+  const float(&t_delta)[3] = ray.t_delta;
+  const auto boundary_t = [&ray](int a, int cell) { return ray.boundary(a, cell); };
 
   while (true) {
     const int packed = cell_distance_[brickedIndex(c[0], c[1], c[2])];
