@@ -58,6 +58,7 @@ foreach(module IN LISTS HMCL_MODULES)
 endforeach()
 
 add_subdirectory(apps)
+include(cmake/HmclInstall.cmake)
 
 if(HMCL_BUILD_TESTS)
   enable_testing()

@@ -47,6 +47,7 @@ if(Java_FOUND AND LCM_JAR)
     VERBATIM)
   add_custom_target(hmcl_msgs_jar ALL DEPENDS "${jar_file}")
   set(HMCL_LCMTYPES_JAR "${jar_file}" CACHE INTERNAL "")
+  set(HMCL_JAR_RELATIVE "hmcl_lcmtypes.jar")  # beside the build tree's wrapper
   configure_file("${CMAKE_SOURCE_DIR}/scripts/hmcl-lcm-spy.in" "${CMAKE_BINARY_DIR}/hmcl-lcm-spy" @ONLY
                  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE
                                   WORLD_READ WORLD_EXECUTE)

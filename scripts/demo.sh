@@ -18,7 +18,49 @@ root=$(pwd)
 world=${1:-office}
 speed=${HMCL_DEMO_SPEED:-2}
 
-bash scripts/build.sh >/tmp/hmcl-demo-build.log 2>&1 || { tail -30 /tmp/hmcl-demo-build.log; exit 1; }
+# ---- setup: packages, configure, build only the demo's four apps, with progress --------------------
+log=${TMPDIR:-/tmp}/hmcl-demo-build.log
+: >"$log"
+echo "demo: setup output goes to $log"
+t0=$(date +%s)
+elapsed() { local s=$(( $(date +%s) - $1 )); printf '%d min %02d s' $((s / 60)) $((s % 60)); }
+fail() { echo "demo: $1 failed; the last lines of $log:"; tail -30 "$log"; exit 1; }
+
+echo "demo: [setup 1/3] Debian packages (scripts/install_deps.sh)"
+bash scripts/install_deps.sh >>"$log" 2>&1 &
+deps=$!
+while kill -0 "$deps" 2>/dev/null; do
+  sleep 10
+  kill -0 "$deps" 2>/dev/null && echo "demo:   still installing: $(grep -c '^Setting up' "$log" || true) packages set up so far ($(elapsed "$t0"))"
+done
+wait "$deps" || fail "package install"
+grep '^install_deps:' "$log" | tail -1 | sed 's/^/demo:   /'
+
+echo "demo: [setup 2/3] configure (cmake, Release, Ninja) into build/"
+t1=$(date +%s)
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >>"$log" 2>&1 || fail "configure"
+fi
+echo "demo:   done ($(elapsed "$t1"))"
+
+# Ninja prints [n/N] per step: a line per tenth (and the first), so the build is never silent.
+demo_targets=(hmcl-sim hmcl-odometry hmcl-localize hmcl-eval)
+echo "demo: [setup 3/3] build ${demo_targets[*]} (2 jobs; the tests and benchmarks are not needed here)"
+t2=$(date +%s)
+set +e
+cmake --build build -j"${HMCL_JOBS:-2}" --target "${demo_targets[@]}" 2>&1 | tee -a "$log" |
+  awk -v start="$t2" 'match($0, /^\[([0-9]+)\/([0-9]+)\]/) {
+      split(substr($0, 2, RLENGTH - 2), nm, "/"); n = nm[1]; total = nm[2]
+      tenth = int(10 * n / total)
+      if (n == 1 || tenth > last) {
+        last = tenth; s = systime() - start
+        printf "demo:   built %d of %d steps (%d min %02d s)\n", n, total, s / 60, s % 60; fflush()
+      }
+    }'
+status=${PIPESTATUS[0]}
+set -e
+[ "$status" -eq 0 ] || fail "build"
+echo "demo:   build done ($(elapsed "$t2")); setup took $(elapsed "$t0") in all"
 bin=build/apps
 
 case "$world" in
@@ -47,15 +89,27 @@ read -r sx sy syaw <<<"$start"
 initial_pose="$sx,$sy,0.30,0,0,$(awk -v d="$syaw" 'BEGIN{printf "%.6f", d*3.14159265358979/180}')"
 
 url="udpm://239.255.76.67:7667?ttl=0"
+rmem_max=$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo 8388608)
+recv_buf=$(( rmem_max < 8388608 ? rmem_max : 8388608 ))
 live() {
   # Inside this function all processes share one LCM network.
   local log="$1" out="$2" map="$3"
-  lcm-logger -q -f --lcm-url="$url" "$out" & local logger=$!
+  # The logger receives everything: give its socket a receive buffer (docs/distributed.md).
+  local sep="?"; case "$url" in *\?*) sep="&" ;; esac
+  lcm-logger -q -f --lcm-url="$url${sep}recv_buf_size=$recv_buf" "$out" & local logger=$!
   "$root/$bin/hmcl-odometry/hmcl-odometry" --config config/robots/nao/odometry.yaml --lcm-url "$url" \
     2>"$run_dir/odometry.stderr" & local odometry=$!
   "$root/$bin/hmcl-localize/hmcl-localize" --config config/localization/nao_laser.yaml --map "$map" \
     --initial-pose "$initial_pose" --lcm-url "$url" 2>"$run_dir/localize.stderr" & local localize=$!
-  sleep 2  # let every process subscribe before the replay starts
+  # Start the replay once both modules say they are ready (subscribed, map loaded): their
+  # "live on ... (ready" line. A fixed sleep was too short for a large map (issue 14).
+  local waited=0
+  until grep -q "live on" "$run_dir/odometry.stderr" 2>/dev/null && grep -q "live on" "$run_dir/localize.stderr" 2>/dev/null; do
+    sleep 0.2; waited=$((waited + 1))
+    [ "$waited" -lt 600 ] || { echo "demo: the modules did not get ready in 120 s"; cat "$run_dir"/*.stderr; exit 1; }
+    kill -0 "$localize" 2>/dev/null || { echo "demo: hmcl-localize ended early:"; cat "$run_dir/localize.stderr"; exit 1; }
+  done
+  echo "demo:   modules ready after $(awk -v n="$waited" 'BEGIN{printf "%.1f", n * 0.2}') s; starting the replay"
   lcm-logplayer --speed="$speed" --lcm-url="$url" "$log"
   sleep 2  # let the last messages through
   kill -INT "$localize" "$odometry"; wait "$localize" "$odometry" || true
@@ -64,7 +118,7 @@ live() {
 
 echo "demo: [2/3] live: lcm-logplayer (x$speed) -> hmcl-odometry -> hmcl-localize, lcm-logger recording"
 if [ "$(id -u)" -eq 0 ] && unshare --net true 2>/dev/null; then
-  export -f live; export root bin url speed initial_pose run_dir
+  export -f live; export root bin url speed initial_pose run_dir recv_buf
   unshare --net bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && live "$@"' _ \
     "$run_dir/sensors.lcmlog" "$run_dir/result.lcmlog" "$run_dir/map.bt"
 else

@@ -12,6 +12,11 @@
 #include "hmcl/calibration/report.hpp"
 #include "hmcl/core/channels.hpp"
 #include "hmcl/core/config.hpp"
+#include "hmcl/core/config_overrides.hpp"
+#include "hmcl/core/data_paths.hpp"
+#include "hmcl/core/exit_codes.hpp"
+#include "hmcl/core/log_sniff.hpp"
+#include "hmcl/core/output_file.hpp"
 
 #include <glog/logging.h>
 #include <CLI/CLI.hpp>
@@ -53,10 +58,12 @@ int main(int argc, char** argv) {
   FLAGS_minloglevel = google::GLOG_ERROR;  // Ceres' line-search chatter is not for users
 
   CLI::App app{
-      "Offline calibration of the odometry drift matrix M (x' = x' + M u' on x, y, yaw) and of the motion "
-      "noise against ground truth, with Ceres. Writes the `motion:` section the localization includes."};
+      "Offline calibration of the odometry drift matrix M (x'_t = x'_{t-1} + M u'_t on x, y, yaw: u'_t is the "
+      "odometry increment in the torso frame) and of the motion noise against ground truth, with Ceres. Writes "
+      "the `motion:` section the localization includes."};
   std::vector<std::string> logs, holdouts;
-  std::string out, report_dir, config_path, odometry_config = HMCL_DEFAULT_ODOMETRY_CONFIG, form, loss, segmentation;
+  std::string out, report_dir, config_path, odometry_config, form, loss, segmentation;
+  std::vector<std::string> sets;
   app.add_option("--log", logs, "log with ODOMETRY (or JOINT_STATE) and GROUND_TRUTH to fit on (repeatable)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -66,24 +73,48 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "calibration settings (config/calibration/calibration.yaml)")
       ->check(CLI::ExistingFile);
   app.add_option("--odometry-config", odometry_config,
-                 "robot + odometry config for logs without ODOMETRY (overrides calibration.odometry_config)")
-      ->capture_default_str();
+                 "robot + odometry config for logs without ODOMETRY (overrides calibration.odometry_config; "
+                 "default: config/robots/nao/odometry.yaml of the installed data)");
+  hmcl::addSetOption(app, sets);
   app.add_option("--form", form, "drift matrix form (overrides calibration.fit.form)")
       ->check(CLI::IsMember({"full", "planar", "diagonal"}));
   app.add_option("--loss", loss, "robust loss (overrides calibration.fit.loss)")
       ->check(CLI::IsMember({"huber", "cauchy", "none"}));
   app.add_option("--segmentation", segmentation, "increments per distance, step or time window")
       ->check(CLI::IsMember({"distance", "step", "time"}));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? hmcl::kExitOk : hmcl::kExitUsage;
+  }
 
   try {
-    const hmcl::Config config = config_path.empty() ? hmcl::Config::fromString("{}") : hmcl::Config::load(config_path);
+    std::vector<std::string> inputs = logs;
+    inputs.insert(inputs.end(), holdouts.begin(), holdouts.end());
+    for (const auto& log : inputs) hmcl::requireLcmLog(log);
+    inputs.push_back(config_path);
+    inputs.push_back(odometry_config);
+    hmcl::refuseOutputOverInputs(out, inputs);
+    for (const char* name : {"report.md", "report.yaml"})
+      if (!report_dir.empty()) hmcl::refuseOutputOverInputs((std::filesystem::path(report_dir) / name).string(), inputs);
+    std::vector<hmcl::ConfigOverride> overrides;
+    try {
+      overrides = hmcl::parseOverrides(sets);
+      hmcl::requireNoConflicts(app, overrides,
+                               {{"--odometry-config", "calibration.odometry_config"}, {"--form", "calibration.fit.form"},
+                                {"--loss", "calibration.fit.loss"}, {"--segmentation", "calibration.segmentation.mode"}});
+    } catch (const std::exception& e) {
+      std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
+      return hmcl::kExitUsage;
+    }
+    const hmcl::Config config = hmcl::loadConfig(config_path, overrides);
     const hmcl::Config section = config.sectionOrEmpty("calibration");
     const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
     SegmentationParams seg = SegmentationParams::fromConfig(section.sectionOrEmpty("segmentation"));
     FitParams fit = FitParams::fromConfig(section.sectionOrEmpty("fit"));
     if (section.has("odometry_config") && app.count("--odometry-config") == 0)
       odometry_config = section.getPath("odometry_config");
+    if (odometry_config.empty()) odometry_config = hmcl::dataFile("config/robots/nao/odometry.yaml");
     config.requireAllKeysUsed();
     if (!form.empty())
       fit.form = form == "planar" ? DriftForm::Planar : form == "diagonal" ? DriftForm::Diagonal : DriftForm::Full;
@@ -155,12 +186,15 @@ int main(int argc, char** argv) {
     if (seg.mode == SegmentationParams::Mode::Distance)
       seg_text << " (" << seg.min_distance << " m / " << seg.min_rotation << " rad: noise is per update of that size)";
     comment.push_back(seg_text.str() + "; " + formName(fit.form) + " form, " + lossName(fit.loss) + " loss.");
-    writeMotionYaml(out, r, comment);
+    hmcl::OutputFile out_file(out);
+    writeMotionYaml(out_file.tempPath(), r, comment);
+    out_file.commit();
 
     std::cerr << "hmcl-calibrate: M =\n" << r.drift_matrix << "\nhmcl-calibrate: A =\n" << r.noise_matrix << "\n";
     for (const auto& w : r.warnings) std::cerr << "hmcl-calibrate: warning: " << w << "\n";
     for (const auto& run : report.runs)
-      std::cerr << "hmcl-calibrate: " << run.run.name << (run.held_out ? " (held out)" : "") << ": "
+      std::cerr << "hmcl-calibrate: " << run.run.name << (run.held_out ? " (held out)" : " (in-sample: fitted on it)")
+                << ": "
                 << metricsLine(run.before, run.after) << "\n";
     if (!report_dir.empty()) {
       const auto pngs = writeReport(report_dir, report);
@@ -169,10 +203,23 @@ int main(int argc, char** argv) {
     std::vector<DriftMetrics> before, after;
     for (const auto& run : report.runs) before.push_back(run.before), after.push_back(run.after);
     std::cerr << "hmcl-calibrate: wrote " << out << ": " << r.increments << " increments from " << logs.size()
-              << " log(s), " << metricsLine(combineMetrics(before), combineMetrics(after)) << "\n";
-    return 0;
+              << " log(s), " << (holdouts.empty() ? "in-sample " : "in-sample and held-out logs together, ")
+              << metricsLine(combineMetrics(before), combineMetrics(after)) << "\n";
+    return hmcl::kExitOk;
+  } catch (const hmcl::ConfigError& e) {
+    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
+    return hmcl::kExitError;
+  } catch (const hmcl::UnusableInputError& e) {
+    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
+    return hmcl::kExitUnusableInput;
+  } catch (const InputError& e) {
+    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
+    return hmcl::kExitUnusableInput;
+  } catch (const hmcl::RefusedOutputError& e) {
+    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
+    return hmcl::kExitRefused;
   } catch (const std::exception& e) {
     std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-    return 1;
+    return hmcl::kExitError;
   }
 }

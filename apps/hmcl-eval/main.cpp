@@ -3,9 +3,14 @@
 // evaluation lives in modules/eval.
 #include "hmcl/core/channels.hpp"
 #include "hmcl/core/config.hpp"
+#include "hmcl/core/config_overrides.hpp"
+#include "hmcl/core/exit_codes.hpp"
+#include "hmcl/core/log_sniff.hpp"
+#include "hmcl/core/output_file.hpp"
 #include "hmcl/core/diagnostics.hpp"
 #include "hmcl/core/lcm_log.hpp"
 #include "hmcl/eval/evaluation.hpp"
+#include "hmcl/eval/odometry_drift.hpp"
 #include "hmcl/eval/plots.hpp"
 #include "hmcl/eval/report.hpp"
 #include "hmcl/eval/trajectory.hpp"
@@ -18,6 +23,7 @@
 #include <hmcl/pose_t.hpp>
 
 #include <CLI/CLI.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -40,6 +46,8 @@ struct Options {
   bool quiet = false, no_plots = false;
   int snapshots = 4;
   double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+  std::vector<std::string> sets;  // --set KEY=VALUE
+  std::vector<hmcl::ConfigOverride> overrides;
   std::string command;          // argv, shell-quoted where needed
   std::set<std::string> given;  // options set on the command line: they win over the config
 };
@@ -156,8 +164,45 @@ std::optional<StampedPose> nearest(const Trajectory& t, int64_t utime) {
   return utime < t.front().utime ? t.front() : t.back();
 }
 
+// ODOMETRY + GROUND_TRUTH without POSE_ESTIMATE: the odometry's drift alone.
+int runOdometryOnly(const Options& opt, const ResultLog& log, const hmcl::Channels& channels,
+                    const hmcl::eval::EvaluationParams& params) {
+  const Trajectory truth(log.truth), odometry(log.odometry);
+  const hmcl::eval::OdometryDrift drift = [&] {
+    try {
+      return hmcl::eval::odometryDrift(odometry, truth, params);
+    } catch (const hmcl::eval::EvalError& e) {
+      throw std::runtime_error(opt.log + ": " + channels.odometry + " vs " + channels.ground_truth + ": " + e.what());
+    }
+  }();
+  const std::filesystem::path dir(opt.report);
+  std::filesystem::create_directories(dir);
+  const std::string summary = hmcl::eval::formatOdometrySummary(drift, opt.log);
+  std::ofstream(dir / "summary.txt") << summary;
+  YAML::Emitter y;
+  y.SetDoublePrecision(7);
+  const hmcl::eval::PoseError& last = drift.errors.rows.back().error;
+  y << YAML::Comment("hmcl-eval odometry-only summary. Units: m, rad, s.") << YAML::BeginMap << YAML::Key << "log"
+    << YAML::Value << opt.log << YAML::Key << "odometry_only" << YAML::Value << true << YAML::Key << "duration_s"
+    << YAML::Value << drift.errors.duration_s << YAML::Key << "distance_m" << YAML::Value << drift.distance_m
+    << YAML::Key << "xy_drift_per_m" << YAML::Value << drift.xy_per_m << YAML::Key << "yaw_drift_per_m" << YAML::Value
+    << drift.yaw_per_m << YAML::Key << "final_error" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+    << "xy" << YAML::Value << last.xy << YAML::Key << "z" << YAML::Value << last.z << YAML::Key << "yaw"
+    << YAML::Value << last.yaw << YAML::EndMap << YAML::EndMap;
+  std::ofstream(dir / "summary.yaml") << y.c_str() << "\n";
+  hmcl::eval::writeTum((dir / "ground_truth.tum").string(), truth,
+                       {"hmcl-eval: " + channels.ground_truth + " of " + opt.log + ", torso in map"});
+  if (!opt.quiet) std::cout << summary << "  wrote: summary.txt summary.yaml ground_truth.tum in " << dir.string() << "\n";
+  return hmcl::kExitOk;
+}
+
 int run(const Options& opt) {
-  const hmcl::Config config = opt.config.empty() ? hmcl::Config::fromString("{}") : hmcl::Config::load(opt.config);
+  hmcl::requireLcmLog(opt.log);
+  for (const char* name : {"errors.csv", "summary.yaml", "summary.txt", "estimate.tum", "ground_truth.tum",
+                           "odometry.tum", "trajectory.png", "errors.png", "particles.png"})
+    hmcl::refuseOutputOverInputs((std::filesystem::path(opt.report) / name).string(), {opt.log, opt.map, opt.config});
+  hmcl::refuseOutputOverInputs(opt.append_csv, {opt.log, opt.map, opt.config});
+  const hmcl::Config config = hmcl::loadConfig(opt.config, opt.overrides);
   const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
   // Only the eval section is hmcl-eval's: the file may be a whole localizer config.
   const hmcl::Config eval_config = config.sectionOrEmpty("eval");
@@ -180,10 +225,11 @@ int run(const Options& opt) {
 
   const ResultLog log = readResultLog(opt.log, channels, !opt.quiet);
   if (log.truth.empty())
-    throw std::runtime_error("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) +
+    throw hmcl::UnusableInputError("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) +
                              ")");
+  if (log.estimates.empty() && !log.odometry.empty()) return runOdometryOnly(opt, log, channels, params);
   if (log.estimates.empty())
-    throw std::runtime_error("no " + channels.pose_estimate + " messages in " + opt.log + " (" + channelsSeen(log) +
+    throw hmcl::UnusableInputError("no " + channels.pose_estimate + " messages in " + opt.log + " (" + channelsSeen(log) +
                              ")");
   const Trajectory estimate(log.estimates), truth(log.truth), odometry(log.odometry);
   if (!opt.quiet && log.odometry.empty())
@@ -268,7 +314,8 @@ int run(const Options& opt) {
 int main(int argc, char** argv) {
   CLI::App app{
       "hmcl-eval: errors of a localization result log (POSE_ESTIMATE, ODOMETRY, GROUND_TRUTH, PARTICLES,\n"
-      "LOCALIZATION_STATUS) against ground truth. Writes errors.csv, summary.yaml, summary.txt,\n"
+      "LOCALIZATION_STATUS) against ground truth; a log with ODOMETRY + GROUND_TRUTH only scores the\n"
+      "odometry's drift (xy and yaw per metre, final error). Writes errors.csv, summary.yaml, summary.txt,\n"
       "estimate.tum, ground_truth.tum, odometry.tum (aligned to the map), trajectory.png, errors.png\n"
       "and particles.png into the report directory.",
       "hmcl-eval"};
@@ -299,7 +346,12 @@ int main(int argc, char** argv) {
                  "Append this run's one-line summary to a CSV (header when new), for experiment tables");
   app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
   app.add_flag("-q,--quiet", opt.quiet, "No progress and no summary on the terminal (files only)");
-  CLI11_PARSE(app, argc, argv);
+  hmcl::addSetOption(app, opt.sets);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? hmcl::kExitOk : hmcl::kExitUsage;
+  }
   for (int i = 0; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool plain = !arg.empty() && arg.find_first_not_of(
@@ -310,9 +362,28 @@ int main(int argc, char** argv) {
   for (const char* name : {"--convergence-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
     if (app.count(name) > 0) opt.given.insert(name);
   try {
-    return run(opt);
+    opt.overrides = hmcl::parseOverrides(opt.sets);
+    hmcl::requireNoConflicts(app, opt.overrides,
+                             {{"--convergence-xy", "eval.convergence_xy"}, {"--max-gap", "eval.max_gap_s"},
+                              {"--snapshots", "eval.particle_snapshots"}, {"--floor-min", "eval.floor_band"},
+                              {"--floor-max", "eval.floor_band"}});
   } catch (const std::exception& e) {
     std::cerr << "hmcl-eval: error: " << e.what() << "\n";
-    return 1;
+    return hmcl::kExitUsage;
+  }
+  try {
+    return run(opt);
+  } catch (const hmcl::UnusableInputError& e) {
+    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
+    return hmcl::kExitUnusableInput;
+  } catch (const hmcl::RefusedOutputError& e) {
+    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
+    return hmcl::kExitRefused;
+  } catch (const hmcl::ConfigError& e) {
+    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
+    return hmcl::kExitError;
+  } catch (const std::exception& e) {
+    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
+    return hmcl::kExitError;
   }
 }

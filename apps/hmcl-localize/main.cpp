@@ -1,5 +1,6 @@
 // hmcl-localize: the 6D particle filter as an LCM process (live or batch). Wiring only: config,
 // map and models are built here, the algorithm lives in modules/localization.
+#include "hmcl/core/exit_codes.hpp"
 #include "hmcl/core/process.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/localization/localizer.hpp"
@@ -19,6 +20,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <sstream>
 
@@ -28,26 +30,47 @@ using hmcl::localization::Localizer;
 using hmcl::localization::Matrix6d;
 using mrpt::poses::CPose3D;
 
-// "x,y,z,roll,pitch,yaw" -> 6 numbers.
+// "x,y,z,roll,pitch,yaw" -> 6 numbers (m, rad); an angle may say "deg" ("0,0,90deg").
 std::vector<double> parseSix(const std::string& text, const std::string& what) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
+    const bool degrees = v.size() >= 3 && item.size() > 3 && item.compare(item.size() - 3, 3, "deg") == 0;
+    if (degrees) item.resize(item.size() - 3);
+    size_t used = 0;
     try {
-      v.push_back(std::stod(item));
+      v.push_back(std::stod(item, &used));
     } catch (const std::exception&) {
-      throw std::runtime_error(what + ": '" + text + "' is not six comma-separated numbers x,y,z,roll,pitch,yaw");
+      used = 0;
+    }
+    if (used == 0 || used != item.size())
+      throw hmcl::UsageError(what + ": '" + text + "' is not six comma-separated numbers x,y,z,roll,pitch,yaw");
+    if (degrees) v.back() *= M_PI / 180.0;
+  }
+  if (v.size() != 6) throw hmcl::UsageError(what + ": expected x,y,z,roll,pitch,yaw, got '" + text + "'");
+  return v;
+}
+
+// Radians are easily mistaken for degrees: |angle| > 2π is refused with a word on units.
+void requireRadians(const std::vector<double>& pose, const std::string& what) {
+  const char* names[] = {"roll", "pitch", "yaw"};
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(pose[3 + k]) > 2 * M_PI) {
+      std::ostringstream msg;
+      msg << what << ": " << names[k] << " " << pose[3 + k]
+          << " is outside [-2π, 2π]: angles are in radians (for degrees write e.g. " << pose[3 + k]
+          << "deg on the command line, or convert: " << pose[3 + k] << "° = " << pose[3 + k] * M_PI / 180 << " rad)";
+      throw hmcl::UsageError(msg.str());
     }
   }
-  if (v.size() != 6) throw std::runtime_error(what + ": expected x,y,z,roll,pitch,yaw, got '" + text + "'");
-  return v;
 }
 
 struct Options {
   std::string map_path;
   std::string initial_pose;
   bool global = false;
+  std::vector<hmcl::ConfigOverride> overrides;  // --set, to find conflicts with the flags
 };
 
 class LocalizeModule : public hmcl::Module {
@@ -91,14 +114,37 @@ class LocalizeModule : public hmcl::Module {
     sync_ = std::make_unique<hmcl::localization::MeasurementSync>(!sensor_chain_.jointNames().empty(),
                                                                    !robot_.imu_frame.empty());
 
-    // Initial pose: command line, else config, else global if asked, else wait for INITIAL_POSE.
+    // Initial pose: a command-line flag wins over the config file (--global included); two
+    // command-line sources for it are an error. Else the config's, else wait for INITIAL_POSE.
+    const bool set_pose = hmcl::isOverridden(options.overrides, "localization.initial_pose");
+    if (set_pose && (!options.initial_pose.empty() || options.global))
+      throw hmcl::UsageError(std::string("--set localization.initial_pose and ") +
+                              (options.global ? "--global" : "--initial-pose") + " conflict: give one");
     std::optional<std::vector<double>> initial;
-    if (!options.initial_pose.empty()) initial = parseSix(options.initial_pose, "--initial-pose");
-    else if (loc.has("initial_pose")) initial = loc.getVector("initial_pose", 6);
+    if (!options.initial_pose.empty()) {
+      initial = parseSix(options.initial_pose, "--initial-pose");
+      requireRadians(*initial, "--initial-pose");
+      if (loc.has("initial_pose")) {
+        loc.markUsed("initial_pose");
+        std::fprintf(stderr, "hmcl-localize: --initial-pose: not starting from localization.initial_pose of %s\n",
+                     config.file().c_str());
+      }
+    } else if (loc.has("initial_pose")) {
+      const std::vector<double> from_config = loc.getVector("initial_pose", 6);
+      if (options.global) {
+        std::fprintf(stderr, "hmcl-localize: --global: not starting from localization.initial_pose of %s\n",
+                     config.file().c_str());
+      } else {
+        initial = from_config;
+        requireRadians(*initial, set_pose ? std::string("--set localization.initial_pose")
+                                          : config.file() + ": key 'localization.initial_pose'");
+      }
+    }
     const std::vector<double> stddev =
         loc.has("initial_stddev") ? loc.getVector("initial_stddev", 6) : std::vector<double>{0.05, 0.05, 0.02, 0.02, 0.02, 0.05};
     if (initial) initializeAt(*initial, stddev);
-    global_pending_ = options.global && !initial;
+    global_pending_ = options.global;
+    asked_global_ = options.global;
 
     bus_.subscribe<hmcl::odometry_t>(channels_.odometry, [this](const hmcl::odometry_t& m) { onOdometry(m); });
     bus_.subscribe<hmcl::joint_state_t>(channels_.joint_state, [this](const hmcl::joint_state_t& m) { onJoints(m); });
@@ -115,11 +161,37 @@ class LocalizeModule : public hmcl::Module {
     const auto& s = sync_->stats();
     std::ostringstream out;
     out << localizer_->numUpdates() << " filter updates";
-    if (localizer_->numUpdates() > 0) out << " (mean " << total_update_ms_ / localizer_->numUpdates() << " ms)";
+    if (localizer_->numUpdates() > 0) {
+      char mean[32];
+      std::snprintf(mean, sizeof mean, "%.1f", total_update_ms_ / localizer_->numUpdates());
+      out << " (mean " << mean << " ms)";
+    }
     out << ", " << s.scans_in << " scans (" << s.scans_superseded << " superseded, " << s.scans_before_odometry
         << " before odometry), " << unlikely_updates_ << " all-unlikely updates, " << odometry_jumps_
         << " odometry jumps";
     return out.str();
+  }
+
+  // What an empty run lacked, and what to run instead.
+  std::vector<Problem> runProblems(const std::string& source) const override {
+    if (localizer_->numUpdates() > 0) return {};
+    const auto& in = bus_.receivedCounts();
+    const auto count = [&](const std::string& c) { return in.count(c) ? in.at(c) : int64_t{0}; };
+    const std::string& range = sensor_ == "laser" ? channels_.scan : channels_.depth_points;
+    std::vector<Problem> problems;
+    if (count(channels_.odometry) == 0)
+      problems.push_back({true, "no " + channels_.odometry + " in " + source + " — run hmcl-odometry first (hmcl-odometry "
+                                "--config config/robots/nao/odometry.yaml --log IN --out WITH_ODOMETRY.lcmlog)"});
+    if (count(range) == 0)
+      problems.push_back({true, "no " + range + " in " + source + " — localization.sensor is '" + sensor_ +
+                                    "': the filter needs its " + range + " messages"});
+    if (!localizer_->initialized() && !asked_global_ && count(channels_.initial_pose) == 0)
+      problems.push_back({true, "no initial pose: give --initial-pose x,y,z,roll,pitch,yaw, --global, "
+                                "localization.initial_pose in the config, or an " + channels_.initial_pose + " message"});
+    if (problems.empty())
+      problems.push_back({false, "0 filter updates: no " + range + " was matched with " + channels_.odometry +
+                                     " (do their utimes overlap?)"});
+    return problems;
   }
 
  private:
@@ -275,7 +347,7 @@ class LocalizeModule : public hmcl::Module {
   std::unique_ptr<hmcl::observation::AttitudeModel> attitude_model_;
   std::unique_ptr<Localizer> localizer_;
   std::unique_ptr<hmcl::localization::MeasurementSync> sync_;
-  bool global_pending_ = false;
+  bool global_pending_ = false, asked_global_ = false;
   double total_update_ms_ = 0;
   int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
   hmcl::RateLimitedWarning odometry_jump_warning_{"odometry jump beyond filter.max_odometry_jump"};
@@ -292,10 +364,14 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   auto* initial = process.cli().add_option("--initial-pose", options.initial_pose,
-                                           "start at x,y,z,roll,pitch,yaw (map frame, m and rad)");
-  process.cli().add_flag("--global", options.global, "global localization: particles over all free floor space")
+                                           "start at x,y,z,roll,pitch,yaw (map frame, m and rad; an angle "
+                                           "may end in deg: 0,0,90deg); overrides localization.initial_pose");
+  process.cli().add_flag("--global", options.global,
+                         "global localization: particles over all free floor space (overrides localization.initial_pose)")
       ->excludes(initial);
+  process.protectInput(options.map_path);
   return process.run(argc, argv, [&](const hmcl::ModuleContext& ctx) {
+    options.overrides = process.overrides();
     return std::make_unique<LocalizeModule>(ctx, options);
   });
 }

@@ -25,6 +25,7 @@ class OdometryModule : public hmcl::Module {
   explicit OdometryModule(const hmcl::ModuleContext& ctx)
       : bus_(ctx.bus),
         out_channel_(ctx.channels.odometry),
+        joint_state_channel_(ctx.channels.joint_state),
         robot_(RobotConfig::fromConfig(ctx.config)),
         model_(robot_.loadModel()),
         odometry_(model_, robot_, OdometryConfig::fromConfig(ctx.config)) {
@@ -50,6 +51,18 @@ class OdometryModule : public hmcl::Module {
            std::to_string(c.unknown_joints) + " unknown joints, " + std::to_string(c.missing_joints) +
            " missing joints, " + std::to_string(c.non_finite) + " NaN/inf, " + std::to_string(c.time_backwards) +
            " time backwards; " + std::to_string(bad_imu_.count()) + " bad IMU";
+  }
+
+  std::vector<Problem> runProblems(const std::string& source) const override {
+    if (published_ > 0) return {};
+    const auto& in = bus_.receivedCounts();
+    if (!in.count(joint_state_channel_))
+      return {{true, "no " + joint_state_channel_ + " in " + source +
+                         " — the odometry needs the joint encoders (joint_state_t); give a sensor log such as "
+                         "hmcl-sim's (hmcl-sim --world ... --path ... --out sensors.lcmlog)"}};
+    return {{true, "0 odometry from " + std::to_string(in.at(joint_state_channel_)) + " " + joint_state_channel_ +
+                       " messages: every one was skipped (see the counts above; do the joint names match the robot's "
+                       "URDF?)"}};
   }
 
  private:
@@ -90,7 +103,7 @@ class OdometryModule : public hmcl::Module {
   }
 
   hmcl::Bus& bus_;
-  std::string out_channel_;
+  std::string out_channel_, joint_state_channel_;
   RobotConfig robot_;
   RobotModel model_;
   WalkingOdometry odometry_;

@@ -2,6 +2,10 @@
 // maps (OctoMap, point cloud) the localizer gets.
 #include "hmcl/core/channels.hpp"
 #include "hmcl/core/config.hpp"
+#include "hmcl/core/config_overrides.hpp"
+#include "hmcl/core/data_paths.hpp"
+#include "hmcl/core/exit_codes.hpp"
+#include "hmcl/core/output_file.hpp"
 #include "hmcl/core/diagnostics.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/sim/footsteps.hpp"
@@ -19,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 namespace {
 
@@ -88,7 +93,8 @@ void writeRender(const std::string& prefix, const hmcl::sim::World& world, const
 int main(int argc, char** argv) {
   CLI::App app{"hmcl-sim: simulate a walking humanoid in a 3D world; writes an LCM log with sensors and ground truth"};
   std::string world_path, path_path, out, map_out, cloud_out;
-  std::string config_path = std::string(HMCL_SOURCE_DIR) + "/config/sim/default.yaml";
+  std::string config_path;
+  std::vector<std::string> sets;
   uint64_t seed = 0;
   int runs = 1;
   double map_resolution = 0.0;
@@ -101,24 +107,42 @@ int main(int argc, char** argv) {
   app.add_option("--map-out", map_out, "write the world's OctoMap (.bt) built from surface samples");
   app.add_option("--cloud-out", cloud_out, "write a point cloud (.pcd) sampled on the world's surfaces");
   app.add_option("--map-resolution", map_resolution, "OctoMap resolution [m] (default: sim.map.resolution)");
-  app.add_option("--config", config_path, "simulation config: robot, noise, gait defaults")->capture_default_str();
+  app.add_option("--config", config_path, "simulation config: robot, noise, gait defaults (default: config/sim/default.yaml of the installed data)")
+      ->check(CLI::ExistingFile);
+  hmcl::addSetOption(app, sets);
   app.add_option("--runs", runs,
                  "N runs with seeds seed..seed+N-1, written as <out>_00 ... (random paths differ per seed)")
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", quiet, "no progress bar");
   app.add_option("--render", render,
                  "write PREFIX.gp + data: a top view of the world (and the walked path); run gnuplot on it");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? hmcl::kExitOk : hmcl::kExitUsage;
+  }
 
   try {
+    if (config_path.empty()) config_path = hmcl::dataFile("config/sim/default.yaml");
     if (out.empty() && map_out.empty() && cloud_out.empty() && render.empty()) {
       throw CLI::ValidationError("give --out, --map-out, --cloud-out or --render");
     }
     if (!out.empty() && path_path.empty()) throw CLI::ValidationError("--out needs --path");
-    const hmcl::Config config = hmcl::Config::load(config_path);
+    std::vector<hmcl::ConfigOverride> overrides;
+    try {
+      overrides = hmcl::parseOverrides(sets);
+      hmcl::requireNoConflicts(app, overrides, {{"--map-resolution", "sim.map.resolution"}});
+    } catch (const std::exception& e) {
+      std::cerr << "hmcl-sim: error: " << e.what() << "\n";
+      return hmcl::kExitUsage;
+    }
+    const hmcl::Config config = hmcl::loadConfig(config_path, overrides);
     const hmcl::sim::SimParams params = hmcl::sim::SimParams::fromConfig(config);
     const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
     config.requireAllKeysUsed();
+    const std::vector<std::string> inputs{world_path, path_path, config_path, params.robot_config_path};
+    for (const std::string& output : {out, map_out, cloud_out, out.empty() ? "" : hmcl::sim::manifestPathFor(out)})
+      hmcl::refuseOutputOverInputs(output, inputs);
     const hmcl::Config world_config = hmcl::Config::load(world_path);
     const auto world = hmcl::sim::loadWorld(world_config);
     std::cerr << "world: " << world->name() << " (" << world->description() << ")\n";
@@ -126,11 +150,15 @@ int main(int argc, char** argv) {
     if (!map_out.empty()) {
       const double resolution = map_resolution > 0 ? map_resolution : params.map_resolution;
       const auto tree = hmcl::sim::buildOctoMap(*world, resolution);
-      hmcl::sim::writeOctoMap(*tree, map_out);
+      hmcl::OutputFile file(map_out);
+      hmcl::sim::writeOctoMap(*tree, file.tempPath());
+      file.commit();
       std::cerr << "map: " << map_out << " (" << tree->getNumLeafNodes() << " leaves at " << resolution << " m)\n";
     }
     if (!cloud_out.empty()) {
-      const size_t n = hmcl::sim::writeSurfaceCloud(*world, params.cloud_spacing, cloud_out);
+      hmcl::OutputFile file(cloud_out);
+      const size_t n = hmcl::sim::writeSurfaceCloud(*world, params.cloud_spacing, file.tempPath());
+      file.commit();
       std::cerr << "cloud: " << cloud_out << " (" << n << " points, " << params.cloud_spacing << " m spacing)\n";
     }
     if (out.empty()) {
@@ -151,8 +179,9 @@ int main(int argc, char** argv) {
       hmcl::sim::FootstepPlan plan = hmcl::sim::planFootsteps(path_config, params.gait, *world, run_seed);
       const std::string path_name = plan.name;
       hmcl::sim::Simulation simulation(*world, model, robot, std::move(plan), params, run_seed);
-      hmcl::sim::SimLogWriter writer(log_path, channels);
-      TrackingSink sink(writer);
+      hmcl::OutputFile log_file(log_path);
+      auto writer = std::make_unique<hmcl::sim::SimLogWriter>(log_file.tempPath(), channels);
+      TrackingSink sink(*writer);
       hmcl::sim::SimSummary summary;
       {
         hmcl::Progress progress("hmcl-sim " + log_path, 1.0);
@@ -161,6 +190,9 @@ int main(int argc, char** argv) {
         });
         progress.finish();
       }
+      const auto channel_counts = writer->counts();
+      writer.reset();  // closes the log before it takes its name
+      log_file.commit();
       hmcl::sim::RunRecord record;
       record.log_path = log_path;
       record.world_file = world_path;
@@ -171,14 +203,16 @@ int main(int argc, char** argv) {
       record.sim_config_file = config_path;
       record.seed = run_seed;
       record.summary = summary;
-      record.channel_counts = writer.counts();
+      record.channel_counts = channel_counts;
       record.frames = {{channels.ground_truth, robot.torso_link},
                        {channels.scan, robot.laser_frame},
                        {channels.depth_points, robot.depth_frame},
                        {channels.imu, robot.imu_frame}};
       record.map_path = map_out;
       record.cloud_path = cloud_out;
-      hmcl::sim::writeManifest(hmcl::sim::manifestPathFor(log_path), record, params);
+      hmcl::OutputFile manifest(hmcl::sim::manifestPathFor(log_path));
+      hmcl::sim::writeManifest(manifest.tempPath(), record, params);
+      manifest.commit();
       if (!render.empty()) {
         writeRender(runs == 1 ? render : runLogPath(render, run, runs), *world, sink.track,
                     simulation.walker().touchdowns(),
@@ -186,7 +220,7 @@ int main(int argc, char** argv) {
       }
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       std::fprintf(stderr,
-                   "hmcl-sim: %s: %s, seed %llu, %d steps, %.2f m planned, %.1f s simulated in %.2f s (%lld scans, "
+                   "hmcl-sim: %s: %s, seed %llu, %d steps, %.2f m planned, %.1f s simulated in %.1f s (%lld scans, "
                    "%lld depth frames)\n",
                    log_path.c_str(), path_name.c_str(), static_cast<unsigned long long>(run_seed), summary.steps,
                    summary.path_length, summary.duration_s, wall, static_cast<long long>(summary.scans),
@@ -194,7 +228,11 @@ int main(int argc, char** argv) {
     }
     return 0;
   } catch (const CLI::Error& e) {
-    return app.exit(e);
+    app.exit(e);
+    return hmcl::kExitUsage;
+  } catch (const hmcl::RefusedOutputError& e) {
+    std::cerr << "hmcl-sim: error: " << e.what() << "\n";
+    return hmcl::kExitRefused;
   } catch (const std::exception& e) {
     std::cerr << "hmcl-sim: error: " << e.what() << "\n";
     return 1;

@@ -2,9 +2,14 @@ add_library(hmcl_core
   src/bus.cpp
   src/channels.cpp
   src/config.cpp
+  src/config_overrides.cpp
+  src/data_paths.cpp
+  src/log_sniff.cpp
+  src/output_file.cpp
   src/diagnostics.cpp
   src/gaps.cpp
   src/lcm_log.cpp
+  src/lcm_url.cpp
   src/process.cpp)
 add_library(hmcl::core ALIAS hmcl_core)
 target_include_directories(hmcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

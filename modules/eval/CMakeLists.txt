@@ -1,6 +1,7 @@
 add_library(hmcl_eval
   src/trajectory.cpp
   src/evaluation.cpp
+  src/odometry_drift.cpp
   src/report.cpp
   src/plots.cpp)
 add_library(hmcl::eval ALIAS hmcl_eval)

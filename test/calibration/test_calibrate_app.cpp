@@ -191,12 +191,12 @@ TEST_F(CalibrateApp, LogsWithoutGroundTruthOrOdometryAreClearErrors) {
     for (const auto& m : truth) only_truth.write("GROUND_TRUTH", m.utime, m);
   }
   const auto no_truth = calibrate("--log " + log("only_odometry") + " --out " + (dir / "x.yaml").string(), "no_truth");
-  EXPECT_EQ(no_truth.exit_code, 1);
+  EXPECT_EQ(no_truth.exit_code, 3);  // hmcl::kExitUnusableInput
   EXPECT_NE(no_truth.output.find("only_odometry.lcmlog: no GROUND_TRUTH (pose_t) messages"), std::string::npos)
       << no_truth.output;
   const auto no_odometry =
       calibrate("--log " + log("only_truth") + " --out " + (dir / "x.yaml").string(), "no_odometry");
-  EXPECT_EQ(no_odometry.exit_code, 1);
+  EXPECT_EQ(no_odometry.exit_code, 3);
   EXPECT_NE(no_odometry.output.find("only_truth.lcmlog: no ODOMETRY (odometry_t) and no JOINT_STATE"),
             std::string::npos)
       << no_odometry.output;

@@ -178,7 +178,15 @@ TEST(DriftCalibration, NoiseFreeDataGiveTheExactMatrixAndNoNaN) {
   const CalibrationResult r = calibrate(increments, FitParams{});
   EXPECT_LT((r.drift_matrix - kTrueM).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_TRUE(r.noise_matrix.allFinite());
-  EXPECT_LT(r.noise_matrix.maxCoeff(), 1e-3);
+  // No noise in the data: the off-diagonal entries fit to ~0, the diagonal is raised to the
+  // documented floor with a warning per axis (a filter with no noise on an axis collapses there).
+  Eigen::Matrix3d off_diagonal = r.noise_matrix;
+  off_diagonal.diagonal().setZero();
+  EXPECT_LT(off_diagonal.maxCoeff(), 1e-3);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(r.noise_matrix(k, k), kMinNoiseDiagonal) << k;
+  int floor_warnings = 0;
+  for (const auto& w : r.warnings) floor_warnings += w.find("raised to the floor 0.005") != std::string::npos;
+  EXPECT_EQ(floor_warnings, 3);
   EXPECT_TRUE(std::isfinite(r.z_noise_per_m) && std::isfinite(r.roll_noise_per_m) &&
               std::isfinite(r.pitch_noise_per_m));
   EXPECT_EQ(r.increments, 500);

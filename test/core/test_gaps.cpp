@@ -34,11 +34,45 @@ TEST(GapCounter, CountsHolesAndTheMessagesTheyStandFor) {
   EXPECT_EQ(counter.outOfOrder(), 0);
 }
 
-TEST(GapCounter, AddReturnsTheMessagesMissingJustBefore) {
+TEST(GapCounter, AddReportsAHoleOnceTheNextMessageConfirmsIt) {
   hmcl::GapCounter counter;
   for (int i = 0; i < 10; ++i) EXPECT_EQ(counter.add(i * 10'000), 0);
-  EXPECT_EQ(counter.add(13 * 10'000), 3);
-  EXPECT_EQ(counter.add(14 * 10'000), 0);
+  EXPECT_EQ(counter.add(13 * 10'000), 0);  // a hole, or a new rate: the next message tells
+  EXPECT_EQ(counter.add(14 * 10'000), 3);
+  EXPECT_EQ(counter.confirmedHoleUtime(), 13 * 10'000);
+  EXPECT_EQ(counter.add(15 * 10'000), 0);
+}
+
+TEST(GapCounter, ARateChangeIsNoLoss) {
+  hmcl::GapCounter counter;
+  int64_t t = 0;
+  for (int i = 0; i < 50; ++i) counter.add(t += 10'000);  // 100 Hz
+  for (int i = 0; i < 50; ++i) counter.add(t += 20'000);  // then 50 Hz
+  for (int i = 0; i < 50; ++i) counter.add(t += 5'000);   // then 200 Hz
+  for (int i = 0; i < 50; ++i) counter.add(t += 30'000);  // then 33 Hz
+  EXPECT_EQ(counter.gaps(), 0);
+  EXPECT_EQ(counter.missing(), 0);
+  // And the new rate is learnt: a hole in it counts again.
+  counter.add(t += 60'000);
+  counter.add(t += 30'000);
+  EXPECT_EQ(counter.missing(), 1);
+}
+
+TEST(GapCounter, AnEventDrivenChannelIsNoLoss) {
+  // Irregular intervals (a scanner that logs on motion: 0.55 to 4 times the usual interval) and a
+  // long pause: timing, not loss.
+  std::mt19937 rng(3);
+  std::discrete_distribution<int> kind({70, 20, 7, 3});
+  const double factor[] = {1.0, 0.55, 2.0, 3.9};
+  hmcl::GapCounter counter;
+  int64_t t = 0;
+  for (int i = 0; i < 500; ++i) {
+    counter.add(t += static_cast<int64_t>(240'000 * factor[kind(rng)]));
+    if (i == 250) t += 30'000'000;  // stopped for 30 s
+  }
+  EXPECT_EQ(counter.missing(), 0);
+  EXPECT_EQ(counter.gaps(), 0);
+  EXPECT_EQ(counter.pauses(), 1);
 }
 
 TEST(GapCounter, ToleratesJitterAndEstimatesRandomLoss) {

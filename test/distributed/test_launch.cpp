@@ -222,7 +222,7 @@ TEST_F(LaunchTest, RestartsACrashingModuleWithGrowingBackoffAndPrefixesItsOutput
   EXPECT_THAT(out, HasSubstr("[flaky] attempt 1\n"));
   EXPECT_THAT(out, HasSubstr("[flaky] attempt 4\n"));
   EXPECT_THAT(err, HasSubstr("[flaky] oops 3\n"));
-  EXPECT_THAT(err, HasSubstr("flaky crashed (exit code 1) after"));
+  EXPECT_THAT(err, HasSubstr("flaky failed (exit code 1) after"));
   EXPECT_THAT(err, HasSubstr("restart 1 in 0.1 s"));
   EXPECT_THAT(err, HasSubstr("restart 2 in 0.2 s"));
   EXPECT_THAT(err, HasSubstr("restart 3 in 0.2 s"));  // 0.4 s capped at 0.25 s, printed %.1f

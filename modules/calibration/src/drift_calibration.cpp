@@ -297,7 +297,7 @@ Identifiability checkIdentifiability(const std::vector<Increment>& increments, c
   }
   const double threshold[3] = {params.min_translation, params.min_translation, params.min_rotation};
   const char* unit[3] = {"m", "m", "rad"};
-  const char* motion[3] = {"forward/backward travel", "sideways travel", "turning"};
+  const char* motion[3] = {"travel along the torso's x axis", "travel along the torso's y axis", "turning"};
   for (int c = 0; c < 3; ++c) {
     if (id.coherent_motion[c] >= threshold[c] && id.coherent_motion[c] > 0) continue;
     id.column_identifiable[c] = false;
@@ -427,6 +427,18 @@ CalibrationResult calibrate(const std::vector<Increment>& all_increments, const 
   result.robust_downweighted = fit.downweighted;
   result.noise_matrix = noise.a;
   result.noise_outliers = noise.outliers;
+  // An axis the increments barely excite fits to ~0 noise, and a filter with no noise on an axis
+  // collapses its particles there: floor the diagonal (docs/calibration.md).
+  const char* axis[3] = {"x", "y", "yaw"};
+  for (int k = 0; k < 3; ++k) {
+    if (result.noise_matrix(k, k) >= kMinNoiseDiagonal) continue;
+    std::ostringstream s;
+    s << "noise_matrix[" << k << "][" << k << "] (" << axis[k] << " noise per unit of " << axis[k] << " motion) fitted to "
+      << result.noise_matrix(k, k) << ": too little " << axis[k] << " motion to estimate it; raised to the floor "
+      << kMinNoiseDiagonal;
+    result.warnings.push_back(s.str());
+    result.noise_matrix(k, k) = kMinNoiseDiagonal;
+  }
 
   std::vector<double> dz, droll, dpitch, distance;
   for (const auto& inc : increments) {

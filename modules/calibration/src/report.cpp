@@ -170,6 +170,7 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
 
   // report.yaml
   YAML::Emitter y;
+  y.SetDoublePrecision(7);
   y << YAML::BeginMap;
   y << YAML::Key << "increments" << YAML::Value << r.increments;
   y << YAML::Key << "segmentation" << YAML::Value << modeName(report.segmentation.mode);
@@ -264,11 +265,12 @@ std::vector<std::string> writeReport(const std::string& dir, const CalibrationRe
      << r.robust_downweighted << " increments beyond the " << lossName(report.fit.loss) << " scale ("
      << report.fit.loss_scale << " sigma).\n\n";
   md << "## Drift per metre, before -> after\n\n"
-     << "Drift: end-pose error over the distance walked (x forward, y left in the true end frame). RMS: over every "
-        "1 m sub-trajectory, its relative error per metre.\n\n";
+     << "Drift: end-pose error over the distance walked (x, y: the axes of the torso frame at the true end pose). "
+        "RMS: over every 1 m sub-trajectory, its relative error per metre. In-sample rows are logs the fit used "
+        "(optimistic); held-out rows are logs it never saw (--holdout; the honest figure).\n\n";
   md << kMetricsHeader;
   for (const auto& run : report.runs) {
-    const std::string label = safeName(run.run.name) + (run.held_out ? " (held out)" : "");
+    const std::string label = safeName(run.run.name) + (run.held_out ? " (held out)" : " (in-sample)");
     md << metricsRow(label + " before", run.before) << metricsRow(label + " after", run.after);
   }
   if (!held_before.empty())

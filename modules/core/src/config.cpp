@@ -33,6 +33,10 @@ std::string lineOf(const YAML::Node& node) {
 
 constexpr int kMaxIncludeDepth = 8;
 
+// The layer of command-line `--set` values (config_overrides.hpp): no line numbers, and never
+// "the main file" of a config.
+bool fromCommandLine(const std::string& file) { return file == "--set"; }
+
 }  // namespace
 
 template <> const char* configTypeName<double>() { return "a number"; }
@@ -66,7 +70,10 @@ void Config::addLayer(YAML::Node root, const std::string& file, int depth, Share
   for (const auto& p : paths) {
     const fs::path resolved = fs::path(p).is_absolute() ? fs::path(p) : base / p;
     if (depth >= kMaxIncludeDepth) throw ConfigError(file + ": includes nested too deeply (cycle?) at '" + p + "'");
-    loadLayers(resolved.lexically_normal().string(), depth + 1, shared);
+    const std::string included = resolved.lexically_normal().string();
+    if (!fs::exists(included))  // name the including file: that is where the wrong path is written
+      throw ConfigError(file + lineOf(includes) + ": include '" + p + "': no such file " + included);
+    loadLayers(included, depth + 1, shared);
   }
 }
 
@@ -102,7 +109,11 @@ Config Config::fromString(const std::string& yaml_text, const std::string& origi
 }
 
 std::string Config::fullKey(const std::string& key) const { return prefix_ + key; }
-const std::string& Config::file() const { return shared_->layers.front().file; }
+const std::string& Config::file() const {
+  for (const Layer& layer : shared_->layers)
+    if (!fromCommandLine(layer.file)) return layer.file;
+  return shared_->layers.front().file;
+}
 
 Config::Found Config::find(const std::string& key) const {
   const auto parts = splitKey(fullKey(key));
@@ -133,7 +144,8 @@ Config::Found Config::require(const std::string& key) const {
 }
 
 std::string Config::where(const Found& found, const std::string& key) const {
-  return found.layer->file + lineOf(found.node) + ": key '" + fullKey(key) + "'";
+  return found.layer->file + (fromCommandLine(found.layer->file) ? "" : lineOf(found.node)) + ": key '" +
+         fullKey(key) + "'";
 }
 
 bool Config::has(const std::string& key) const { return find(key).layer != nullptr; }
@@ -299,7 +311,7 @@ std::vector<std::string> Config::unknownKeys() const {
             walk(kv.second, key, file);
             continue;
           }
-          if (reported.insert(key).second) unknown.push_back(file + lineOf(kv.first) + ": " + key);
+          if (reported.insert(key).second) unknown.push_back(file + (fromCommandLine(file) ? "" : lineOf(kv.first)) + ": " + key);
         }
       };
   for (const Layer& layer : shared_->layers) walk(layer.root, "", layer.file);

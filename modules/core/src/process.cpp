@@ -1,7 +1,11 @@
 #include "hmcl/core/process.hpp"
 
 #include "hmcl/core/diagnostics.hpp"
+#include "hmcl/core/exit_codes.hpp"
 #include "hmcl/core/lcm_log.hpp"
+#include "hmcl/core/lcm_url.hpp"
+#include "hmcl/core/log_sniff.hpp"
+#include "hmcl/core/output_file.hpp"
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -10,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <thread>
 
 namespace hmcl {
 namespace {
@@ -25,6 +30,36 @@ struct LcmForwarder {
   }
 };
 
+// Live mode: counts what arrives while the module is still being built (map loading can take
+// seconds), so the summary can say how much a replay started too early lost.
+struct EarlyCounter {
+  std::map<std::string, int64_t>* counts;
+  void onMessage(const lcm::ReceiveBuffer*, const std::string& channel) { ++(*counts)[channel]; }
+};
+
+// Handles LCM on a thread while the module is built; stops (and unsubscribes) when destroyed.
+class EarlyListener {
+ public:
+  EarlyListener(lcm::LCM& lcm, std::map<std::string, int64_t>& counts) : lcm_(lcm), counter_{&counts} {
+    subscription_ = lcm_.subscribe(".*", &EarlyCounter::onMessage, &counter_);
+    thread_ = std::thread([this] {
+      while (!stop_) lcm_.handleTimeout(20);
+    });
+  }
+  ~EarlyListener() {
+    stop_ = true;
+    thread_.join();
+    lcm_.unsubscribe(subscription_);
+  }
+
+ private:
+  lcm::LCM& lcm_;
+  EarlyCounter counter_;
+  lcm::Subscription* subscription_ = nullptr;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -34,6 +69,7 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 ModuleProcess::ModuleProcess(std::string name, std::string description)
     : name_(std::move(name)), cli_(std::move(description), name_) {
   cli_.add_option("--config", config_path_, "YAML configuration file")->required()->check(CLI::ExistingFile);
+  addSetOption(cli_, set_assignments_);
   cli_.add_option("--lcm-url", lcm_url_, "LCM URL for live mode (default: $LCM_DEFAULT_URL or LCM's default)");
   auto* log_in = cli_.add_option("--log", log_in_, "batch mode: read this LCM log instead of live traffic")
                      ->check(CLI::ExistingFile);
@@ -46,25 +82,58 @@ int ModuleProcess::run(int argc, char** argv, const Factory& factory) {
   try {
     cli_.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli_.exit(e);
+    return cli_.exit(e) == 0 ? kExitOk : kExitUsage;
   }
   try {
-    const Config config = Config::load(config_path_);
+    overrides_ = parseOverrides(set_assignments_);
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
+    return kExitUsage;
+  }
+  try {
+    const Config config = loadConfig(config_path_, overrides_);
     const Channels channels = Channels::fromConfig(config);
+    if (batchMode()) {
+      std::vector<std::string> inputs{log_in_, config_path_};
+      for (const std::string* p : extra_inputs_) inputs.push_back(*p);
+      refuseOutputOverInputs(log_out_, inputs);
+      requireLcmLog(log_in_);
+    }
     Bus bus;
     ModuleContext context{config, channels, bus};
-    std::unique_ptr<Module> module = factory(context);
+    if (batchMode()) {
+      std::unique_ptr<Module> module = factory(context);
+      config.requireAllKeysUsed();
+      return runBatch(bus, *module);
+    }
+    lcm_url_ = lcmUrlWithReceiveBuffer(lcm_url_);
+    lcm::LCM lcm(lcm_url_);
+    if (!lcm.good()) throw std::runtime_error("cannot open LCM (url '" + lcm_url_ + "')");
+    std::unique_ptr<Module> module;
+    {
+      // A log provider waits for its reader; only network traffic can pass by while we build.
+      std::unique_ptr<EarlyListener> early;
+      if (lcm_url_.rfind("file://", 0) != 0) early = std::make_unique<EarlyListener>(lcm, before_ready_);
+      module = factory(context);
+    }
     config.requireAllKeysUsed();
-    return batchMode() ? runBatch(bus, *module) : runLive(bus, *module);
+    return runLive(bus, *module, lcm);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
+    return kExitUsage;
+  } catch (const UnusableInputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
+    return kExitUnusableInput;
+  } catch (const RefusedOutputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
+    return kExitRefused;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-    return 1;
+    return kExitError;
   }
 }
 
-int ModuleProcess::runLive(Bus& bus, Module& module) {
-  lcm::LCM lcm(lcm_url_);
-  if (!lcm.good()) throw std::runtime_error("cannot open LCM (url '" + lcm_url_ + "')");
+int ModuleProcess::runLive(Bus& bus, Module& module, lcm::LCM& lcm) {
   bus.setSink([&lcm](const std::string& channel, const void* data, int size) {
     lcm.publish(channel, data, static_cast<unsigned>(size));
   });
@@ -72,7 +141,9 @@ int ModuleProcess::runLive(Bus& bus, Module& module) {
   for (const auto& channel : bus.subscribedChannels()) lcm.subscribe(channel, &LcmForwarder::onMessage, &forwarder);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  std::fprintf(stderr, "%s: live on %s\n", name_.c_str(), lcm_url_.empty() ? "LCM's default URL" : lcm_url_.c_str());
+  // Scripts wait for this line before they start a player (scripts/demo.sh).
+  std::fprintf(stderr, "%s: live on %s (ready: %zu channels subscribed)\n", name_.c_str(), lcm_url_.c_str(),
+               bus.subscribedChannels().size());
   const auto start = std::chrono::steady_clock::now();
   g_stop = false;
   // LCM's file:// provider (a log played as live traffic) reports the end of the log as an error.
@@ -84,33 +155,55 @@ int ModuleProcess::runLive(Bus& bus, Module& module) {
   }
   module.finish();
   std::fprintf(stderr, "%s\n", summaryLine(bus, module, secondsSince(start), -1).c_str());
-  return 0;
+  for (const auto& problem : module.runProblems(lcm_url_))
+    std::fprintf(stderr, "%s: warning: %s\n", name_.c_str(), problem.message.c_str());
+  return kExitOk;
 }
 
 int ModuleProcess::runBatch(Bus& bus, Module& module) {
   LogReader reader(log_in_);
-  LogWriter writer(log_out_);
-  int64_t now_us = 0;
-  bus.setSink([&](const std::string& channel, const void* data, int size) {
-    writer.writeRaw(channel, now_us, data, size);
-  });
-  Progress progress(name_ + " " + log_in_, static_cast<double>(reader.size()));
-  const auto start = std::chrono::steady_clock::now();
-  int64_t first_us = -1, events = 0;
-  while (const lcm::LogEvent* event = reader.next()) {
-    ++events;
-    now_us = event->timestamp;
-    if (first_us < 0) first_us = now_us;
-    writer.writeRaw(event->channel, event->timestamp, event->data, static_cast<int>(event->datalen));
-    bus.dispatch(event->channel, event->data, static_cast<int>(event->datalen));
-    if ((events & 255) == 0) progress.update(static_cast<double>(reader.position()));
+  OutputFile out_file(log_out_);
+  int64_t now_us = 0, first_us = -1, events = 0;
+  {
+    LogWriter writer(out_file.tempPath());
+    bus.setSink([&](const std::string& channel, const void* data, int size) {
+      writer.writeRaw(channel, now_us, data, size);
+    });
+    Progress progress(name_ + " " + log_in_, static_cast<double>(reader.size()));
+    const auto start = std::chrono::steady_clock::now();
+    g_stop = false;
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    while (const lcm::LogEvent* event = reader.next()) {
+      if (g_stop) {
+        std::fprintf(stderr, "\n%s: interrupted; %s left as it was\n", name_.c_str(), log_out_.c_str());
+        return kExitInterrupted;  // out_file's temporary is removed, the old OUT stays
+      }
+      ++events;
+      now_us = event->timestamp;
+      if (first_us < 0) first_us = now_us;
+      writer.writeRaw(event->channel, event->timestamp, event->data, static_cast<int>(event->datalen));
+      bus.dispatch(event->channel, event->data, static_cast<int>(event->datalen));
+      if ((events & 255) == 0) progress.update(static_cast<double>(reader.position()));
+    }
+    module.finish();
+    progress.finish();
+    const double log_s = first_us < 0 ? 0.0 : static_cast<double>(now_us - first_us) * 1e-6;
+    std::fprintf(stderr, "%s: %lld events read; %s\n", name_.c_str(), static_cast<long long>(events),
+                 summaryLine(bus, module, secondsSince(start), log_s).c_str());
+    bus.setSink(nullptr);
   }
-  module.finish();
-  progress.finish();
-  const double log_s = first_us < 0 ? 0.0 : static_cast<double>(now_us - first_us) * 1e-6;
-  std::fprintf(stderr, "%s: %lld events read; %s\n", name_.c_str(), static_cast<long long>(events),
-               summaryLine(bus, module, secondsSince(start), log_s).c_str());
-  return 0;
+  bool failed = false;
+  for (const auto& problem : module.runProblems(log_in_)) {
+    std::fprintf(stderr, "%s: %s: %s\n", name_.c_str(), problem.error ? "error" : "warning", problem.message.c_str());
+    failed = failed || problem.error;
+  }
+  if (failed) {
+    std::fprintf(stderr, "%s: %s not written\n", name_.c_str(), log_out_.c_str());
+    return kExitUnusableInput;
+  }
+  out_file.commit();
+  return kExitOk;
 }
 
 std::string ModuleProcess::summaryLine(const Bus& bus, const Module& module, double wall_s, double log_s) const {
@@ -124,6 +217,8 @@ std::string ModuleProcess::summaryLine(const Bus& bus, const Module& module, dou
   std::string line = "in: " + formatCounts(bus.receivedCounts()) + "; out: " + formatCounts(bus.publishedCounts()) +
                      "; " + std::to_string(bus.decodeErrors()) + " undecodable; " + timing +
                      "; gaps: " + formatGaps(bus.gapCounters());
+  if (!before_ready_.empty())
+    line += "; before ready (arrived while starting, not used): " + formatCounts(before_ready_);
   const std::string extra = module.summary();
   if (!extra.empty()) line += "; " + extra;
   return line;

@@ -257,6 +257,8 @@ void Supervisor::onExit(Child& child, int status) {
     return;
   }
   const bool crashed = !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  // A signal is a crash; a non-zero exit code is the program reporting a failure.
+  const char* verb = !crashed ? "ended" : WIFSIGNALED(status) ? "crashed" : "failed";
   const RestartPolicy policy = child.spec.restart;
   const bool restart = policy == RestartPolicy::kAlways || (policy == RestartPolicy::kOnFailure && crashed);
   const RestartSettings& settings = plan_.restart;
@@ -268,12 +270,12 @@ void Supervisor::onExit(Child& child, int status) {
     ++child.restarts;
     child.next_start = now() + delay;
     std::fprintf(err_, "hmcl-launch: %s %s (%s) after %.1f s; restart %d in %.1f s\n", child.spec.name.c_str(),
-                 crashed ? "crashed" : "ended", how.c_str(), run_s, child.restarts, delay);
+                 verb, how.c_str(), run_s, child.restarts, delay);
   } else {
     child.done = true;
     if (crashed) failed_ = true;
     std::fprintf(err_, "hmcl-launch: %s %s (%s) after %.1f s%s\n", child.spec.name.c_str(),
-                 crashed ? "crashed" : "ended", how.c_str(), run_s,
+                 verb, how.c_str(), run_s,
                  restart ? ("; not restarted: " + std::to_string(child.restarts) + " restarts used").c_str() : "");
     if (child.spec.stops_all && stop_all_at_ < 0) {
       stop_all_at_ = now() + plan_.stop_all_delay_s;

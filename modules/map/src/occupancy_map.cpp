@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 
 namespace hmcl::map {
@@ -44,13 +45,30 @@ std::shared_ptr<octomap::OcTree> readOcTree(const std::string& path, const std::
     throw MapError(path + ": not an OctoMap (.ot) file (bad header '" + first_line.substr(0, 40) + "')");
   }
   file.close();
+  // liboctomap chats on std::cerr ("Reading binary octree type OcTree"); keep it for errors only.
+  std::ostringstream octomap_says;
+  struct CerrTo {
+    std::streambuf* old;
+    explicit CerrTo(std::ostream& to) : old(std::cerr.rdbuf(to.rdbuf())) {}
+    ~CerrTo() { std::cerr.rdbuf(old); }
+  };
+  const auto said = [&] { return octomap_says.str().empty() ? "" : " (liboctomap: " + octomap_says.str() + ")"; };
   if (ext == ".bt") {
     auto tree = std::make_shared<octomap::OcTree>(0.1);
-    if (!tree->readBinary(path)) throw MapError(path + ": corrupt OctoMap binary file (liboctomap could not read it)");
+    bool ok;
+    {
+      CerrTo quiet(octomap_says);
+      ok = tree->readBinary(path);
+    }
+    if (!ok) throw MapError(path + ": corrupt OctoMap binary file (liboctomap could not read it)" + said());
     return tree;
   }
-  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(path));
-  if (!abstract) throw MapError(path + ": corrupt OctoMap file (liboctomap could not read it)");
+  std::unique_ptr<octomap::AbstractOcTree> abstract;
+  {
+    CerrTo quiet(octomap_says);
+    abstract.reset(octomap::AbstractOcTree::read(path));
+  }
+  if (!abstract) throw MapError(path + ": corrupt OctoMap file (liboctomap could not read it)" + said());
   auto* tree = dynamic_cast<octomap::OcTree*>(abstract.get());
   if (!tree) throw MapError(path + ": unsupported octree type '" + abstract->getTreeType() + "' (need OcTree)");
   abstract.release();

@@ -72,7 +72,7 @@ struct CalibrationResult {
   Eigen::Matrix<bool, 3, 3> estimated = Eigen::Matrix<bool, 3, 3>::Constant(false);  // entries Ceres fitted
   DriftForm form = DriftForm::Full;
   Identifiability identifiability;
-  Eigen::Matrix3d noise_matrix = Eigen::Matrix3d::Zero();  // A: σ = A |M u'|
+  Eigen::Matrix3d noise_matrix = Eigen::Matrix3d::Zero();  // A: σ = A |M u'|, diagonal >= kMinNoiseDiagonal
   double z_noise_per_m = 0, roll_noise_per_m = 0, pitch_noise_per_m = 0;
   int64_t increments = 0, noise_outliers = 0;
   int64_t robust_downweighted = 0;  // increments whose residual lies beyond the loss scale
@@ -83,6 +83,10 @@ struct CalibrationResult {
 
 // Throws std::invalid_argument for fewer than 10 increments.
 CalibrationResult calibrate(const std::vector<Increment>& increments, const FitParams& params);
+
+// The least noise per unit of motion calibrate() gives an axis (A's diagonal), with a warning:
+// a fit on few or one-sided increments (pure forward walking) otherwise returns ~0 there.
+constexpr double kMinNoiseDiagonal = 0.005;
 
 // Noise matrix A maximizing the Gaussian likelihood of the residuals e_k with σ_k = A |c_k| + floor
 // (c_k the calibrated increments); rows independent, entries >= 0. `inlier` selects samples.

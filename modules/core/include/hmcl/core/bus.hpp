@@ -47,7 +47,7 @@ class Bus {
       if constexpr (detail::HasUtime<Msg>::value) {
         if (gaps) {
           const int64_t missing = gaps->add(static_cast<int64_t>(msg.utime));
-          if (missing > 0) lossSeen(channel, missing, static_cast<int64_t>(msg.utime));
+          if (missing > 0) lossSeen(channel, missing, gaps->confirmedHoleUtime());
         }
       }
       handler(msg);
