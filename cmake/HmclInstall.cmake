@@ -51,12 +51,16 @@ endforeach()
 install(DIRECTORY "${CMAKE_BINARY_DIR}/msgs/cpp/hmcl" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY "${CMAKE_SOURCE_DIR}/config/" DESTINATION ${CMAKE_INSTALL_DATADIR}/hmcl/config)
 
-# The apps: every apps/hmcl-* target.
+# The apps: every apps/hmcl-* target; in the build tree also linked into BUILD/bin, so that
+# `export PATH="$PWD/build/bin:$PATH"` gives the installed command names.
+file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 file(GLOB app_dirs LIST_DIRECTORIES true "${CMAKE_SOURCE_DIR}/apps/hmcl-*")
 foreach(dir IN LISTS app_dirs)
   get_filename_component(app ${dir} NAME)
   if(TARGET ${app})
     install(TARGETS ${app} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    get_target_property(app_dir ${app} BINARY_DIR)  # where its executable is built (no output dir set)
+    file(CREATE_LINK "${app_dir}/${app}" "${CMAKE_BINARY_DIR}/bin/${app}" SYMBOLIC)
   endif()
 endforeach()
 

@@ -48,15 +48,7 @@ demo_targets=(hmcl-sim hmcl-odometry hmcl-localize hmcl-eval)
 echo "demo: [setup 3/3] build ${demo_targets[*]} (2 jobs; the tests and benchmarks are not needed here)"
 t2=$(date +%s)
 set +e
-cmake --build build -j"${HMCL_JOBS:-2}" --target "${demo_targets[@]}" 2>&1 | tee -a "$log" |
-  awk -v start="$t2" 'match($0, /^\[([0-9]+)\/([0-9]+)\]/) {
-      split(substr($0, 2, RLENGTH - 2), nm, "/"); n = nm[1]; total = nm[2]
-      tenth = int(10 * n / total)
-      if (n == 1 || tenth > last) {
-        last = tenth; s = systime() - start
-        printf "demo:   built %d of %d steps (%d min %02d s)\n", n, total, s / 60, s % 60; fflush()
-      }
-    }'
+cmake --build build -j"${HMCL_JOBS:-2}" --target "${demo_targets[@]}" 2>&1 | bash scripts/build_progress.sh "$log" "demo:  "
 status=${PIPESTATUS[0]}
 set -e
 [ "$status" -eq 0 ] || fail "build"

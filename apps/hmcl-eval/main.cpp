@@ -253,6 +253,7 @@ int run(const Options& opt) {
   info.command = opt.command;
   info.filter = filterStats(log.status);
   info.particle_messages = log.particles.size();
+  info.global_start = !log.status.empty() && log.status.front().mode == hmcl::localization_status_t::GLOBAL;
 
   hmcl::eval::writeErrorsCsv((dir / "errors.csv").string(), result);
   hmcl::eval::writeTum((dir / "estimate.tum").string(), estimate,
@@ -295,7 +296,10 @@ int run(const Options& opt) {
     for (size_t i : hmcl::eval::pickSnapshots(log.particles.size(), static_cast<size_t>(snapshots))) {
       hmcl::eval::ParticleSnapshot s = log.particles[i];
       s.truth = truth.interpolate(s.utime, params.max_gap_us);
-      s.estimate = nearest(estimate, s.utime);
+      // A cloud followed by another of the same utime was published before that update's
+      // correction (hmcl-localize --global: the initial spread): no estimate existed yet.
+      s.before_first_correction = i + 1 < log.particles.size() && log.particles[i + 1].utime == s.utime;
+      if (!s.before_first_correction) s.estimate = nearest(estimate, s.utime);
       plot.snapshots.push_back(std::move(s));
     }
     for (const std::string& png : hmcl::eval::writePlots(dir.string(), plot)) info.outputs.push_back(png);

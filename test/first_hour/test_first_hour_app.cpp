@@ -349,6 +349,65 @@ TEST_F(FirstHour, EveryAppTakesSetTypedAndCheckedLikeTheFile) {
   EXPECT_THAT(readFile(path("cal.yaml")), HasSubstr("diagonal form"));
 }
 
+// ---- 8. Ready, and what arrived too early -------------------------------------------------------
+
+pid_t spawnTo(const std::vector<std::string>& args, const std::string& output) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+bool waitForText(const fs::path& file, const std::string& text, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (readFile(file).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+TEST_F(FirstHour, ALiveModuleSaysWhenItIsReadyAndCountsWhatCameBefore) {
+  // A replay started before the localizer: what arrives while it loads its map is counted in the
+  // summary. LCM's TCP provider (its hub is lcm.jar's TCPService): tests never use multicast.
+  const std::string jar = "/usr/share/java/lcm.jar";
+  if (run("command -v lcm-logplayer && command -v java").rc != 0 || !fs::exists(jar))
+    GTEST_SKIP() << "needs lcm-logplayer, java and " << jar;
+  const int port = 20000 + (getpid() + 7) % 20000;
+  const std::string url = "tcpq://127.0.0.1:" + std::to_string(port);
+  const fs::path hub_out = dir_ / "hub.txt", player_out = dir_ / "player.txt", app_out = dir_ / "live.txt";
+  const pid_t hub = spawnTo({"java", "-cp", jar, "lcm.lcm.TCPService", std::to_string(port)}, hub_out.string());
+  ASSERT_GT(hub, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the hub has no ready line
+  const pid_t player = spawnTo({"lcm-logplayer", "--lcm-url=" + url, path("odo.lcmlog")}, player_out.string());
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const pid_t localizer = spawnTo({app("hmcl-localize"), "--config", kSource + "/config/localization/nao_laser.yaml",
+                                   "--map", path("office.bt"), "--initial-pose", startPose(), "--lcm-url", url},
+                                  app_out.string());
+  const bool ready = waitForText(app_out, "(ready: ", 60);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(localizer, SIGINT);
+  waitpid(localizer, nullptr, 0);
+  kill(player, SIGTERM);
+  waitpid(player, nullptr, 0);
+  kill(hub, SIGTERM);
+  waitpid(hub, nullptr, 0);
+  const std::string out = readFile(app_out);
+  ASSERT_TRUE(ready) << out << readFile(hub_out) << readFile(player_out);
+  EXPECT_THAT(out, HasSubstr("hmcl-localize: live on " + url + " (ready: 5 channels subscribed)"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("before ready \\(arrived while starting, not used\\): [^;]*IMU ([0-9]+)")))
+      << out;
+  EXPECT_GT(std::stoi(m[1].str()), 0) << out;
+}
+
 // ---- 11, 12, 13, 14: honest reports ------------------------------------------------------------------
 
 TEST_F(FirstHour, EvalScoresOdometryAloneAsDriftPerMetre) {
@@ -381,6 +440,41 @@ TEST_F(FirstHour, SummariesAreRoundedQuietMeansQuietAndAKnownStartIsSaidSo) {
   EXPECT_FALSE(std::regex_search(readFile(path("rep_k/summary.yaml")), std::regex("\\.[0-9]*0000000[1-9]")));
 }
 
+// The xrange widths of the particle panels in a report's gnuplot script.
+std::vector<double> panelWidths(const std::string& script) {
+  std::vector<double> widths;
+  const std::regex range("set xrange \\[([-0-9.]+):([-0-9.]+)\\]");
+  for (auto it = std::sregex_iterator(script.begin(), script.end(), range); it != std::sregex_iterator(); ++it)
+    widths.push_back(std::stod((*it)[2].str()) - std::stod((*it)[1].str()));
+  return widths;
+}
+
+TEST_F(FirstHour, TheParticlePlotZoomsOnTheCloudAndTellsAGlobalStartApart) {
+  if (run("command -v gnuplot").rc != 0) GTEST_SKIP() << "needs gnuplot";
+  // Tracking: the panels zoom on the cloud's 95 % ellipse (a few cm), with a scale bar.
+  const Cmd loc = run(localize("--initial-pose " + startPose() + " --log " + shortLog() + " --out " + path("t.lcmlog")));
+  ASSERT_EQ(loc.rc, 0) << loc.output;
+  const Cmd track = run(app("hmcl-eval") + " -q --log " + path("t.lcmlog") + " --report " + path("rep_track"));
+  ASSERT_EQ(track.rc, 0) << track.output;
+  const std::string tracking = readFile(path("rep_track/gnuplot/particles.gp"));
+  EXPECT_THAT(tracking, HasSubstr("title '95 % ellipse'"));
+  EXPECT_THAT(tracking, HasSubstr(" cm' at "));  // the scale bar's label
+  for (double w : panelWidths(tracking)) EXPECT_LT(w, 0.5) << tracking;
+
+  // Global: the first panel is the initial spread, drawn without the (later) estimate.
+  const Cmd global = run(localize("--global --log " + shortLog() + " --out " + path("global.lcmlog")));
+  ASSERT_EQ(global.rc, 0) << global.output;
+  const Cmd eval = run(app("hmcl-eval") + " -q --log " + path("global.lcmlog") + " --report " + path("rep_global"));
+  ASSERT_EQ(eval.rc, 0) << eval.output;
+  const std::string script = readFile(path("rep_global/gnuplot/particles.gp"));
+  EXPECT_THAT(script, HasSubstr("set title 't = 0.0 s (before the first correction): 1000 particles"));
+  EXPECT_EQ(readFile(path("rep_global/gnuplot/particles_0_estimate.dat")).find_first_of("0123456789"), std::string::npos);
+  const std::vector<double> widths = panelWidths(script);
+  ASSERT_GE(widths.size(), 2u);
+  EXPECT_GT(widths.front(), 5.0);  // the spread over the office
+  EXPECT_THAT(readFile(path("rep_global/summary.txt")), Not(HasSubstr("started from a known pose")));
+}
+
 TEST_F(FirstHour, CalibrateHelpAndReportSayWhatTheyMean) {
   const Cmd help = run(app("hmcl-calibrate") + " --help");
   EXPECT_EQ(help.rc, 0);
@@ -392,6 +486,14 @@ TEST_F(FirstHour, CalibrateHelpAndReportSayWhatTheyMean) {
   const std::string md = readFile(path("cal_report/report.md"));
   EXPECT_THAT(md, HasSubstr("(in-sample) before"));
   EXPECT_THAT(md, Not(HasSubstr("x forward, y left")));
+}
+
+TEST_F(FirstHour, WhatTheTypicalSessionWritesInTheRepoRootIsIgnoredByGit) {
+  if (run("git -C " + kSource + " rev-parse --git-dir").rc != 0) GTEST_SKIP() << "not a git checkout";
+  const Cmd r = run("cd " + kSource + " && git check-ignore run.lcmlog odo.lcmlog result.lcmlog office.bt office.pcd " +
+                    "run.yaml my_calibration.yaml report/summary.txt calib/report.md runs/session/run.lcmlog office_top.gp");
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 11) << r.output;
 }
 
 TEST_F(FirstHour, TheLauncherCallsAFailedExitFailedNotCrashed) {

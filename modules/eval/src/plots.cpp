@@ -1,5 +1,7 @@
 #include "hmcl/eval/plots.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -271,39 +273,63 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
   gp << terminal(520 * cols, 500 * rows + 90, "particles.png");
   gp << "set multiplot layout " << rows << "," << cols << " title "
      << gpString(in.title +
-                 " — particle cloud\ndots + heading lines: particles (dark = heavy); black arrow: ground truth; "
-                 "red arrow: estimate; grey: map")
+                 " — particle cloud (zoomed on its 95 % ellipse)\ndots + heading lines: particles (dark = heavy); "
+                 "dashed orange: 95 % ellipse; black arrow: ground truth; red arrow: estimate; bar: scale; grey: map")
      << " noenhanced\n";
   gp << "set size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nunset key\n"
      << "set palette defined (0 '#9ecae1', 1 '#08306b')\nset cbrange [0:1]\nunset colorbox\n";
   const int64_t t0 = in.result->rows.front().estimate.utime;
   for (size_t i = 0; i < n; ++i) {
     const ParticleSnapshot& s = in.snapshots[i];
-    Box2 box;
-    for (const Eigen::Vector3f& p : s.positions) box.extend(p.x(), p.y());
-    for (const auto& p : {s.truth, s.estimate})
-      if (p) box.extend(p->position.x(), p->position.y());
-    if (!box.valid()) box.extend(0, 0);
-    const Box2 view = box.padded(0.3, 1.2).atLeastAspect(0.6);
-    const double arrow = 0.04 * std::max(view.max_x - view.min_x, view.max_y - view.min_y);
-
-    // Weighted spread of the cloud, for the title.
+    // Weights, the weighted mean and covariance of the cloud, and its 95 % ellipse (chi² 2 dof).
     const float max_lw = s.log_weights.empty() ? 0.f : *std::max_element(s.log_weights.begin(), s.log_weights.end());
     std::vector<double> w(s.positions.size(), 1.0);
     for (size_t k = 0; k < w.size() && k < s.log_weights.size(); ++k)
       w[k] = std::exp(double(s.log_weights[k]) - max_lw);
-    auto spread = [&](const std::vector<double>& weights) {
-      double sum_w = 0, var = 0;
-      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    auto moments = [&](const std::vector<double>& weights, Eigen::Vector2d& mean, Eigen::Matrix2d& cov) {
+      double sum_w = 0;
+      mean.setZero();
+      cov.setZero();
       for (size_t k = 0; k < weights.size(); ++k)
         sum_w += weights[k], mean += weights[k] * s.positions[k].head<2>().cast<double>();
-      if (!(sum_w > 0)) return 0.0;
+      if (!(sum_w > 0)) return;
       mean /= sum_w;
-      for (size_t k = 0; k < weights.size(); ++k)
-        var += weights[k] * (s.positions[k].head<2>().cast<double>() - mean).squaredNorm();
-      return std::sqrt(var / sum_w);
+      for (size_t k = 0; k < weights.size(); ++k) {
+        const Eigen::Vector2d d = s.positions[k].head<2>().cast<double>() - mean;
+        cov += weights[k] * d * d.transpose();
+      }
+      cov /= sum_w;
     };
-    const double spread_weighted = spread(w), spread_plain = spread(std::vector<double>(w.size(), 1.0));
+    Eigen::Vector2d mean, mean_plain;
+    Eigen::Matrix2d cov, cov_plain;
+    moments(w, mean, cov);
+    moments(std::vector<double>(w.size(), 1.0), mean_plain, cov_plain);
+    const double spread_weighted = std::sqrt(cov.trace()), spread_plain = std::sqrt(cov_plain.trace());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    const double kChi2_95 = 5.991;  // 95 % of a 2D Gaussian lies inside
+    std::vector<Eigen::Vector2d> ellipse;
+    for (int k = 0; k <= 72; ++k) {
+      const double a = 2 * M_PI * k / 72;
+      const Eigen::Vector2d unit(std::cos(a), std::sin(a));
+      ellipse.push_back(mean + eig.eigenvectors() *
+                                   (eig.eigenvalues().cwiseMax(0.0).cwiseSqrt() * std::sqrt(kChi2_95)).cwiseProduct(unit));
+    }
+
+    // Zoom on the 95 % ellipse, the truth and the estimate (not on stray particles), at least 12 cm.
+    Box2 box;
+    for (const Eigen::Vector2d& e : ellipse) box.extend(e.x(), e.y());
+    for (const auto& p : {s.truth, s.estimate})
+      if (p) box.extend(p->position.x(), p->position.y());
+    if (!box.valid()) box.extend(0, 0);
+    const double extent = std::max(box.max_x - box.min_x, box.max_y - box.min_y);
+    const Box2 view = box.padded(std::max(0.02, 0.25 * extent), 0.12).atLeastAspect(0.6);
+    const double view_size = std::max(view.max_x - view.min_x, view.max_y - view.min_y);
+    const double arrow = 0.04 * view_size;
+    // A scale bar of a round length, about a fifth of the view.
+    double bar = 0.01;
+    for (double b : {0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0})
+      if (b <= 0.25 * (view.max_x - view.min_x)) bar = b;
+    const double bar_x = view.min_x + 0.05 * (view.max_x - view.min_x), bar_y = view.min_y + 0.06 * (view.max_y - view.min_y);
 
     const std::string name = "particles_" + std::to_string(i);
     DataFile data(dir / "gnuplot" / (name + ".dat"));
@@ -322,17 +348,31 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
       f.row(NAN, NAN, NAN, NAN);
       f.close();
     }
+    {
+      DataFile f(dir / "gnuplot" / (name + "_ellipse.dat"));
+      for (const Eigen::Vector2d& e : ellipse) f.row(e.x(), e.y());
+      f.close();
+    }
     writeFloor(dir / "gnuplot" / (name + "_floor.dat"), in.floor, view);
-    char title[200];
-    std::snprintf(title, sizeof title, "t = %.1f s: %zu particles, xy std %.1f cm (weighted %.1f cm)",
-                  static_cast<double>(s.utime - t0) * 1e-6, s.positions.size(), 100 * spread_plain,
-                  100 * spread_weighted);
-    gp << "set title '" << title << "'\n" << range(view);
+    char title[240];
+    std::snprintf(title, sizeof title, "t = %.1f s%s: %zu particles, xy std %.1f cm (weighted %.1f cm)",
+                  static_cast<double>(s.utime - t0) * 1e-6,
+                  s.before_first_correction ? " (before the first correction)" : "", s.positions.size(),
+                  100 * spread_plain, 100 * spread_weighted);
+    char scale[320];
+    std::snprintf(scale, sizeof scale,
+                  "unset arrow\nunset label\nset arrow from %.4f,%.4f to %.4f,%.4f nohead lw 4 lc rgb 'black' front\n"
+                  "set label '%s' at %.4f,%.4f front\n",
+                  bar_x, bar_y, bar_x + bar, bar_y,
+                  (bar < 1 ? std::to_string(static_cast<int>(std::lround(bar * 100))) + " cm" : std::to_string(static_cast<int>(bar)) + " m").c_str(),
+                  bar_x, bar_y + 0.04 * (view.max_y - view.min_y));
+    gp << "set title '" << title << "'\n" << range(view) << scale;
     gp << "plot ";
     if (!in.floor.cells.empty()) gp << floorPlot("gnuplot/" + name + "_floor.dat") << ", \\\n  ";
     gp << "'gnuplot/" << name << ".dat' using 1:2:3:4:5 with vectors nohead lw 1 lc palette notitle, \\\n"
        << "  'gnuplot/" << name
        << ".dat' using 1:2:5 with points pt 7 ps 0.35 lc palette title 'particles (heading; dark = heavy)', \\\n"
+       << "  'gnuplot/" << name << "_ellipse.dat' using 1:2 with lines lw 2 dt 2 lc rgb '#ff7f0e' title '95 % ellipse', \\\n"
        << "  'gnuplot/" << name
        << "_truth.dat' using 1:2:3:4 with vectors lw 2.5 lc rgb 'black' title 'ground truth', \\\n"
        << "  'gnuplot/" << name << "_estimate.dat' using 1:2:3:4 with vectors lw 2 lc rgb '#d62728' title 'estimate'\n";
@@ -368,8 +408,8 @@ FloorPlan floorPlan(const std::vector<Eigen::Vector3f>& occupied, double resolut
 std::vector<size_t> pickSnapshots(size_t num_messages, size_t count) {
   std::vector<size_t> picked;
   if (num_messages == 0 || count == 0) return picked;
-  if (count == 1) return {0};
   count = std::min(count, num_messages);
+  if (count == 1) return {0};  // (also a log with one PARTICLES message: no division by zero)
   for (size_t i = 0; i < count; ++i) picked.push_back(i * (num_messages - 1) / (count - 1));
   picked.erase(std::unique(picked.begin(), picked.end()), picked.end());
   return picked;

@@ -260,7 +260,11 @@ std::string formatSummary(const EvaluationResult& r, const EvaluationParams& par
   std::snprintf(line, sizeof line, "  final error: xy %.2f cm, z %.2f cm, yaw %.2f deg\n", last.xy * 100, last.z * 100,
                 last.yaw * kDeg);
   out << line;
-  if (r.convergence.converged && r.convergence.row == 0)
+  if (r.convergence.converged && r.convergence.row == 0 && info.global_start)
+    std::snprintf(line, sizeof line,
+                  "  converged at the first estimate of a global start: xy < %.0f cm from it to the end, xy %.2f ± %.2f cm\n",
+                  params.convergence_xy * 100, r.after_convergence.xy.mean * 100, r.after_convergence.xy.stddev * 100);
+  else if (r.convergence.converged && r.convergence.row == 0)
     std::snprintf(line, sizeof line,
                   "  started from a known pose: xy < %.0f cm from the first estimate to the end, xy %.2f ± %.2f cm\n",
                   params.convergence_xy * 100, r.after_convergence.xy.mean * 100, r.after_convergence.xy.stddev * 100);

@@ -30,6 +30,9 @@ struct ParticleSnapshot {
   std::vector<float> yaws;                 // [rad], as many as positions
   std::vector<float> log_weights;          // normalized, as many as positions
   std::optional<StampedPose> truth, estimate;
+  // Published before the filter's first correction at this time (a --global run's initial spread):
+  // drawn without an estimate, titled as such.
+  bool before_first_correction = false;
 };
 
 // Up to `count` snapshots evenly spread over the messages (always the first and the last).

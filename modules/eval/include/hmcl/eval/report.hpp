@@ -28,6 +28,7 @@ struct RunInfo {
   std::optional<FilterStats> filter;
   size_t particle_messages = 0;
   std::vector<std::string> outputs;  // files written, relative to the report directory
+  bool global_start = false;  // the first LOCALIZATION_STATUS was GLOBAL (not started from a known pose)
 };
 
 // Columns: utime, time_s, distance_m, est_{x,y,z,roll,pitch,yaw}, gt_{x,y,z,roll,pitch,yaw},
