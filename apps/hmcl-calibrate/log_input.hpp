@@ -4,6 +4,7 @@
 
 #include "hmcl/calibration/increments.hpp"
 #include "hmcl/core/channels.hpp"
+#include "hmcl/core/exit_codes.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -11,10 +12,10 @@
 
 namespace hmcl::calibration {
 
-// A log the calibration cannot use; the message names the file and the channel.
-class InputError : public std::runtime_error {
+// A log the calibration cannot use; the message names the file and the channel (exit code 3).
+class InputError : public hmcl::UnusableInputError {
  public:
-  using std::runtime_error::runtime_error;
+  using hmcl::UnusableInputError::UnusableInputError;
 };
 
 struct LogInput {

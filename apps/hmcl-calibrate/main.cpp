@@ -97,16 +97,10 @@ int main(int argc, char** argv) {
     hmcl::refuseOutputOverInputs(out, inputs);
     for (const char* name : {"report.md", "report.yaml"})
       if (!report_dir.empty()) hmcl::refuseOutputOverInputs((std::filesystem::path(report_dir) / name).string(), inputs);
-    std::vector<hmcl::ConfigOverride> overrides;
-    try {
-      overrides = hmcl::parseOverrides(sets);
-      hmcl::requireNoConflicts(app, overrides,
-                               {{"--odometry-config", "calibration.odometry_config"}, {"--form", "calibration.fit.form"},
-                                {"--loss", "calibration.fit.loss"}, {"--segmentation", "calibration.segmentation.mode"}});
-    } catch (const std::exception& e) {
-      std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-      return hmcl::kExitUsage;
-    }
+    const std::vector<hmcl::ConfigOverride> overrides = hmcl::parseCommandLineOverrides(
+        app, sets,
+        {{"--odometry-config", "calibration.odometry_config"}, {"--form", "calibration.fit.form"},
+         {"--loss", "calibration.fit.loss"}, {"--segmentation", "calibration.segmentation.mode"}});
     const hmcl::Config config = hmcl::loadConfig(config_path, overrides);
     const hmcl::Config section = config.sectionOrEmpty("calibration");
     const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
@@ -206,20 +200,8 @@ int main(int argc, char** argv) {
               << " log(s), " << (holdouts.empty() ? "in-sample " : "in-sample and held-out logs together, ")
               << metricsLine(combineMetrics(before), combineMetrics(after)) << "\n";
     return hmcl::kExitOk;
-  } catch (const hmcl::ConfigError& e) {
-    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-    return hmcl::kExitError;
-  } catch (const hmcl::UnusableInputError& e) {
-    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-    return hmcl::kExitUnusableInput;
-  } catch (const InputError& e) {
-    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-    return hmcl::kExitUnusableInput;
-  } catch (const hmcl::RefusedOutputError& e) {
-    std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-    return hmcl::kExitRefused;
   } catch (const std::exception& e) {
     std::cerr << "hmcl-calibrate: error: " << e.what() << "\n";
-    return hmcl::kExitError;
+    return hmcl::exitCodeOf(e);
   }
 }

@@ -366,28 +366,14 @@ int main(int argc, char** argv) {
   for (const char* name : {"--convergence-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
     if (app.count(name) > 0) opt.given.insert(name);
   try {
-    opt.overrides = hmcl::parseOverrides(opt.sets);
-    hmcl::requireNoConflicts(app, opt.overrides,
-                             {{"--convergence-xy", "eval.convergence_xy"}, {"--max-gap", "eval.max_gap_s"},
-                              {"--snapshots", "eval.particle_snapshots"}, {"--floor-min", "eval.floor_band"},
-                              {"--floor-max", "eval.floor_band"}});
-  } catch (const std::exception& e) {
-    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
-    return hmcl::kExitUsage;
-  }
-  try {
+    opt.overrides = hmcl::parseCommandLineOverrides(
+        app, opt.sets,
+        {{"--convergence-xy", "eval.convergence_xy"}, {"--max-gap", "eval.max_gap_s"},
+         {"--snapshots", "eval.particle_snapshots"}, {"--floor-min", "eval.floor_band"},
+         {"--floor-max", "eval.floor_band"}});
     return run(opt);
-  } catch (const hmcl::UnusableInputError& e) {
-    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
-    return hmcl::kExitUnusableInput;
-  } catch (const hmcl::RefusedOutputError& e) {
-    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
-    return hmcl::kExitRefused;
-  } catch (const hmcl::ConfigError& e) {
-    std::cerr << "hmcl-eval: error: " << e.what() << "\n";
-    return hmcl::kExitError;
   } catch (const std::exception& e) {
     std::cerr << "hmcl-eval: error: " << e.what() << "\n";
-    return hmcl::kExitError;
+    return hmcl::exitCodeOf(e);
   }
 }

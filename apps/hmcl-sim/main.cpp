@@ -128,14 +128,8 @@ int main(int argc, char** argv) {
       throw CLI::ValidationError("give --out, --map-out, --cloud-out or --render");
     }
     if (!out.empty() && path_path.empty()) throw CLI::ValidationError("--out needs --path");
-    std::vector<hmcl::ConfigOverride> overrides;
-    try {
-      overrides = hmcl::parseOverrides(sets);
-      hmcl::requireNoConflicts(app, overrides, {{"--map-resolution", "sim.map.resolution"}});
-    } catch (const std::exception& e) {
-      std::cerr << "hmcl-sim: error: " << e.what() << "\n";
-      return hmcl::kExitUsage;
-    }
+    const std::vector<hmcl::ConfigOverride> overrides =
+        hmcl::parseCommandLineOverrides(app, sets, {{"--map-resolution", "sim.map.resolution"}});
     const hmcl::Config config = hmcl::loadConfig(config_path, overrides);
     const hmcl::sim::SimParams params = hmcl::sim::SimParams::fromConfig(config);
     const hmcl::Channels channels = hmcl::Channels::fromConfig(config);
@@ -230,11 +224,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::Error& e) {
     app.exit(e);
     return hmcl::kExitUsage;
-  } catch (const hmcl::RefusedOutputError& e) {
-    std::cerr << "hmcl-sim: error: " << e.what() << "\n";
-    return hmcl::kExitRefused;
   } catch (const std::exception& e) {
     std::cerr << "hmcl-sim: error: " << e.what() << "\n";
-    return 1;
+    return hmcl::exitCodeOf(e);
   }
 }

@@ -9,11 +9,13 @@
 namespace hmcl {
 namespace {
 
-std::vector<std::string> splitKey(const std::string& key) {
+// "a.b.c" -> {a, b, c}; empty parts kept, so that "a..b" and "a." can be refused.
+std::vector<std::string> keyParts(const std::string& key) {
   std::vector<std::string> parts;
-  std::string part;
-  std::istringstream stream(key);
-  while (std::getline(stream, part, '.')) parts.push_back(part);
+  size_t start = 0;
+  for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1)
+    parts.push_back(key.substr(start, dot - start));
+  parts.push_back(key.substr(start));
   return parts;
 }
 
@@ -33,8 +35,8 @@ std::vector<ConfigOverride> parseOverrides(const std::vector<std::string>& assig
     const size_t eq = text.find('=');
     if (eq == std::string::npos) throw ConfigError("--set '" + text + "': expected KEY=VALUE, e.g. filter.num_particles=500");
     ConfigOverride o{text.substr(0, eq), text.substr(eq + 1)};
-    const auto parts = splitKey(o.key);
-    bool ok = !o.key.empty() && o.key.back() != '.';
+    const auto parts = keyParts(o.key);
+    bool ok = true;
     for (const auto& p : parts) ok = ok && validKeyPart(p);
     if (!ok) throw ConfigError("--set '" + text + "': '" + o.key + "' is not a dotted config key like filter.num_particles");
     if (o.key == "include" || o.key.rfind("include.", 0) == 0) throw ConfigError("--set '" + text + "': include cannot be set from the command line");
@@ -72,7 +74,7 @@ Config loadConfig(const std::string& path, const std::vector<ConfigOverride>& ov
       throw ConfigError("--set " + o.key + "=" + o.value + ": YAML syntax error in the value: " + e.msg);
     }
     if (!value || value.IsNull()) value = YAML::Node(o.value);  // "" stays an empty string
-    const auto parts = splitKey(o.key);
+    const auto parts = keyParts(o.key);
     std::vector<YAML::Node> chain{root};
     for (size_t i = 0; i + 1 < parts.size(); ++i) {
       YAML::Node child = chain.back()[parts[i]];
@@ -97,6 +99,17 @@ void requireNoConflicts(const CLI::App& app, const std::vector<ConfigOverride>& 
   for (const auto& f : flags)
     if (app.count(f.flag) > 0 && isOverridden(overrides, f.key))
       throw UsageError(f.flag + " and --set " + f.key + " set the same thing: give one");
+}
+
+std::vector<ConfigOverride> parseCommandLineOverrides(const CLI::App& app, const std::vector<std::string>& assignments,
+                                                      const std::vector<FlagForKey>& flags) {
+  try {
+    std::vector<ConfigOverride> overrides = parseOverrides(assignments);
+    requireNoConflicts(app, overrides, flags);
+    return overrides;
+  } catch (const ConfigError& e) {
+    throw UsageError(e.what());
+  }
 }
 
 }  // namespace hmcl

@@ -85,12 +85,7 @@ int ModuleProcess::run(int argc, char** argv, const Factory& factory) {
     return cli_.exit(e) == 0 ? kExitOk : kExitUsage;
   }
   try {
-    overrides_ = parseOverrides(set_assignments_);
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-    return kExitUsage;
-  }
-  try {
+    overrides_ = parseCommandLineOverrides(cli_, set_assignments_, {});
     const Config config = loadConfig(config_path_, overrides_);
     const Channels channels = Channels::fromConfig(config);
     if (batchMode()) {
@@ -118,18 +113,9 @@ int ModuleProcess::run(int argc, char** argv, const Factory& factory) {
     }
     config.requireAllKeysUsed();
     return runLive(bus, *module, lcm);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-    return kExitUsage;
-  } catch (const UnusableInputError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-    return kExitUnusableInput;
-  } catch (const RefusedOutputError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-    return kExitRefused;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-    return kExitError;
+    return exitCodeOf(e);
   }
 }
 

@@ -43,4 +43,8 @@ struct FlagForKey {
 void requireNoConflicts(const CLI::App& app, const std::vector<ConfigOverride>& overrides,
                         const std::vector<FlagForKey>& flags);
 
+// parseOverrides + requireNoConflicts for an app's command line; every problem is a UsageError.
+std::vector<ConfigOverride> parseCommandLineOverrides(const CLI::App& app, const std::vector<std::string>& assignments,
+                                                      const std::vector<FlagForKey>& flags);
+
 }  // namespace hmcl

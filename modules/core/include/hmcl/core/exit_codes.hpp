@@ -32,4 +32,12 @@ class RefusedOutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The exit code an app returns for an exception that ended it (the types above; else kExitError).
+inline int exitCodeOf(const std::exception& e) {
+  if (dynamic_cast<const UsageError*>(&e)) return kExitUsage;
+  if (dynamic_cast<const UnusableInputError*>(&e)) return kExitUnusableInput;
+  if (dynamic_cast<const RefusedOutputError*>(&e)) return kExitRefused;
+  return kExitError;
+}
+
 }  // namespace hmcl
