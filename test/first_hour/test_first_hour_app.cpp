@@ -61,6 +61,16 @@ std::string readFile(const fs::path& path) {
   return s.str();
 }
 
+// Starts `command` through /bin/sh, stdout and stderr into `output`; the pid is the command's (exec).
+pid_t spawnShell(const std::string& command, const fs::path& output) {
+  std::vector<std::string> args = {"/bin/sh", "-c", "exec " + command + " > '" + output.string() + "' 2>&1"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  return posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ) == 0 ? pid : -1;
+}
+
 // Copies `in` to `out` keeping only the events `keep` accepts.
 template <class Keep>
 void filterLog(const std::string& in, const std::string& out, Keep keep) {
@@ -160,12 +170,8 @@ TEST_F(FirstHour, AnInterruptedBatchRunLeavesTheOldOutputAndNoTemporaryFile) {
   const std::string out = (out_dir / "result.lcmlog").string();
   std::ofstream(out) << "the previous result";
   const std::string command = localize("--initial-pose " + startPose() + " --log " + path("odo.lcmlog") + " --out " + out);
-  std::vector<std::string> args = {"/bin/sh", "-c", "exec " + command + " > " + (out_dir / "stderr.txt").string() + " 2>&1"};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv.data(), environ), 0);
+  const pid_t pid = spawnShell(command, out_dir / "stderr.txt");
+  ASSERT_GT(pid, 0);
   // Interrupt once the temporary output is being written.
   bool writing = false;
   for (int i = 0; i < 600 && !writing; ++i) {
@@ -351,20 +357,6 @@ TEST_F(FirstHour, EveryAppTakesSetTypedAndCheckedLikeTheFile) {
 
 // ---- 8. Ready, and what arrived too early -------------------------------------------------------
 
-pid_t spawnTo(const std::vector<std::string>& args, const std::string& output) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
 bool waitForText(const fs::path& file, const std::string& text, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < end) {
@@ -383,14 +375,12 @@ TEST_F(FirstHour, ALiveModuleSaysWhenItIsReadyAndCountsWhatCameBefore) {
   const int port = 20000 + (getpid() + 7) % 20000;
   const std::string url = "tcpq://127.0.0.1:" + std::to_string(port);
   const fs::path hub_out = dir_ / "hub.txt", player_out = dir_ / "player.txt", app_out = dir_ / "live.txt";
-  const pid_t hub = spawnTo({"java", "-cp", jar, "lcm.lcm.TCPService", std::to_string(port)}, hub_out.string());
+  const pid_t hub = spawnShell("java -cp " + jar + " lcm.lcm.TCPService " + std::to_string(port), hub_out);
   ASSERT_GT(hub, 0);
   std::this_thread::sleep_for(std::chrono::seconds(2));  // the hub has no ready line
-  const pid_t player = spawnTo({"lcm-logplayer", "--lcm-url=" + url, path("odo.lcmlog")}, player_out.string());
+  const pid_t player = spawnShell("lcm-logplayer --lcm-url=" + url + " " + path("odo.lcmlog"), player_out);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const pid_t localizer = spawnTo({app("hmcl-localize"), "--config", kSource + "/config/localization/nao_laser.yaml",
-                                   "--map", path("office.bt"), "--initial-pose", startPose(), "--lcm-url", url},
-                                  app_out.string());
+  const pid_t localizer = spawnShell(localize("--initial-pose " + startPose() + " --lcm-url " + url), app_out);
   const bool ready = waitForText(app_out, "(ready: ", 60);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   kill(localizer, SIGINT);
