@@ -40,7 +40,7 @@ class OdometryModule : public hmcl::Module {
                                            [this](const hmcl::joint_state_t& m) { onJointState(m); });
     ctx.bus.subscribe<hmcl::ins_t>(ctx.channels.imu, [this](const hmcl::ins_t& m) { onImu(m); });
     ctx.bus.subscribe<hmcl::foot_contact_t>(ctx.channels.foot_contact, [this](const hmcl::foot_contact_t& m) {
-      odometry_.addFootContact(m.utime, m.left_force, m.right_force);
+      odometry_.addFootContact(m.utime, m.left_force, m.right_force, m.left_contact, m.right_contact);
     });
   }
 

@@ -219,4 +219,59 @@ TEST(NaoModel, AgreesWithThirdPartyNaoUrdfOnSoleToTorsoAndHead) {
   }
 }
 
+// The Unitree G1 from the unmodified shared URDF: sole frames and a 3D lidar frame by configuration.
+const std::string kG1Urdf = std::string(HMCL_SHARED_DATA_DIR) + "/robots/g1/g1_29dof_rev_1_0.urdf";
+
+TEST(G1Model, SoleFramesByConfigurationLeaveTheUrdfUnchanged) {
+  if (!std::filesystem::exists(kG1Urdf)) GTEST_SKIP() << "G1 URDF not found at " << kG1Urdf;
+  const RobotConfig robot =
+      RobotConfig::fromConfig(hmcl::Config::load(std::string(HMCL_SOURCE_DIR) + "/config/robots/g1/robot.yaml"));
+  EXPECT_EQ(std::filesystem::canonical(robot.urdf_path), std::filesystem::canonical(kG1Urdf));
+  ASSERT_EQ(robot.frames.size(), 2u);
+  const RobotModel plain = RobotModel::fromUrdfFile(kG1Urdf);
+  EXPECT_FALSE(plain.hasLink("left_sole"));
+  const RobotModel model = robot.loadModel();
+  EXPECT_TRUE(model.hasLink("left_sole") && model.hasLink("right_sole") && model.hasLink("mid360_link"));
+  EXPECT_NEAR(model.totalMass(), 33.34, 0.01);
+  EXPECT_EQ(RobotModel::fromUrdfFile(kNaoUrdf).totalMass(), 0.0);  // hmcl's Nao has no inertials
+  // The sole is 35 mm below the ankle roll link, in its frame, whatever the ankle angles.
+  const auto ankle_to_sole = model.chain("left_ankle_roll_link", "left_sole");
+  EXPECT_TRUE(ankle_to_sole.jointNames().empty());
+  EXPECT_NEAR((ankle_to_sole.pose(nullptr).translation() - Eigen::Vector3d(0, 0, -0.035)).norm(), 0.0, 1e-15);
+  // The legs from the pelvis: hip pitch, roll, yaw, knee, ankle pitch, roll; no waist joint.
+  EXPECT_THAT(model.chain("pelvis", "left_sole").jointNames(),
+              ElementsAre("left_hip_pitch_joint", "left_hip_roll_joint", "left_hip_yaw_joint", "left_knee_joint",
+                          "left_ankle_pitch_joint", "left_ankle_roll_joint"));
+  // From torso_link the leg chains run through the waist (the other choice of torso frame).
+  EXPECT_EQ(model.chain("torso_link", "left_sole").jointNames().size(), 9u);
+  EXPECT_THAT(model.chain("pelvis", "mid360_link").jointNames(),
+              ElementsAre("waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint"));
+  // All joints zero: hip offsets, the thigh (hip yaw + knee origins) pitched by the hip roll
+  // joint's -0.1749 rad, shank, ankle and the configured 35 mm down to the sole.
+  const auto sole = model.chain("pelvis", "left_sole").pose(std::vector<double>(6, 0.0));
+  const Eigen::Vector3d thigh =
+      Eigen::AngleAxisd(-0.1749, Eigen::Vector3d::UnitY()) * Eigen::Vector3d(0.025001 - 0.078273, 0, -0.12412 - 0.17734);
+  EXPECT_NEAR(sole.translation().z(), -0.1027 - 0.030465 + thigh.z() - 0.30001 - 0.017558 - 0.035, 1e-9);
+}
+
+TEST(G1Model, ConfiguredFrameErrorsNameTheKey) {
+  if (!std::filesystem::exists(kG1Urdf)) GTEST_SKIP() << "G1 URDF not found at " << kG1Urdf;
+  const std::string head = "robot:\n  urdf: " + kG1Urdf + "\n  torso_link: pelvis\n  left_sole_link: left_sole\n"
+                           "  right_sole_link: right_ankle_roll_link\n  frames:\n    left_sole:\n      parent: ";
+  try {
+    RobotConfig::fromConfig(hmcl::Config::fromString(head + "left_foot\n")).loadModel();
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("has no link 'left_foot' (robot.frames.left_sole.parent)"));
+  }
+  const std::string twice = "robot:\n  urdf: " + kG1Urdf + "\n  torso_link: pelvis\n  left_sole_link: left_ankle_roll_link"
+                            "\n  right_sole_link: right_ankle_roll_link\n  frames:\n    left_ankle_roll_link:\n"
+                            "      parent: pelvis\n";
+  EXPECT_THROW(RobotConfig::fromConfig(hmcl::Config::fromString(twice)).loadModel(), KinematicsError);
+  // A frame no configured link names is an unknown key.
+  const auto config = hmcl::Config::fromString(head + "left_ankle_roll_link\n    spare:\n      parent: pelvis\n");
+  RobotConfig::fromConfig(config).loadModel();
+  EXPECT_THAT(config.unknownKeys(), ::testing::Contains(HasSubstr("robot.frames.spare")));
+}
+
 }  // namespace

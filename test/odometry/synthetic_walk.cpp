@@ -34,7 +34,8 @@ Eigen::Matrix<double, 6, 1> poseError(const Eigen::Isometry3d& actual, const Eig
 // for a free yaw. Unknowns: the union of both legs' joints, then the torso yaw.
 class LegIk {
  public:
-  LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot)
+  LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,
+        const kinematics::JointPositions& seed)
       : left_(model.chain(robot.torso_link, robot.left_sole_link)),
         right_(model.chain(robot.torso_link, robot.right_sole_link)) {
     for (const auto* chain : {&left_, &right_}) {
@@ -45,6 +46,11 @@ class LegIk {
     x_ = Eigen::VectorXd::Zero(static_cast<int>(joints_.size()) + 1);
     // Knees bent, so the solver starts on the right side of the singular stretched leg.
     for (size_t i = 0; i < joints_.size(); ++i) {
+      const auto seeded = seed.find(joints_[i]);
+      if (!seed.empty()) {
+        if (seeded != seed.end()) x_[static_cast<int>(i)] = seeded->second;
+        continue;
+      }
       if (joints_[i].find("KneePitch") != std::string::npos) x_[static_cast<int>(i)] = 0.6;
       if (joints_[i].find("HipPitch") != std::string::npos || joints_[i].find("AnklePitch") != std::string::npos) {
         x_[static_cast<int>(i)] = -0.3;
@@ -106,7 +112,7 @@ class LegIk {
 
 std::vector<WalkSample> simulateWalk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,
                                      const std::vector<Pose2>& centres, const WalkParams& p) {
-  LegIk ik(model, robot);
+  LegIk ik(model, robot, p.ik_seed);
   std::vector<WalkSample> samples;
   Pose2 left = offset(centres.front(), p.half_stance_width);
   Pose2 right = offset(centres.front(), -p.half_stance_width);
@@ -114,7 +120,8 @@ std::vector<WalkSample> simulateWalk(const kinematics::RobotModel& model, const 
   double walked = 0;
   Eigen::Vector3d last_torso = Eigen::Vector3d::Zero();
 
-  auto emit = [&](const Eigen::Isometry3d& l, const Eigen::Isometry3d& r, odometry::Support support) {
+  auto emit = [&](const Eigen::Isometry3d& l, const Eigen::Isometry3d& r, odometry::Support support,
+                  double left_share) {
     // The torso over the midpoint of the soles, its yaw between theirs (refined by the IK).
     const double yaw_l = std::atan2(l.linear()(1, 0), l.linear()(0, 0));
     const double yaw_r = std::atan2(r.linear()(1, 0), r.linear()(0, 0));
@@ -131,7 +138,7 @@ std::vector<WalkSample> simulateWalk(const kinematics::RobotModel& model, const 
     s.support = support;
     s.left_force_n = support == odometry::Support::Right  ? 0.0
                      : support == odometry::Support::Left ? p.weight_n
-                                                          : 0.5 * p.weight_n;
+                                                          : left_share * p.weight_n;
     s.right_force_n = p.weight_n - s.left_force_n;
     if (!samples.empty()) walked += (s.torso_in_world.translation() - last_torso).norm();
     last_torso = s.torso_in_world.translation();
@@ -141,7 +148,15 @@ std::vector<WalkSample> simulateWalk(const kinematics::RobotModel& model, const 
   };
   auto sole = [](const Pose2& f, double z) { return planar(f.x, f.y, z, f.yaw); };
 
-  for (int k = 0; k < p.initial_samples; ++k) emit(sole(left, 0), sole(right, 0), odometry::Support::Double);
+  // Heel up about the toe line: the sole frame turned by `angle` about y through (toe_x, 0, 0).
+  auto rolled = [&p](const Eigen::Isometry3d& flat_sole, double angle) {
+    Eigen::Isometry3d roll = Eigen::Isometry3d::Identity();
+    roll.translate(Eigen::Vector3d(p.toe_x, 0, 0));
+    roll.rotate(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()));
+    roll.translate(Eigen::Vector3d(-p.toe_x, 0, 0));
+    return flat_sole * roll;
+  };
+  for (int k = 0; k < p.initial_samples; ++k) emit(sole(left, 0), sole(right, 0), odometry::Support::Double, 0.5);
   bool swing_left = p.left_foot_first;
   const size_t steps = centres.size();  // centres.size() - 1 steps to the centres + the closing step
   for (size_t i = 1; i <= steps; ++i) {
@@ -155,13 +170,25 @@ std::vector<WalkSample> simulateWalk(const kinematics::RobotModel& model, const 
                     from.yaw + a * std::remainder(to.yaw - from.yaw, 2 * M_PI)};
       const double z = p.lift_height * std::pow(std::sin(M_PI * s), 2);
       if (swing_left) {
-        emit(sole(f, z), sole(right, 0), odometry::Support::Right);
+        emit(sole(f, z), sole(right, 0), odometry::Support::Right, 0.0);
       } else {
-        emit(sole(left, 0), sole(f, z), odometry::Support::Left);
+        emit(sole(left, 0), sole(f, z), odometry::Support::Left, 1.0);
       }
     }
     (swing_left ? left : right) = to;
-    for (int k = 0; k < p.double_support_samples; ++k) emit(sole(left, 0), sole(right, 0), odometry::Support::Double);
+    // Double support: the sole that just landed takes over the load from the other one, which
+    // (late in the phase) may roll onto its toe before it lifts for the next step.
+    const bool last = i == steps;
+    for (int k = 0; k < p.double_support_samples; ++k) {
+      const double progress = static_cast<double>(k + 1) / (p.double_support_samples + 1);
+      const double new_share = p.load_transfer && !last ? progress : 0.5;
+      const double left_share = swing_left ? new_share : 1.0 - new_share;
+      const double roll =
+          last || progress <= p.toe_roll_from ? 0.0 : p.toe_roll_deg * M_PI / 180 * (progress - p.toe_roll_from) / (1 - p.toe_roll_from);
+      Eigen::Isometry3d l = sole(left, 0), r = sole(right, 0);
+      (swing_left ? r : l) = rolled(swing_left ? r : l, roll);
+      emit(l, r, odometry::Support::Double, left_share);
+    }
     swing_left = !swing_left;
   }
   return samples;

@@ -28,6 +28,14 @@ struct WalkParams {
   int initial_samples = 20;          // standing still before the first step
   bool left_foot_first = true;
   double weight_n = 50.0;            // body weight on the soles [N]
+  // Double support: the load moves linearly from the old to the new support sole (else half each).
+  bool load_transfer = false;
+  // Late in double support (once the new sole carries toe_roll_from of the load), the old support
+  // sole rolls about its toe (heel up) to this angle, as heavy robots' feet do before lift-off [deg].
+  double toe_roll_deg = 0.0;
+  double toe_roll_from = 0.7;
+  double toe_x = 0.10;               // toe line in the sole frame [m]
+  kinematics::JointPositions ik_seed;  // IK start (bent knees); empty: the Nao's names
   int64_t start_utime = 1000000;
   int64_t period_us = 10000;
 };

@@ -99,11 +99,14 @@ TEST_P(SyntheticWalk, ContactDrivenOdometryReproducesTheTrueTorsoTrajectory) {
   const auto walk = hmcl::test::simulateWalk(model_, robot_, GetParam().centres, params);
   OdometryConfig config;
   config.support_source = OdometryConfig::SupportSource::Contact;
+  config.contact_rule = OdometryConfig::ContactRule::Threshold;
   WalkingOdometry odometry(model_, robot_, config);
   const auto est = run(odometry, walk, {});
   const Errors e = compare(walk, est);
-  // Auto (the shipped config) uses the contacts as soon as they arrive: the same result.
-  WalkingOdometry auto_odometry(model_, robot_, OdometryConfig{});
+  // Auto (the Nao's shipped config) uses the contacts as soon as they arrive: the same result.
+  OdometryConfig auto_config;
+  auto_config.contact_rule = OdometryConfig::ContactRule::Threshold;
+  WalkingOdometry auto_odometry(model_, robot_, auto_config);
   const auto auto_est = run(auto_odometry, walk, {});
   for (size_t i = 0; i < walk.size(); ++i) {
     ASSERT_TRUE(auto_est[i] && est[i]);
@@ -218,6 +221,7 @@ TEST_F(OdometryInput, BadJointStatesAreSkippedAndCounted) {
 
 TEST_F(OdometryInput, ContactHysteresis) {
   OdometryConfig config;
+  config.contact_rule = OdometryConfig::ContactRule::Threshold;
   config.contact_on_force_n = 15;
   config.contact_off_force_n = 8;
   WalkingOdometry odometry(model_, robot_, config);
@@ -271,6 +275,7 @@ TEST(OdometryConfig, ReadsTheNaoOdometryYaml) {
   const auto config = hmcl::Config::load(kConfigDir + "odometry.yaml");
   const OdometryConfig c = OdometryConfig::fromConfig(config);
   EXPECT_EQ(c.support_source, OdometryConfig::SupportSource::Auto);
+  EXPECT_EQ(c.contact_rule, OdometryConfig::ContactRule::Threshold);
   EXPECT_DOUBLE_EQ(c.contact_on_force_n, 15.0);
   EXPECT_DOUBLE_EQ(c.contact_off_force_n, 8.0);
   EXPECT_DOUBLE_EQ(c.double_support_band_m, 0.002);
@@ -280,6 +285,12 @@ TEST(OdometryConfig, ReadsTheNaoOdometryYaml) {
   EXPECT_THROW(OdometryConfig::fromConfig(
                    hmcl::Config::fromString("odometry:\n  contact:\n    on_force_n: 5\n    off_force_n: 9\n")),
                hmcl::ConfigError);
+  EXPECT_THROW(OdometryConfig::fromConfig(hmcl::Config::fromString(
+                   "odometry:\n  contact:\n    on_force_n: 15\n    on_weight_fraction: 0.3\n")),
+               hmcl::ConfigError);
+  const OdometryConfig defaults = OdometryConfig::fromConfig(hmcl::Config::fromString("odometry: {}\n"));
+  EXPECT_EQ(defaults.contact_rule, OdometryConfig::ContactRule::LoadShare);
+  EXPECT_DOUBLE_EQ(defaults.contact_on_force_n, 0.0);  // relative to the weight
 }
 
 }  // namespace

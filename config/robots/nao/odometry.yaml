@@ -6,6 +6,9 @@ odometry:
   # (the lower sole, gravity-aligned with the IMU) before that; "contact" / "kinematics" force one.
   support_source: auto
   contact:
+    # threshold: the reference changes when the other sole is the only one down (the Nao's rule
+    # since the start, kept: see docs/odometry.md for load_share, the default, and flags).
+    rule: threshold
     on_force_n: 15.0      # a sole is in contact once its force rises above this ...
     off_force_n: 8.0      # ... and leaves contact when it falls below this (hysteresis)
   kinematics:

@@ -9,6 +9,7 @@ robot:
   laser_frame: laser_frame                  # frame of the SCAN channel (x forward, z up)
   depth_frame: depth_camera_frame           # frame of the DEPTH_POINTS channel (x forward, y left, z up)
   head_joints: HeadYaw HeadPitch            # joints between torso and head sensors (space or comma separated)
+  mass_kg: 5.2                              # the URDF has no link masses (weight-relative force thresholds)
 
 channels:
   joint_state: JOINT_STATE

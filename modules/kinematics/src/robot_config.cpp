@@ -28,12 +28,25 @@ RobotConfig RobotConfig::fromConfig(const hmcl::Config& config) {
   robot.imu_frame = section.get<std::string>("imu_frame", "");
   robot.laser_frame = section.get<std::string>("laser_frame", "");
   robot.depth_frame = section.get<std::string>("depth_frame", "");
+  robot.lidar_frame = section.get<std::string>("lidar_frame", "");
   robot.head_joints = splitNames(section.get<std::string>("head_joints", ""));
+  robot.mass_kg = section.getInRange<double>("mass_kg", 0.0, 1e4, 0.0);
+  for (const std::string* link : {&robot.torso_link, &robot.left_sole_link, &robot.right_sole_link, &robot.imu_frame,
+                                  &robot.laser_frame, &robot.depth_frame, &robot.lidar_frame}) {
+    const std::string key = "frames." + *link;
+    if (link->empty() || !section.has(key)) continue;
+    FixedFrame frame;
+    frame.name = *link;
+    frame.parent = section.get<std::string>(key + ".parent");
+    if (section.has(key + ".xyz")) frame.xyz = Eigen::Map<const Eigen::Vector3d>(section.getVector(key + ".xyz", 3).data());
+    if (section.has(key + ".rpy")) frame.rpy = Eigen::Map<const Eigen::Vector3d>(section.getVector(key + ".rpy", 3).data());
+    robot.frames.push_back(frame);
+  }
   return robot;
 }
 
 RobotModel RobotConfig::loadModel() const {
-  RobotModel model = RobotModel::fromUrdfFile(urdf_path);
+  RobotModel model = RobotModel::fromUrdfFile(urdf_path, frames);
   check(model);
   return model;
 }
@@ -41,7 +54,8 @@ RobotModel RobotConfig::loadModel() const {
 void RobotConfig::check(const RobotModel& model) const {
   const std::pair<const char*, const std::string*> links[] = {
       {"torso_link", &torso_link}, {"left_sole_link", &left_sole_link}, {"right_sole_link", &right_sole_link},
-      {"imu_frame", &imu_frame},   {"laser_frame", &laser_frame},       {"depth_frame", &depth_frame}};
+      {"imu_frame", &imu_frame},   {"laser_frame", &laser_frame},       {"depth_frame", &depth_frame},
+      {"lidar_frame", &lidar_frame}};
   for (const auto& [key, link] : links) {
     if (!link->empty() && !model.hasLink(*link)) {
       throw KinematicsError("URDF '" + model.source() + "' has no link '" + *link + "' (robot." + key + ")");
@@ -52,6 +66,16 @@ void RobotConfig::check(const RobotModel& model) const {
       throw KinematicsError("URDF '" + model.source() + "' has no joint '" + joint + "' (robot.head_joints)");
     }
   }
+}
+
+double RobotConfig::massKg(const RobotModel& model) const {
+  if (mass_kg > 0) return mass_kg;
+  const double mass = model.totalMass();
+  if (!(mass > 0)) {
+    throw KinematicsError("URDF '" + model.source() +
+                          "' has no link masses: set robot.mass_kg (needed for weight-relative force thresholds)");
+  }
+  return mass;
 }
 
 }  // namespace hmcl::kinematics

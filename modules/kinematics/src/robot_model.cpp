@@ -74,21 +74,42 @@ Eigen::Isometry3d KinematicChain::pose(const JointPositions& q) const {
 RobotModel::RobotModel(std::shared_ptr<const urdf::ModelInterface> model, std::string source)
     : model_(std::move(model)), source_(std::move(source)) {}
 
-RobotModel RobotModel::fromUrdfFile(const std::string& path) {
+RobotModel RobotModel::fromUrdfFile(const std::string& path, const std::vector<FixedFrame>& extra_frames) {
   std::ifstream file(path);
   if (!file) throw KinematicsError("cannot read URDF file '" + path + "'");
   std::stringstream text;
   text << file.rdbuf();
-  return fromUrdfString(text.str(), path);
+  return fromUrdfString(text.str(), path, extra_frames);
 }
 
-RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& origin) {
+RobotModel RobotModel::fromUrdfString(const std::string& xml, const std::string& origin,
+                                      const std::vector<FixedFrame>& extra_frames) {
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) {
     throw KinematicsError("invalid URDF '" + origin + "' (urdfdom could not parse it; see its message above)");
   }
   if (!model->getRoot()) throw KinematicsError("invalid URDF '" + origin + "': no root link");
-  return RobotModel(model, origin);
+  if (extra_frames.empty()) return RobotModel(model, origin);
+  // Extra frames become a fixed joint and an empty link each, added to the URDF text in memory.
+  std::ostringstream added;
+  added.precision(17);
+  for (const FixedFrame& f : extra_frames) {
+    if (model->getLink(f.name)) {
+      throw KinematicsError("URDF '" + origin + "' already has a link '" + f.name + "' (robot.frames." + f.name + ")");
+    }
+    if (!model->getLink(f.parent)) {
+      throw KinematicsError("URDF '" + origin + "' has no link '" + f.parent + "' (robot.frames." + f.name +
+                            ".parent)");
+    }
+    added << "<link name=\"" << f.name << "\"/><joint name=\"" << f.name << "_hmcl_fixed_joint\" type=\"fixed\">"
+          << "<parent link=\"" << f.parent << "\"/><child link=\"" << f.name << "\"/><origin xyz=\"" << f.xyz.x()
+          << " " << f.xyz.y() << " " << f.xyz.z() << "\" rpy=\"" << f.rpy.x() << " " << f.rpy.y() << " " << f.rpy.z()
+          << "\"/></joint>\n";
+  }
+  const size_t end = xml.rfind("</robot>");
+  if (end == std::string::npos) throw KinematicsError("invalid URDF '" + origin + "': no </robot>");
+  const std::string extended = xml.substr(0, end) + added.str() + xml.substr(end);
+  return fromUrdfString(extended, origin);
 }
 
 const std::string& RobotModel::name() const { return model_->getName(); }
@@ -230,6 +251,14 @@ std::pair<double, double> RobotModel::jointLimits(const std::string& name) const
   if (!isMoving(*joint)) throw KinematicsError("URDF '" + source_ + "': joint '" + name + "' does not move");
   if (!joint->limits) throw KinematicsError("URDF '" + source_ + "': joint '" + name + "' has no limits");
   return {joint->limits->lower, joint->limits->upper};
+}
+
+double RobotModel::totalMass() const {
+  double mass = 0.0;
+  for (const auto& [name, link] : model_->links_) {
+    if (link->inertial) mass += link->inertial->mass;
+  }
+  return mass;
 }
 
 }  // namespace hmcl::kinematics

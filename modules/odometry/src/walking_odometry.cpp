@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace hmcl::odometry {
 namespace {
@@ -51,8 +52,26 @@ OdometryConfig OdometryConfig::fromConfig(const hmcl::Config& config) {
   c.support_source = source == "contact"      ? SupportSource::Contact
                      : source == "kinematics" ? SupportSource::Kinematics
                                               : SupportSource::Auto;
-  c.contact_on_force_n = section.getInRange("contact.on_force_n", 0.0, 1e4, c.contact_on_force_n);
-  c.contact_off_force_n = section.getInRange("contact.off_force_n", 0.0, c.contact_on_force_n, c.contact_off_force_n);
+  const std::string rule = section.getChoice("contact.rule", {"load_share", "threshold", "flags"}, "load_share");
+  c.contact_rule = rule == "threshold" ? ContactRule::Threshold
+                   : rule == "flags"   ? ContactRule::Flags
+                                       : ContactRule::LoadShare;
+  const bool absolute = section.has("contact.on_force_n") || section.has("contact.off_force_n");
+  const bool relative = section.has("contact.on_weight_fraction") || section.has("contact.off_weight_fraction");
+  if (absolute && relative) {
+    throw hmcl::ConfigError(config.file() +
+                            ": odometry.contact: give either on/off_force_n or on/off_weight_fraction, not both");
+  }
+  if (absolute) {
+    c.contact_on_force_n = section.getInRange("contact.on_force_n", 1e-6, 1e4);
+    c.contact_off_force_n = section.getInRange("contact.off_force_n", 0.0, c.contact_on_force_n);
+  } else {
+    c.contact_on_weight_fraction =
+        section.getInRange("contact.on_weight_fraction", 1e-6, 1.0, c.contact_on_weight_fraction);
+    c.contact_off_weight_fraction = section.getInRange("contact.off_weight_fraction", 0.0,
+                                                       c.contact_on_weight_fraction, c.contact_off_weight_fraction);
+  }
+  c.load_share_hysteresis = section.getInRange("contact.load_share_hysteresis", 0.0, 1.0, c.load_share_hysteresis);
   c.double_support_band_m = section.getInRange("kinematics.double_support_band_m", 0.0, 0.1, c.double_support_band_m);
   c.hysteresis_m = section.getInRange("kinematics.hysteresis_m", 0.0, 0.1, c.hysteresis_m);
   c.imu_max_age_s = section.getInRange("imu_max_age_s", 0.0, 10.0, c.imu_max_age_s);
@@ -65,6 +84,12 @@ WalkingOdometry::WalkingOdometry(const kinematics::RobotModel& model, const kine
       right_leg_(model.chain(robot.torso_link, robot.right_sole_link)),
       model_(model),
       config_(config) {
+  const bool absolute = config_.contact_on_force_n > 0;
+  const bool needs_weight = !absolute || config_.contact_rule == OdometryConfig::ContactRule::LoadShare;
+  const double weight_n = needs_weight ? robot.massKg(model) * 9.80665 : 0.0;
+  on_force_n_ = absolute ? config_.contact_on_force_n : config_.contact_on_weight_fraction * weight_n;
+  off_force_n_ = absolute ? config_.contact_off_force_n : config_.contact_off_weight_fraction * weight_n;
+  load_share_hysteresis_n_ = config_.load_share_hysteresis * weight_n;
   for (const auto* chain : {&left_leg_, &right_leg_}) {
     for (const auto& joint : chain->jointNames()) {
       if (std::find(leg_joints_.begin(), leg_joints_.end(), joint) == leg_joints_.end()) leg_joints_.push_back(joint);
@@ -92,16 +117,46 @@ void WalkingOdometry::addImu(int64_t utime, double roll, double pitch) {
 }
 
 void WalkingOdometry::addFootContact(int64_t utime, double left_force_n, double right_force_n) {
+  if (config_.contact_rule == OdometryConfig::ContactRule::Flags) {
+    throw std::invalid_argument("odometry contact rule 'flags' needs the contact flags (addFootContact with flags)");
+  }
+  addContact(utime, left_force_n, right_force_n, nullptr);
+}
+
+void WalkingOdometry::addFootContact(int64_t utime, double left_force_n, double right_force_n, bool left_flag,
+                                     bool right_flag) {
+  const bool flags[2] = {left_flag, right_flag};
+  addContact(utime, left_force_n, right_force_n, flags);
+}
+
+void WalkingOdometry::addContact(int64_t utime, double left_force_n, double right_force_n, const bool* flags) {
   if (!contacts_.empty() && utime < contacts_.back().utime) return;
-  auto update = [this](bool& in_contact, double force) {
-    if (!std::isfinite(force)) return;
-    if (in_contact && force < config_.contact_off_force_n) in_contact = false;
-    if (!in_contact && force > config_.contact_on_force_n) in_contact = true;
-  };
-  update(left_contact_, left_force_n);
-  update(right_contact_, right_force_n);
+  if (config_.contact_rule == OdometryConfig::ContactRule::Flags) {
+    left_contact_ = flags[0];
+    right_contact_ = flags[1];
+  } else {
+    auto update = [this](bool& in_contact, double force) {
+      if (!std::isfinite(force)) return;
+      if (in_contact && force < off_force_n_) in_contact = false;
+      if (!in_contact && force > on_force_n_) in_contact = true;
+    };
+    update(left_contact_, left_force_n);
+    update(right_contact_, right_force_n);
+    // Load share: the reference moves to the other sole once it carries clearly more, and only
+    // onto a sole in contact.
+    if (std::isfinite(left_force_n) && std::isfinite(right_force_n)) {
+      const double more_on_left = left_force_n - right_force_n;
+      if (!contact_seen_) {
+        heavier_left_ = more_on_left >= 0;
+      } else if (heavier_left_ && right_contact_ && more_on_left < -load_share_hysteresis_n_) {
+        heavier_left_ = false;
+      } else if (!heavier_left_ && left_contact_ && more_on_left > load_share_hysteresis_n_) {
+        heavier_left_ = true;
+      }
+    }
+  }
   contact_seen_ = true;
-  contacts_.push_back({utime, left_contact_, right_contact_});
+  contacts_.push_back({utime, left_contact_, right_contact_, heavier_left_});
   if (contacts_.size() > 1000) contacts_.pop_front();
 }
 
@@ -207,12 +262,23 @@ std::optional<OdometryEstimate> WalkingOdometry::addJointState(int64_t utime, co
   const bool use_contact = config_.support_source == OdometryConfig::SupportSource::Contact ||
                            (config_.support_source == OdometryConfig::SupportSource::Auto && contact_seen_);
   Support support = use_contact ? supportFromContact(utime) : supportFromKinematics(height_difference);
+  const bool load_share = use_contact && config_.contact_rule == OdometryConfig::ContactRule::LoadShare;
+  const ContactState* contact = load_share ? latestAtOrBefore(contacts_, utime) : nullptr;
 
   if (!initialized_) {
     // The odom frame is the first reference sole's frame.
-    reference_left_ = support != Support::Right;  // in double support: the left sole
+    reference_left_ = contact ? contact->heavier_left : support != Support::Right;  // in double support: the left sole
     reference_in_odom_ = Eigen::Isometry3d::Identity();
     initialized_ = true;
+  } else if (load_share) {
+    if (contact && contact->heavier_left != reference_left_) {
+      // The other sole carries more now: it becomes the reference with the odom pose it had at
+      // the previous sample, when the old reference was still the loaded one (no jump, and a
+      // sole that lifts or rolls as it unloads never carries its motion into the odometry).
+      reference_in_odom_ = other_previous_;
+      reference_left_ = contact->heavier_left;
+      ++step_count_;
+    }
   } else {
     const bool new_left = support == Support::Left;
     if (support != Support::Double && new_left != reference_left_) {

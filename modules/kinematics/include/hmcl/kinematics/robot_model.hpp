@@ -66,12 +66,21 @@ struct MimicJoint {
   double multiplier, offset;
 };
 
+// A frame the URDF lacks, fixed to one of its links (e.g. a sole below the ankle roll link).
+struct FixedFrame {
+  std::string name, parent;
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();  // origin in the parent frame [m]
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // fixed-axis roll, pitch, yaw as in URDF [rad]
+};
+
 class RobotModel {
  public:
-  // KinematicsError naming the file when it is missing or not a valid URDF.
-  static RobotModel fromUrdfFile(const std::string& path);
+  // KinematicsError naming the file when it is missing or not a valid URDF. `extra_frames` are
+  // added to the model (the file is not changed); each must be new and hang from an existing link.
+  static RobotModel fromUrdfFile(const std::string& path, const std::vector<FixedFrame>& extra_frames = {});
   // From URDF text; `origin` names it in messages.
-  static RobotModel fromUrdfString(const std::string& xml, const std::string& origin = "<string>");
+  static RobotModel fromUrdfString(const std::string& xml, const std::string& origin = "<string>",
+                                   const std::vector<FixedFrame>& extra_frames = {});
 
   const std::string& source() const { return source_; }
   const std::string& name() const;
@@ -90,6 +99,8 @@ class RobotModel {
   // Joint limits (lower, upper) in rad or m; ±infinity for continuous joints. KinematicsError for an
   // unknown or fixed joint.
   std::pair<double, double> jointLimits(const std::string& joint) const;
+  // Sum of the links' inertial masses [kg]; 0 for a URDF without <inertial> (e.g. hmcl's Nao).
+  double totalMass() const;
 
  private:
   RobotModel(std::shared_ptr<const urdf::ModelInterface> model, std::string source);

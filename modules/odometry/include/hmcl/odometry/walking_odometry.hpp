@@ -33,10 +33,22 @@ struct OdometryEstimate {
 
 struct OdometryConfig {
   enum class SupportSource { Auto, Contact, Kinematics };
-  // Auto: foot-contact forces once any have arrived, kinematics before that.
+  // Auto: foot contacts once any have arrived, kinematics before that.
   SupportSource support_source = SupportSource::Auto;
-  double contact_on_force_n = 15.0;   // a sole enters contact above this force ...
-  double contact_off_force_n = 8.0;   // ... and leaves it below this one
+  // How foot contacts decide (docs/odometry.md, "Which rule fits"):
+  //  LoadShare: the reference is the sole carrying more of the weight (switch once the other one
+  //    carries hysteresis · weight more), taken over at the load crossover in double support;
+  //  Threshold: force thresholds per sole, the reference changes when the other sole is the only one down;
+  //  Flags: like Threshold but with the robot's own contact booleans (foot_contact_t *_contact).
+  enum class ContactRule { LoadShare, Threshold, Flags };
+  ContactRule contact_rule = ContactRule::LoadShare;
+  // A sole is in contact above on, out of contact below off: fractions of the robot's weight
+  // (robot mass × g) unless absolute thresholds are set (> 0, both).
+  double contact_on_weight_fraction = 0.3;
+  double contact_off_weight_fraction = 0.15;
+  double contact_on_force_n = 0.0;
+  double contact_off_force_n = 0.0;
+  double load_share_hysteresis = 0.1;    // fraction of the weight
   double double_support_band_m = 0.002;  // kinematics: soles this close in height are both down
   double hysteresis_m = 0.001;           // kinematics: leave double support at band + hysteresis
   double imu_max_age_s = 0.1;            // older IMU attitude is not used
@@ -63,8 +75,13 @@ class WalkingOdometry {
 
   // Gravity attitude of the torso (roll, pitch of the torso frame in a gravity-aligned frame) [rad].
   void addImu(int64_t utime, double roll, double pitch);
-  // Total normal force under each sole [N]; contact follows with hysteresis.
+  // Total normal force under each sole [N]; contact follows with hysteresis. The Flags rule needs
+  // the robot's own contact booleans too (std::invalid_argument from the forces-only overload).
   void addFootContact(int64_t utime, double left_force_n, double right_force_n);
+  void addFootContact(int64_t utime, double left_force_n, double right_force_n, bool left_flag, bool right_flag);
+  // Contact thresholds in use [N] (weight-relative ones resolved).
+  double contactOnForce() const { return on_force_n_; }
+  double contactOffForce() const { return off_force_n_; }
   // One joint sample -> the torso pose in odom (nullopt when the sample is rejected: unknown/missing joints, NaN,
   // time backwards; counted, with a rate-limited warning naming the joints).
   std::optional<OdometryEstimate> addJointState(int64_t utime, const kinematics::JointPositions& q);
@@ -81,8 +98,10 @@ class WalkingOdometry {
   };
   struct ContactState {
     int64_t utime;
-    bool left, right;
+    bool left, right;   // in contact
+    bool heavier_left;  // load share with hysteresis: the left sole carries more
   };
+  void addContact(int64_t utime, double left_force_n, double right_force_n, const bool* flags);
   bool validate(int64_t utime, const kinematics::JointPositions& q);
   std::optional<Eigen::Matrix3d> gravityAttitude(int64_t utime);
   Support supportFromContact(int64_t utime);
@@ -97,6 +116,8 @@ class WalkingOdometry {
   std::deque<Attitude> attitudes_;
   std::deque<ContactState> contacts_;
   bool left_contact_ = false, right_contact_ = false;  // hysteresis state of the newest force sample
+  bool heavier_left_ = true;                           // load-share state of the newest force sample
+  double on_force_n_ = 0, off_force_n_ = 0, load_share_hysteresis_n_ = 0;
   bool contact_seen_ = false;
 
   bool initialized_ = false;
