@@ -43,6 +43,7 @@ class TrackingSink : public hmcl::sim::SimSink {
   void footContact(int64_t utime, const hmcl::sim::ContactSample& c) override { inner_.footContact(utime, c); }
   void laserScan(int64_t utime, const hmcl::sim::LaserScan& s) override { inner_.laserScan(utime, s); }
   void depthPoints(int64_t utime, const std::vector<Eigen::Vector3f>& p) override { inner_.depthPoints(utime, p); }
+  void lidarPoints(int64_t utime, const std::vector<Eigen::Vector3f>& p) override { inner_.lidarPoints(utime, p); }
   std::vector<Eigen::Vector3d> track;
 
  private:
@@ -176,6 +177,7 @@ int main(int argc, char** argv) {
                        {channels.scan, robot.laser_frame},
                        {channels.depth_points, robot.depth_frame},
                        {channels.imu, robot.imu_frame}};
+      if (params.lidar.enabled) record.frames[channels.lidar_points] = robot.lidar_frame;
       record.map_path = map_out;
       record.cloud_path = cloud_out;
       hmcl::sim::writeManifest(hmcl::sim::manifestPathFor(log_path), record, params);
@@ -187,10 +189,10 @@ int main(int argc, char** argv) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       std::fprintf(stderr,
                    "hmcl-sim: %s: %s, seed %llu, %d steps, %.2f m planned, %.1f s simulated in %.2f s (%lld scans, "
-                   "%lld depth frames)\n",
+                   "%lld depth frames, %lld lidar frames)\n",
                    log_path.c_str(), path_name.c_str(), static_cast<unsigned long long>(run_seed), summary.steps,
                    summary.path_length, summary.duration_s, wall, static_cast<long long>(summary.scans),
-                   static_cast<long long>(summary.depth_frames));
+                   static_cast<long long>(summary.depth_frames), static_cast<long long>(summary.lidar_frames));
     }
     return 0;
   } catch (const CLI::Error& e) {

@@ -3,6 +3,8 @@
 sim:
   robot_config: ../robots/nao/robot.yaml     # the same robot model the odometry uses
   mimic_joints: RHipYawPitch=LHipYawPitch    # published with the value of their source joint
+  # Leg IK start [rad]: bent knees (a stretched leg is singular); other joints start at 0.
+  ik_seed: LKneePitch=0.8 RKneePitch=0.8 LHipPitch=-0.4 RHipPitch=-0.4 LAnklePitch=-0.4 RAnklePitch=-0.4
   rate_hz: 100                  # joint states, IMU, foot contact, ground truth
   start_utime: 1000000000000000 # fixed epoch [us]
   map:
@@ -24,6 +26,9 @@ sim:
     stand_time: 1.0             # still before the first and after the last step [s]
     max_step_height: 0.05       # footsteps changing height more than this are an error [m]
     body_radius: 0.1            # obstacles closer than this to the walking frame (10-45 cm up) are an error [m]
+    sole_back: 0.045            # the sole's footprint about its frame, which must rest on one flat surface [m]
+    sole_front: 0.085
+    sole_half_width: 0.035
   slip:
     enabled: true
     # Slip of the support foot per step, (x, y, yaw) = systematic · (dx, dy, dyaw) of the commanded

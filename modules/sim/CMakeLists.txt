@@ -4,6 +4,7 @@ add_library(hmcl_sim
   src/leg_ik.cpp
   src/walker.cpp
   src/sensors.cpp
+  src/lidar3d.cpp
   src/simulation.cpp
   src/sim_log.cpp
   src/map_export.cpp)

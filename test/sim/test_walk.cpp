@@ -1,4 +1,5 @@
 // The walking robot, its logs, and the odometry module on simulated walks.
+#include "odometry_sink.hpp"
 #include "sim_fixture.hpp"
 
 #include "hmcl/core/lcm_log.hpp"
@@ -113,7 +114,7 @@ void checkTouchdowns(bool slip_enabled) {
   SimParams params = testing::defaultParams();
   params.slip.enabled = slip_enabled;
   const FootstepPlan plan = testing::planFile(sourcePath("config/paths/office_tour.yaml"), *world, params);
-  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 9);
+  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 9, params.ik_seed);
   const GaitParams& g = plan.gait;
   double sum_deviation = 0.0;
   for (size_t k = 0; k < plan.steps.size(); ++k) {
@@ -150,7 +151,7 @@ TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
   const auto world = loadWorldFile(sourcePath("config/worlds/two_level.yaml"));
   const SimParams params = testing::defaultParams();
   const FootstepPlan plan = testing::planFile(sourcePath("config/paths/two_level_stairs.yaml"), *world, params);
-  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 2);
+  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 2, params.ik_seed);
   double top_torso = 0.0;
   for (double t = 0.0; t <= walker.duration(); t += 0.01)
     top_torso = std::max(top_torso, walker.state(t).torso.translation().z());
@@ -167,32 +168,13 @@ TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
   EXPECT_NEAR(end.left_sole.translation().z(), 0.0, 1e-6);  // back down
 }
 
-// Feeds the simulated sensors straight into the odometry module, recording both trajectories.
-class OdometrySink : public SimSink {
+// The simulated sensors straight into the Nao's shipped odometry.
+class OdometrySink : public testing::OdometrySink {
  public:
   OdometrySink()
-      : odometry_(*robot().model, robot().config,
-                  odometry::OdometryConfig::fromConfig(Config::load(sourcePath("config/robots/nao/odometry.yaml")))) {}
-  void groundTruth(int64_t, const TruthSample& truth) override { truth_.push_back(truth.torso); }
-  void jointState(int64_t utime, const JointSample& joints) override {
-    kinematics::JointPositions q;
-    for (size_t i = 0; i < joints.names.size(); ++i) q[joints.names[i]] = joints.positions[i];
-    const auto estimate = odometry_.addJointState(utime, q);
-    ASSERT_TRUE(estimate);
-    odom_.push_back(estimate->torso_in_odom);
-  }
-  void imu(int64_t utime, const ImuSample& imu) override {
-    const Eigen::Matrix3d r = imu.orientation.toRotationMatrix();
-    odometry_.addImu(utime, std::atan2(r(2, 1), r(2, 2)), std::asin(-r(2, 0)));
-  }
-  void footContact(int64_t utime, const ContactSample& c) override {
-    odometry_.addFootContact(utime, c.left_force, c.right_force);
-  }
-  void laserScan(int64_t, const LaserScan&) override {}
-  void depthPoints(int64_t, const std::vector<Eigen::Vector3f>&) override {}
-
-  odometry::WalkingOdometry odometry_;
-  std::vector<Eigen::Isometry3d> truth_, odom_;  // one per tick
+      : testing::OdometrySink(*robot().model, robot().config,
+                              odometry::OdometryConfig::fromConfig(
+                                  Config::load(sourcePath("config/robots/nao/odometry.yaml")))) {}
 };
 
 SimParams odometryParams(bool slip) {

@@ -10,6 +10,7 @@ Channels Channels::fromConfig(const Config& config) {
   c.foot_contact = section.get<std::string>("foot_contact", c.foot_contact);
   c.scan = section.get<std::string>("scan", c.scan);
   c.depth_points = section.get<std::string>("depth_points", c.depth_points);
+  c.lidar_points = section.get<std::string>("lidar_points", c.lidar_points);
   c.odometry = section.get<std::string>("odometry", c.odometry);
   c.pose_estimate = section.get<std::string>("pose_estimate", c.pose_estimate);
   c.particles = section.get<std::string>("particles", c.particles);

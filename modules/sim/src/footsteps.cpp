@@ -48,6 +48,9 @@ void GaitParams::read(const Config& gait) {
   stand_time = gait.getInRange<double>("stand_time", 0.0, 60.0, stand_time);
   max_step_height = gait.getInRange<double>("max_step_height", 0.0, 0.5, max_step_height);
   body_radius = gait.getInRange<double>("body_radius", 0.0, 1.0, body_radius);
+  sole_back = gait.getInRange<double>("sole_back", 0.0, 1.0, sole_back);
+  sole_front = gait.getInRange<double>("sole_front", 0.0, 1.0, sole_front);
+  sole_half_width = gait.getInRange<double>("sole_half_width", 0.0, 1.0, sole_half_width);
 }
 
 namespace {
@@ -140,8 +143,8 @@ class Planner {
            std::string("no ground below the ") + footName(foot) + " footstep at (" + fmt(p.x) + ", " + fmt(p.y) + ")");
     // The sole must rest on one flat surface: sample its footprint.
     const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-    for (double fx : {-0.045, 0.085}) {
-      for (double fy : {-0.035, 0.035}) {
+    for (double fx : {-g_.sole_back, g_.sole_front}) {
+      for (double fy : {-g_.sole_half_width, g_.sole_half_width}) {
         const auto zc = world_.groundHeight(p.x + c * fx - s * fy, p.y + s * fx + c * fy, z_from, 3.0);
         if (!zc || std::abs(*zc - *z) > 0.005) {
           const bool obstacle = !zc || std::abs(*zc - *z) > g_.max_step_height;

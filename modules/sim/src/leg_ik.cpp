@@ -7,7 +7,8 @@
 
 namespace hmcl::sim {
 
-LegIk::LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot) {
+LegIk::LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,
+             const kinematics::JointPositions& seed) {
   chains_[0] = model.chain(robot.torso_link, robot.left_sole_link);
   chains_[1] = model.chain(robot.torso_link, robot.right_sole_link);
   for (int leg = 0; leg < 2; ++leg) {
@@ -24,11 +25,8 @@ LegIk::LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig&
     const auto [lo, hi] = model.jointLimits(name);
     lower_.push_back(lo);
     upper_.push_back(hi);
-    // Start from bent knees: straight legs are a singular configuration.
-    double q0 = 0.0;
-    if (name.find("KneePitch") != std::string::npos) q0 = 0.8;
-    if (name.find("HipPitch") != std::string::npos || name.find("AnklePitch") != std::string::npos) q0 = -0.4;
-    q_.push_back(std::clamp(q0, lo, hi));
+    const auto seeded = seed.find(name);
+    q_.push_back(std::clamp(seeded == seed.end() ? 0.0 : seeded->second, lo, hi));
   }
 }
 

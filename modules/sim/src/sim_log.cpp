@@ -87,13 +87,23 @@ void SimLogWriter::laserScan(int64_t utime, const LaserScan& scan) {
   write(channels_.scan, utime, m);
 }
 
-void SimLogWriter::depthPoints(int64_t utime, const std::vector<Eigen::Vector3f>& points) {
+namespace {
+hmcl::point_cloud_t cloudMessage(int64_t utime, const std::vector<Eigen::Vector3f>& points) {
   hmcl::point_cloud_t m;
   m.utime = utime;
   m.num_points = static_cast<int32_t>(points.size());
   m.points.resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) m.points[i] = {points[i].x(), points[i].y(), points[i].z()};
-  write(channels_.depth_points, utime, m);
+  return m;
+}
+}  // namespace
+
+void SimLogWriter::depthPoints(int64_t utime, const std::vector<Eigen::Vector3f>& points) {
+  write(channels_.depth_points, utime, cloudMessage(utime, points));
+}
+
+void SimLogWriter::lidarPoints(int64_t utime, const std::vector<Eigen::Vector3f>& points) {
+  write(channels_.lidar_points, utime, cloudMessage(utime, points));
 }
 
 std::string manifestPathFor(const std::string& log_path) {

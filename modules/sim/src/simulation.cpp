@@ -19,7 +19,7 @@ uint64_t splitmix(uint64_t x) {
 
 // Independent random streams per noise source: changing one sensor's settings leaves the others'
 // noise (and the slip) unchanged for a given seed.
-enum Stream : uint64_t { kSlip = 1, kLaser, kDepth, kImu, kEncoders, kContact, kMocap };
+enum Stream : uint64_t { kSlip = 1, kLaser, kDepth, kImu, kEncoders, kContact, kMocap, kLidar };
 Rng stream(uint64_t seed, Stream s) {
   return Rng(splitmix(splitmix(seed) ^ (static_cast<uint64_t>(s) * 0x632BE59BD9B4E019ULL)));
 }
@@ -47,15 +47,27 @@ SimParams SimParams::fromConfig(const Config& config) {
   p.rate_hz = sim.getInRange<double>("rate_hz", 1.0, 10000.0, p.rate_hz);
   p.start_utime = sim.get<int64_t>("start_utime", p.start_utime);
   p.robot_config_path = sim.getPath("robot_config");
-  const std::string mimic = sim.get<std::string>("mimic_joints", "");
-  std::istringstream words(mimic);
-  for (std::string word; words >> word;) {
-    const size_t eq = word.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == word.size()) {
-      throw ConfigError(config.file() + ": key 'sim.mimic_joints': expected space-separated JOINT=SOURCE, got '" +
-                        word + "'");
+  // Space-separated JOINT=VALUE words of a key.
+  auto assignments = [&](const std::string& key) {
+    std::vector<std::pair<std::string, std::string>> pairs;
+    std::istringstream words(sim.get<std::string>(key, ""));
+    for (std::string word; words >> word;) {
+      const size_t eq = word.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == word.size()) {
+        throw ConfigError(config.file() + ": key 'sim." + key + "': expected space-separated JOINT=" +
+                          (key == "mimic_joints" ? "SOURCE" : "VALUE") + ", got '" + word + "'");
+      }
+      pairs.emplace_back(word.substr(0, eq), word.substr(eq + 1));
     }
-    p.mimic_joints.emplace_back(word.substr(0, eq), word.substr(eq + 1));
+    return pairs;
+  };
+  p.mimic_joints = assignments("mimic_joints");
+  for (const auto& [joint, value] : assignments("ik_seed")) {
+    try {
+      p.ik_seed[joint] = std::stod(value);
+    } catch (const std::exception&) {
+      throw ConfigError(config.file() + ": key 'sim.ik_seed': '" + value + "' is not a number (joint " + joint + ")");
+    }
   }
   p.map_resolution = sim.getInRange<double>("map.resolution", 0.005, 1.0, p.map_resolution);
   p.cloud_spacing = sim.getInRange<double>("map.cloud_spacing", 0.005, 1.0, p.cloud_spacing);
@@ -64,6 +76,7 @@ SimParams SimParams::fromConfig(const Config& config) {
   p.head.read(sim.sectionOrEmpty("head"));
   p.laser.read(sim.sectionOrEmpty("laser"));
   p.depth.read(sim.sectionOrEmpty("depth"));
+  p.lidar.read(sim.sectionOrEmpty("lidar"));
   p.imu.read(sim.sectionOrEmpty("imu"));
   p.encoders.read(sim.sectionOrEmpty("encoders"));
   p.contact.read(sim.sectionOrEmpty("contact"));
@@ -79,6 +92,12 @@ YAML::Node SimParams::toYaml() const {
   std::string mimic;
   for (const auto& [j, s] : mimic_joints) mimic += (mimic.empty() ? "" : " ") + j + "=" + s;
   n["mimic_joints"] = mimic;
+  std::vector<std::string> seeds;
+  for (const auto& [joint, value] : ik_seed) seeds.push_back(joint + "=" + std::to_string(value));
+  std::sort(seeds.begin(), seeds.end());
+  std::string seed_text;
+  for (const auto& word : seeds) seed_text += (seed_text.empty() ? "" : " ") + word;
+  n["ik_seed"] = seed_text;
   n["map"]["resolution"] = map_resolution;
   n["map"]["cloud_spacing"] = cloud_spacing;
   YAML::Node g = n["gait"];
@@ -97,6 +116,9 @@ YAML::Node SimParams::toYaml() const {
   g["stand_time"] = gait.stand_time;
   g["max_step_height"] = gait.max_step_height;
   g["body_radius"] = gait.body_radius;
+  g["sole_back"] = gait.sole_back;
+  g["sole_front"] = gait.sole_front;
+  g["sole_half_width"] = gait.sole_half_width;
   YAML::Node s = n["slip"];
   s["enabled"] = slip.enabled;
   for (int r = 0; r < 3; ++r) {
@@ -140,6 +162,7 @@ YAML::Node SimParams::toYaml() const {
   d["max_depth"] = depth.max_depth;
   d["depth_sigma_per_m2"] = depth.depth_sigma_per_m2;
   d["dropout_probability"] = depth.dropout_probability;
+  n["lidar"] = lidar.toYaml();
   YAML::Node i = n["imu"];
   i["roll_pitch_sigma_deg"] = imu.roll_pitch_sigma_deg;
   i["roll_pitch_bias_sigma_deg"] = imu.roll_pitch_bias_sigma_deg;
@@ -167,7 +190,7 @@ Simulation::Simulation(const World& world, const kinematics::RobotModel& model, 
       has_imu_frame_(!robot.imu_frame.empty()),
       params_(params),
       seed_(seed),
-      walker_(model, robot, std::move(plan), params.slip, params.head, splitmix(seed ^ kSlip)) {
+      walker_(model, robot, std::move(plan), params.slip, params.head, splitmix(seed ^ kSlip), params.ik_seed) {
   if (params_.laser.enabled) {
     if (robot.laser_frame.empty())
       throw ConfigError(params.robot_config_path + ": robot.laser_frame is not set but sim.laser is enabled");
@@ -178,15 +201,29 @@ Simulation::Simulation(const World& world, const kinematics::RobotModel& model, 
       throw ConfigError(params.robot_config_path + ": robot.depth_frame is not set but sim.depth is enabled");
     depth_chain_ = model.chain(robot.torso_link, robot.depth_frame);
   }
+  if (params_.lidar.enabled) {
+    if (robot.lidar_frame.empty())
+      throw ConfigError(params.robot_config_path + ": robot.lidar_frame is not set but sim.lidar is enabled");
+    lidar_chain_ = model.chain(robot.torso_link, robot.lidar_frame);
+  }
   imu_chain_ = model.chain(robot.torso_link, has_imu_frame_ ? robot.imu_frame : robot.torso_link);
-  for (const auto& [joint, source] : params_.mimic_joints) {
-    if (!model.hasJoint(joint)) throw ConfigError("sim.mimic_joints: no joint '" + joint + "' in " + model.source());
-    if (!model.hasJoint(source)) throw ConfigError("sim.mimic_joints: no joint '" + source + "' in " + model.source());
+  // Joints between the torso and a sensor frame that neither the leg IK nor the head motion drives
+  // (the G1's waist roll, say) are published and held at 0.
+  for (const std::string* frame : {&robot.laser_frame, &robot.depth_frame, &robot.lidar_frame, &robot.imu_frame}) {
+    if (frame->empty()) continue;
+    const kinematics::KinematicChain chain = model.chain(robot.torso_link, *frame);
+    for (const std::string& joint : chain.jointNames()) {
+      if (joint != params_.head.yaw_joint && joint != params_.head.pitch_joint &&
+          std::find(held_joints_.begin(), held_joints_.end(), joint) == held_joints_.end()) {
+        held_joints_.push_back(joint);
+      }
+    }
   }
 }
 
 SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& progress) {
   const SimParams& p = params_;
+  Rng lidar_rng = stream(seed_, kLidar);
   Rng laser_rng = stream(seed_, kLaser), depth_rng = stream(seed_, kDepth), imu_rng = stream(seed_, kImu),
       encoder_rng = stream(seed_, kEncoders), contact_rng = stream(seed_, kContact), mocap_rng = stream(seed_, kMocap);
   ImuModel imu(p.imu, imu_rng);
@@ -194,6 +231,8 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
   const double dt = 1.0 / p.rate_hz;
   const int laser_every = p.laser.enabled ? ticksPer(p.rate_hz, p.laser.rate_hz, "laser.rate_hz") : 0;
   const int depth_every = p.depth.enabled ? ticksPer(p.rate_hz, p.depth.rate_hz, "depth.rate_hz") : 0;
+  const int lidar_every = p.lidar.enabled ? ticksPer(p.rate_hz, p.lidar.rate_hz, "lidar.rate_hz") : 0;
+  Lidar3dScanner lidar(p.lidar);
   const int64_t ticks = static_cast<int64_t>(std::floor(walker_.duration() / dt + 1e-9)) + 1;
 
   SimSummary summary;
@@ -213,7 +252,8 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
   for (int64_t i = 0; i < ticks; ++i) {
     const double t = static_cast<double>(i) * dt;
     const int64_t utime = p.start_utime + std::llround(t * 1e6);
-    const RobotState s = walker_.state(t);
+    RobotState s = walker_.state(t);
+    for (const std::string& joint : held_joints_) s.joints.emplace(joint, 0.0);
     if (i == 0) {
       torso_hist[0] = torso_hist[1] = s.torso;
       for (const auto& [name, value] : s.joints) names.push_back(name);
@@ -281,6 +321,10 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
     if (depth_every > 0 && i % depth_every == 0) {
       sink.depthPoints(utime, simulateDepth(world_, s.torso * depth_chain_.pose(s.joints), p.depth, depth_rng));
       ++summary.depth_frames;
+    }
+    if (lidar_every > 0 && i % lidar_every == 0) {
+      sink.lidarPoints(utime, lidar.scan(world_, s.torso * lidar_chain_.pose(s.joints), lidar_rng));
+      ++summary.lidar_frames;
     }
     torso_hist[1] = torso_hist[0];
     torso_hist[0] = s.torso;

@@ -51,11 +51,11 @@ void HeadMotion::read(const Config& head) {
 }
 
 Walker::Walker(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot, FootstepPlan plan,
-               const SlipParams& slip, const HeadMotion& head, uint64_t seed)
+               const SlipParams& slip, const HeadMotion& head, uint64_t seed, const kinematics::JointPositions& ik_seed)
     : plan_(std::move(plan)),
       slip_params_(slip),
       head_(head),
-      ik_(model, robot),
+      ik_(model, robot, ik_seed),
       rng_(seed * 0xD1B54A32D192ED03ULL + 5) {
   for (const std::string& joint : {head_.yaw_joint, head_.pitch_joint}) {
     if (!model.hasJoint(joint)) throw kinematics::KinematicsError(model.source() + ": no head joint '" + joint + "'");

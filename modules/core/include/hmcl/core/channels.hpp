@@ -13,6 +13,7 @@ struct Channels {
   std::string foot_contact = "FOOT_CONTACT";                // foot_contact_t
   std::string scan = "SCAN";                                // planar_lidar_t
   std::string depth_points = "DEPTH_POINTS";                // point_cloud_t
+  std::string lidar_points = "LIDAR_POINTS";                // point_cloud_t (3D lidar)
   std::string odometry = "ODOMETRY";                        // odometry_t
   std::string pose_estimate = "POSE_ESTIMATE";              // pose_cov_t
   std::string particles = "PARTICLES";                      // particle_cloud_t

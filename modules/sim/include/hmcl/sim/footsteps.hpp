@@ -40,6 +40,8 @@ struct GaitParams {
   double stand_time = 1.0;        // standing still before the first and after the last step [s]
   double max_step_height = 0.05;  // larger height changes between footsteps are errors [m]
   double body_radius = 0.1;       // no obstacle this close to the walking frame, 10-45 cm up [m] (0: unchecked)
+  // The sole's footprint about its frame (it must rest on one flat surface) [m].
+  double sole_back = 0.045, sole_front = 0.085, sole_half_width = 0.035;
 
   // Overrides from a `gait:` section (all keys optional).
   void read(const Config& gait);

@@ -15,7 +15,10 @@ namespace hmcl::sim {
 
 class LegIk {
  public:
-  LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot);
+  // `seed`: start positions by joint name (bent knees: a stretched leg is singular); others start
+  // at 0 clamped to their limits.
+  LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,
+        const kinematics::JointPositions& seed = {});
 
   struct Result {
     double position_error = 0;       // largest sole position error [m]

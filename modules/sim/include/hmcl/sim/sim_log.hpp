@@ -21,6 +21,7 @@ class SimLogWriter : public SimSink {
   void footContact(int64_t utime, const ContactSample& contact) override;
   void laserScan(int64_t utime, const LaserScan& scan) override;
   void depthPoints(int64_t utime, const std::vector<Eigen::Vector3f>& points) override;
+  void lidarPoints(int64_t utime, const std::vector<Eigen::Vector3f>& points) override;
   // Events written per channel.
   const std::map<std::string, int64_t>& counts() const { return counts_; }
 

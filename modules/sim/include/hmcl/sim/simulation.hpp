@@ -5,6 +5,7 @@
 #include "hmcl/core/config.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/sim/footsteps.hpp"
+#include "hmcl/sim/lidar3d.hpp"
 #include "hmcl/sim/sensors.hpp"
 #include "hmcl/sim/walker.hpp"
 #include "hmcl/sim/world.hpp"
@@ -27,6 +28,8 @@ struct SimParams {
   std::string robot_config_path;           // robot.yaml with the `robot:` section
   // Joints published with the value of another (URDF mimic joints), e.g. RHipYawPitch=LHipYawPitch.
   std::vector<std::pair<std::string, std::string>> mimic_joints;
+  // Leg IK start, JOINT=VALUE [rad] (bent knees), e.g. LKneePitch=0.8.
+  kinematics::JointPositions ik_seed;
   double map_resolution = 0.05;  // exported OctoMap [m]
   double cloud_spacing = 0.05;   // exported point cloud [m]
   GaitParams gait;
@@ -34,6 +37,7 @@ struct SimParams {
   HeadMotion head;
   LaserParams laser;
   DepthParams depth;
+  LidarParams lidar;
   ImuParams imu;
   EncoderParams encoders;
   ContactParams contact;
@@ -67,11 +71,13 @@ class SimSink {
   virtual void footContact(int64_t utime, const ContactSample& contact) = 0;
   virtual void laserScan(int64_t utime, const LaserScan& scan) = 0;
   virtual void depthPoints(int64_t utime, const std::vector<Eigen::Vector3f>& points) = 0;
+  // 3D lidar points in robot.lidar_frame; sinks that do not record them ignore them.
+  virtual void lidarPoints(int64_t /*utime*/, const std::vector<Eigen::Vector3f>& /*points*/) {}
 };
 
 struct SimSummary {
   double duration_s = 0;
-  int64_t ticks = 0, scans = 0, depth_frames = 0;
+  int64_t ticks = 0, scans = 0, depth_frames = 0, lidar_frames = 0;
   double path_length = 0;    // planned walking-frame distance [m]
   double true_distance = 0;  // torso distance travelled in the plane (ground truth) [m]
   int steps = 0;
@@ -88,7 +94,8 @@ class Simulation {
 
  private:
   const World& world_;
-  kinematics::KinematicChain laser_chain_, depth_chain_, imu_chain_;
+  kinematics::KinematicChain laser_chain_, depth_chain_, lidar_chain_, imu_chain_;
+  std::vector<std::string> held_joints_;  // on a sensor chain, driven by nothing: held at 0
   bool has_imu_frame_;
   SimParams params_;
   uint64_t seed_;

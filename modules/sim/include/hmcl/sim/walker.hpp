@@ -61,8 +61,9 @@ struct RobotState {
 
 class Walker {
  public:
+  // `ik_seed`: the leg IK's start (sim.ik_seed), see LegIk.
   Walker(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot, FootstepPlan plan,
-         const SlipParams& slip, const HeadMotion& head, uint64_t seed);
+         const SlipParams& slip, const HeadMotion& head, uint64_t seed, const kinematics::JointPositions& ik_seed = {});
 
   double duration() const;
   // The state at time t; calls must have non-decreasing t.
