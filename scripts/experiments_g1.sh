@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# The Unitree G1 with its Livox MID-360 on the simulator worlds, in one command:
+#   tracking from the first ground-truth pose (500 particles, config/robots/g1/localization_lidar.yaml,
+#   endpoint model on the voxel-subsampled cloud), 10 walks per world: office (office_random_5m,
+#   seeds 1-10), geb079 (the real OctoMap, geb079_corridor_5m) and two_level (g1/two_level_lower);
+#   global localization (20000 particles until converged) in the office and two_level walks.
+# Walks: hmcl-sim --config config/sim/g1.yaml, then hmcl-odometry --config config/robots/g1/odometry.yaml.
+# Everything goes to runs/g1-<time>/ (logs, per-run reports, runs.csv, results_g1.md); a full run
+# then replaces the G1 section of docs/results.md with results_g1.md.
+#
+#   bash scripts/experiments_g1.sh            # the full evaluation
+#   bash scripts/experiments_g1.sh --quick    # 2 walks per world, tracking only (docs untouched)
+#
+# HMCL_BUILD_DIR=DIR uses the apps in DIR (default build/); HMCL_JOBS (2) runs at a time.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+quick=0
+for arg in "$@"; do
+  case "$arg" in
+    --quick) quick=1 ;;
+    -h | --help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "experiments_g1: unknown option '$arg' (see --help)" >&2; exit 2 ;;
+  esac
+done
+jobs=${HMCL_JOBS:-2}
+num_runs=10
+[ "$quick" = 0 ] || num_runs=2
+build_dir=${HMCL_BUILD_DIR:-build}
+bin=$root/$build_dir/apps
+[[ "$build_dir" = /* ]] && bin=$build_dir/apps
+for app in hmcl-sim hmcl-odometry hmcl-localize hmcl-eval; do
+  [ -x "$bin/$app/$app" ] || { echo "experiments_g1: $bin/$app/$app missing (build first)" >&2; exit 1; }
+done
+stamp=$(date -u +%Y%m%d-%H%M%S)
+exp_dir=$root/runs/g1-$stamp$([ "$quick" = 0 ] || echo -quick)
+mkdir -p "$exp_dir/sim"
+touch "$exp_dir/failures.txt"
+echo "experiments_g1: run directory ${exp_dir#"$root"/}" >&2
+tool="python3 $root/scripts/experiments/lcmlog_tool.py"
+load_start=$(cut -d' ' -f1-3 /proc/loadavg)
+t_start=$(date +%s)
+
+# world name, world file, path file
+worlds="office:config/worlds/office.yaml:config/paths/office_random_5m.yaml
+geb079:config/worlds/geb079.yaml:config/paths/geb079_corridor_5m.yaml
+two_level:config/worlds/two_level.yaml:config/paths/g1/two_level_lower.yaml"
+
+# ---- 1. maps, then every walk simulated once, odometry over each ----
+sim_jobs=$exp_dir/sim/jobs.txt
+: >"$sim_jobs"
+while IFS=: read -r name world path; do
+  "$bin/hmcl-sim/hmcl-sim" --world "$world" --map-out "$exp_dir/sim/$name.bt" --quiet
+  for ((i = 1; i <= num_runs; i++)); do printf '%s %s %d %s_%02d\n' "$world" "$path" "$i" "$name" "$i" >>"$sim_jobs"; done
+done <<<"$worlds"
+export EXP_BIN=$bin EXP_SIM=$exp_dir/sim EXP_SIM_TOTAL
+EXP_SIM_TOTAL=$(wc -l <"$sim_jobs")
+simulate_one() {  # WORLD PATH SEED NAME
+  local out=$EXP_SIM/$4
+  "$EXP_BIN/hmcl-sim/hmcl-sim" --world "$1" --path "$2" --seed "$3" --config config/sim/g1.yaml \
+    --out "$out.lcmlog" --quiet 2>"$out.sim.stderr" || { echo "experiments_g1: hmcl-sim failed for $4 (see $out.sim.stderr)" >&2; return 1; }
+  "$EXP_BIN/hmcl-odometry/hmcl-odometry" --config config/robots/g1/odometry.yaml --log "$out.lcmlog" \
+    --out "$out.odo.lcmlog" 2>"$out.odometry.stderr" || { echo "experiments_g1: hmcl-odometry failed for $4" >&2; return 1; }
+  rm -f "$out.lcmlog"
+  local n; n=$({ flock 9; echo "$4" >>"$EXP_SIM/done.txt"; wc -l <"$EXP_SIM/done.txt"; } 9>"$EXP_SIM/.lock")
+  printf 'experiments_g1: [%2d/%d] simulated %-14s %s\n' "$n" "$EXP_SIM_TOTAL" "$4" \
+    "$(grep -o '[0-9.]* m planned, [0-9.]* s simulated' "$out.sim.stderr" | tail -1)" >&2
+}
+export -f simulate_one
+xargs -P "$jobs" -L 1 bash -c 'simulate_one "$@"' _ <"$sim_jobs"
+
+# ---- 2. localize + evaluate (scripts/experiments/run_one.sh appends to runs.csv) ----
+cat >"$exp_dir/tracking.yaml" <<YAML
+# scripts/experiments_g1.sh: config/robots/g1/localization_lidar.yaml, one filter thread per run
+include: $root/config/robots/g1/localization_lidar.yaml
+filter: {num_particles: 500, threads: 1, seed: 1}
+YAML
+jobs_file=$exp_dir/jobs.txt
+: >"$jobs_file"
+while IFS=: read -r name world path; do
+  for ((i = 1; i <= num_runs; i++)); do
+    run=$(printf '%s_%02d' "$name" "$i") input=$exp_dir/sim/$(printf '%s_%02d' "$name" "$i").odo.lcmlog
+    echo "track-$name:g1-lidar-endpoint-500 $exp_dir/tracking.yaml $input $($tool first-pose "$input") $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+    [ "$quick" = 1 ] || [ "$name" = geb079 ] ||
+      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/tracking.yaml $input global $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+  done
+done <<<"$worlds"
+export EXP_DIR=$exp_dir EXP_TOTAL
+EXP_TOTAL=$(wc -l <"$jobs_file")
+echo "experiments_g1: $EXP_TOTAL localization runs, $jobs at a time" >&2
+{ grep global "$jobs_file" || true; grep -v global "$jobs_file" || true; } | xargs -P "$jobs" -L 1 bash scripts/experiments/run_one.sh
+
+# ---- 3. the table ----
+python3 - "$exp_dir" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" "$load_start" \
+  "$(cut -d' ' -f1-3 /proc/loadavg)" "$(( $(date +%s) - t_start ))" <<'PY' >"$exp_dir/results_g1.md"
+import csv, statistics, sys
+exp_dir, commit, load_start, load_end, seconds = sys.argv[1:6]
+rows = list(csv.DictReader(open(f"{exp_dir}/runs.csv")))
+def ms(values, scale=1.0):
+    v = [float(x) * scale for x in values]
+    return f"{statistics.mean(v):.2f} ± {statistics.stdev(v) if len(v) > 1 else 0:.2f}" if v else "–"
+def lost(r):  # as scripts/experiments/aggregate.py: not below 10 cm at the end
+    return not (float(r["final_xy"]) < 0.10)
+print("## Unitree G1 with the Livox MID-360 (`scripts/experiments_g1.sh`)\n")
+print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (load {load_start} → {load_end}); "
+      "G1 walks from `config/sim/g1.yaml` (MID-360 2000 points per frame at 10 Hz), odometry "
+      "`config/robots/g1/odometry.yaml` (load-share rule), localization "
+      "`config/robots/g1/localization_lidar.yaml` (endpoint, 25 cm voxel grid, ≤ 200 points), "
+      "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose.\n")
+print("| world | path | runs | xy [cm] | xy max [cm] | z [cm] | yaw [deg] | lost | update [ms] |")
+print("|---|---|---|---|---|---|---|---|---|")
+paths = {"office": "office_random_5m", "geb079": "geb079_corridor_5m", "two_level": "g1/two_level_lower"}
+for world, path in paths.items():
+    rs = [r for r in rows if r["label"] == f"track-{world}:g1-lidar-endpoint-500"]
+    if not rs: continue
+    print(f"| {world} | {path} | {len(rs)} | {ms([r['est_xy_mean'] for r in rs], 100)} | "
+          f"{ms([r['est_xy_max'] for r in rs], 100)} | {ms([r['est_z_mean'] for r in rs], 100)} | "
+          f"{ms([r['est_yaw_mean'] for r in rs], 57.29577951308232)} | {sum(lost(r) for r in rs)} | "
+          f"{ms([r['update_ms_mean'] for r in rs])} |")
+globals_ = [(w, [r for r in rows if r["label"] == f"global-{w}:g1-lidar-endpoint-500"]) for w in paths]
+if any(rs for _, rs in globals_):
+    print("\n| global localization | runs | converged | distance until convergence [m] | xy after convergence [cm] |")
+    print("|---|---|---|---|---|")
+    for world, rs in globals_:
+        if not rs: continue
+        conv = [r for r in rs if r["converged"] == "1"]
+        print(f"| {world} | {len(rs)} | {len(conv)} / {len(rs)} | {ms([r['convergence_distance_m'] for r in conv])} | "
+              f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} |")
+failures = open(f"{exp_dir}/failures.txt").read().strip()
+if failures: print("\nFailed runs:\n\n```\n" + failures + "\n```")
+PY
+cat "$exp_dir/results_g1.md"
+if [ "$quick" = 0 ]; then
+  # Replace (or append) the G1 section of docs/results.md: from its heading to the next "## ".
+  python3 - "$exp_dir/results_g1.md" docs/results.md <<'PY'
+import re, sys
+section, doc = open(sys.argv[1]).read().strip() + "\n", open(sys.argv[2]).read()
+pattern = re.compile(r"## Unitree G1 with the Livox MID-360.*?(?=^## |\Z)", re.S | re.M)
+doc = pattern.sub(lambda _: section + "\n", doc) if pattern.search(doc) else doc.rstrip() + "\n\n" + section
+open(sys.argv[2], "w").write(doc)
+PY
+  echo "experiments_g1: docs/results.md updated" >&2
+fi
