@@ -8,6 +8,7 @@
 #
 #   bash scripts/demo.sh            # the office world (simulated, 8 x 6 m)
 #   bash scripts/demo.sh geb079     # the real Freiburg building map ../shared/data/maps/geb079.bt
+#   bash scripts/demo.sh --robot g1 [office|geb079]   # the Unitree G1 with its MID-360 lidar
 #
 # LCM runs on UDP multicast. As root the processes run in a private network namespace (only its
 # loopback, with a multicast route), so no traffic leaves the machine and nothing else is touched;
@@ -15,7 +16,23 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-world=${1:-office}
+# --robot nao|g1: which robot's simulator, odometry and localization configs (default nao).
+robot=nao positional=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --robot) robot=${2:?"demo: --robot needs nao or g1"}; shift 2 ;;
+    --robot=*) robot=${1#*=}; shift ;;
+    *) positional+=("$1"); shift ;;
+  esac
+done
+case "$robot" in
+  nao) sim_config=config/sim/default.yaml odometry_config=config/robots/nao/odometry.yaml
+    localize_config=config/localization/nao_laser.yaml torso_z=0.30 ;;
+  g1) sim_config=config/sim/g1.yaml odometry_config=config/robots/g1/odometry.yaml
+    localize_config=config/robots/g1/localization_lidar.yaml torso_z=0.72 ;;
+  *) echo "demo: unknown robot '$robot' (nao or g1)"; exit 2 ;;
+esac
+world=${positional[0]:-office}
 speed=${HMCL_DEMO_SPEED:-2}
 
 bash scripts/build.sh >/tmp/hmcl-demo-build.log 2>&1 || { tail -30 /tmp/hmcl-demo-build.log; exit 1; }
@@ -29,31 +46,31 @@ case "$world" in
     world_file=config/worlds/geb079.yaml
     path_file=config/paths/geb079_corridor_5m.yaml
     [ -f ../shared/data/maps/geb079.bt ] || { echo "demo: ../shared/data/maps/geb079.bt not found"; exit 1; } ;;
-  *) echo "usage: $0 [office|geb079]"; exit 2 ;;
+  *) echo "usage: $0 [--robot nao|g1] [office|geb079]"; exit 2 ;;
 esac
 
-run_dir=runs/demo-$world-$(date +%Y%m%d-%H%M%S)
+run_dir=runs/demo-$world$([ "$robot" = nao ] || echo "-$robot")-$(date +%Y%m%d-%H%M%S)
 mkdir -p "$run_dir"
-cp "$world_file" "$path_file" config/localization/nao_laser.yaml config/localization/common.yaml \
-   config/robots/nao/odometry.yaml "$run_dir/"
+cp "$world_file" "$path_file" "$sim_config" "$localize_config" config/localization/common.yaml \
+   "$odometry_config" "$run_dir/"
 echo "demo: run directory $run_dir"
 
 echo "demo: [1/3] simulating $(basename "$path_file" .yaml) in $world"
-"$bin/hmcl-sim/hmcl-sim" --world "$world_file" --path "$path_file" --seed 3 \
+"$bin/hmcl-sim/hmcl-sim" --world "$world_file" --path "$path_file" --seed 3 --config "$sim_config" \
   --out "$run_dir/sensors.lcmlog" --map-out "$run_dir/map.bt"
 # The robot starts where the path starts; the torso height comes from the first odometry.
 start=$(sed -n 's/.*start: *{x: *\([-0-9.]*\), *y: *\([-0-9.]*\), *yaw_deg: *\([-0-9.]*\)}.*/\1 \2 \3/p' "$path_file")
 read -r sx sy syaw <<<"$start"
-initial_pose="$sx,$sy,0.30,0,0,$(awk -v d="$syaw" 'BEGIN{printf "%.6f", d*3.14159265358979/180}')"
+initial_pose="$sx,$sy,$torso_z,0,0,$(awk -v d="$syaw" 'BEGIN{printf "%.6f", d*3.14159265358979/180}')"
 
 url="udpm://239.255.76.67:7667?ttl=0"
 live() {
   # Inside this function all processes share one LCM network.
   local log="$1" out="$2" map="$3"
   lcm-logger -q -f --lcm-url="$url" "$out" & local logger=$!
-  "$root/$bin/hmcl-odometry/hmcl-odometry" --config config/robots/nao/odometry.yaml --lcm-url "$url" \
+  "$root/$bin/hmcl-odometry/hmcl-odometry" --config "$odometry_config" --lcm-url "$url" \
     2>"$run_dir/odometry.stderr" & local odometry=$!
-  "$root/$bin/hmcl-localize/hmcl-localize" --config config/localization/nao_laser.yaml --map "$map" \
+  "$root/$bin/hmcl-localize/hmcl-localize" --config "$localize_config" --map "$map" \
     --initial-pose "$initial_pose" --lcm-url "$url" 2>"$run_dir/localize.stderr" & local localize=$!
   sleep 2  # let every process subscribe before the replay starts
   lcm-logplayer --speed="$speed" --lcm-url="$url" "$log"
@@ -64,7 +81,7 @@ live() {
 
 echo "demo: [2/3] live: lcm-logplayer (x$speed) -> hmcl-odometry -> hmcl-localize, lcm-logger recording"
 if [ "$(id -u)" -eq 0 ] && unshare --net true 2>/dev/null; then
-  export -f live; export root bin url speed initial_pose run_dir
+  export -f live; export root bin url speed initial_pose run_dir odometry_config localize_config
   unshare --net bash -c 'ip link set lo up && ip route add 224.0.0.0/4 dev lo && live "$@"' _ \
     "$run_dir/sensors.lcmlog" "$run_dir/result.lcmlog" "$run_dir/map.bt"
 else
@@ -80,6 +97,7 @@ cat >"$run_dir/manifest.yaml" <<MANIFEST
 # hmcl demo run
 commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 date: $(date -u +%Y-%m-%dT%H:%M:%SZ)
+robot: $robot
 world: $world_file
 path: $path_file
 seed: 3

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The Unitree G1 with its Livox MID-360 on the simulator worlds, in one command:
-#   tracking from the first ground-truth pose (500 particles, config/robots/g1/localization_lidar.yaml,
-#   endpoint model on the voxel-subsampled cloud), 10 walks per world: office (office_random_5m,
-#   seeds 1-10), geb079 (the real OctoMap, geb079_corridor_5m) and two_level (g1/two_level_lower);
-#   global localization (20000 particles until converged) in the office and two_level walks.
+#   tracking from the first ground-truth pose (500 particles, config/robots/g1/localization_lidar.yaml:
+#   endpoint model, and localization_lidar_raycasting.yaml: ray casting, on the voxel-subsampled
+#   cloud), 10 walks per world: office (office_random_5m, seeds 1-10), geb079 (the real OctoMap,
+#   geb079_corridor_5m) and two_level (g1/two_level_lower); global localization (endpoint, 20000
+#   particles until converged) in the office and two_level walks.
 # Walks: hmcl-sim --config config/sim/g1.yaml, then hmcl-odometry --config config/robots/g1/odometry.yaml.
 # Everything goes to runs/g1-<time>/ (logs, per-run reports, runs.csv, results_g1.md); a full run
 # then replaces the G1 section of docs/results.md with results_g1.md.
@@ -70,19 +71,24 @@ export -f simulate_one
 xargs -P "$jobs" -L 1 bash -c 'simulate_one "$@"' _ <"$sim_jobs"
 
 # ---- 2. localize + evaluate (scripts/experiments/run_one.sh appends to runs.csv) ----
-cat >"$exp_dir/tracking.yaml" <<YAML
-# scripts/experiments_g1.sh: config/robots/g1/localization_lidar.yaml, one filter thread per run
-include: $root/config/robots/g1/localization_lidar.yaml
+for model in endpoint raycasting; do
+  base=localization_lidar$([ "$model" = endpoint ] || echo _raycasting)
+  cat >"$exp_dir/$model.yaml" <<YAML
+# scripts/experiments_g1.sh: config/robots/g1/$base.yaml, one filter thread per run
+include: $root/config/robots/g1/$base.yaml
 filter: {num_particles: 500, threads: 1, seed: 1}
 YAML
+done
 jobs_file=$exp_dir/jobs.txt
 : >"$jobs_file"
 while IFS=: read -r name world path; do
   for ((i = 1; i <= num_runs; i++)); do
     run=$(printf '%s_%02d' "$name" "$i") input=$exp_dir/sim/$(printf '%s_%02d' "$name" "$i").odo.lcmlog
-    echo "track-$name:g1-lidar-endpoint-500 $exp_dir/tracking.yaml $input $($tool first-pose "$input") $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+    for model in endpoint raycasting; do
+      echo "track-$name:g1-lidar-$model-500 $exp_dir/$model.yaml $input $($tool first-pose "$input") $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+    done
     [ "$quick" = 1 ] || [ "$name" = geb079 ] ||
-      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/tracking.yaml $input global $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/endpoint.yaml $input global $exp_dir/sim/$name.bt $run" >>"$jobs_file"
   done
 done <<<"$worlds"
 export EXP_DIR=$exp_dir EXP_TOTAL
@@ -105,15 +111,18 @@ print("## Unitree G1 with the Livox MID-360 (`scripts/experiments_g1.sh`)\n")
 print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (load {load_start} → {load_end}); "
       "G1 walks from `config/sim/g1.yaml` (MID-360 2000 points per frame at 10 Hz), odometry "
       "`config/robots/g1/odometry.yaml` (load-share rule), localization "
-      "`config/robots/g1/localization_lidar.yaml` (endpoint, 25 cm voxel grid, ≤ 200 points), "
-      "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose.\n")
-print("| world | path | runs | xy [cm] | xy max [cm] | z [cm] | yaw [deg] | lost | update [ms] |")
-print("|---|---|---|---|---|---|---|---|---|")
+      "`config/robots/g1/localization_lidar.yaml` (endpoint) and `localization_lidar_raycasting.yaml` "
+      "(ray casting), both on a 25 cm voxel grid of the cloud, ≤ 200 points, uncalibrated motion model, "
+      "500 particles, tracking from the first ground-truth pose. Per-run means, then mean ± std over the runs; "
+      "lost: final xy error not below 10 cm.\n")
+print("| world | path | model | runs | xy [cm] | xy max [cm] | z [cm] | yaw [deg] | lost | update [ms] |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 paths = {"office": "office_random_5m", "geb079": "geb079_corridor_5m", "two_level": "g1/two_level_lower"}
 for world, path in paths.items():
-    rs = [r for r in rows if r["label"] == f"track-{world}:g1-lidar-endpoint-500"]
+  for model in ("endpoint", "raycasting"):
+    rs = [r for r in rows if r["label"] == f"track-{world}:g1-lidar-{model}-500"]
     if not rs: continue
-    print(f"| {world} | {path} | {len(rs)} | {ms([r['est_xy_mean'] for r in rs], 100)} | "
+    print(f"| {world} | {path} | {model} | {len(rs)} | {ms([r['est_xy_mean'] for r in rs], 100)} | "
           f"{ms([r['est_xy_max'] for r in rs], 100)} | {ms([r['est_z_mean'] for r in rs], 100)} | "
           f"{ms([r['est_yaw_mean'] for r in rs], 57.29577951308232)} | {sum(lost(r) for r in rs)} | "
           f"{ms([r['update_ms_mean'] for r in rs])} |")

@@ -4,6 +4,7 @@
 // cast in that map with liboctomap at a free pose; the filter uses `beams` of its valid beams.
 #include "hmcl/localization/localizer.hpp"
 #include "hmcl/map/occupancy_map.hpp"
+#include "hmcl/sim/lidar3d.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -145,6 +146,86 @@ BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_full_scan, true)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.3)
     ->UseRealTime();
+
+// The G1's Livox MID-360 (config/sim/g1.yaml: 2000 points per frame) at the same place, the pelvis
+// 0.72 m up and the lidar 0.46 m above it, subsampled as config/robots/g1/localization_lidar.yaml
+// does (25 cm voxel grid, then at most 200 points); args: particles, threads.
+struct LidarSetup {
+  std::vector<Eigen::Vector3f> cloud;
+  hmcl::observation::Beams beams;
+  CPose3D torso;
+  Eigen::Isometry3d lidar_in_torso = Eigen::Isometry3d::Identity();
+};
+const LidarSetup& lidarSetup() {
+  static LidarSetup l = [] {
+    const Setup& s = setup();
+    LidarSetup l;
+    l.torso = CPose3D(s.torso.x(), s.torso.y(), s.torso.z() - 0.33 + 0.72, s.torso.yaw(), 0, 0);
+    l.lidar_in_torso.translation() = Eigen::Vector3d(0, 0, 0.46);
+    const auto octree = s.map->toOcTree();
+    hmcl::sim::LidarParams params;
+    params.decimation = 10;
+    const hmcl::sim::Lidar3dScanner scanner(params);
+    const Eigen::Vector3d o = Eigen::Vector3d(l.torso.x(), l.torso.y(), l.torso.z()) + l.lidar_in_torso.translation();
+    for (int k = 0; k < params.pointsPerFrame(); ++k) {
+      const Eigen::Vector3d d = Eigen::AngleAxisd(l.torso.yaw(), Eigen::Vector3d::UnitZ()) * scanner.direction(10u * k);
+      octomap::point3d end;
+      if (octree->castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end, true, 20.0)) {
+        const double r = (end - octomap::point3d(o.x(), o.y(), o.z())).norm();
+        l.cloud.push_back((scanner.direction(10u * k) * r).cast<float>());
+      }
+    }
+    const auto filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString(
+        "beams: {min_range: 0.3, max_range: 20.0, voxel_size: 0.25, max_beams: 200}"));
+    l.beams = hmcl::observation::beamsFromPoints(l.cloud, filter);
+    std::fprintf(stderr, "MID-360 cloud: %zu of %d rays hit, %zu beams after the voxel grid and max_beams\n",
+                 l.cloud.size(), params.pointsPerFrame(), l.beams.size());
+    return l;
+  }();
+  return l;
+}
+
+void BM_LidarUpdate(benchmark::State& state, bool raycasting) {
+  const Setup& s = setup();
+  const LidarSetup& l = lidarSetup();
+  LocalizerParams p;
+  p.num_particles = static_cast<size_t>(state.range(0));
+  p.threads = static_cast<int>(state.range(1));
+  p.update_min_distance = 0.0;
+  p.recovery = false;
+  const hmcl::observation::RangeModel* model = raycasting ? static_cast<const hmcl::observation::RangeModel*>(s.raycast.get())
+                                                          : s.endpoint.get();
+  Localizer localizer(p, MotionModel(), model, s.height.get(), s.attitude.get());
+  Matrix6d cov = Matrix6d::Zero();
+  cov.diagonal() << 0.01, 0.01, 1e-4, 1e-4, 1e-4, 0.01;
+  localizer.initializeGaussian(l.torso, cov);
+  Measurement m;
+  m.sensor_in_torso = l.lidar_in_torso;
+  m.beams = &l.beams;
+  m.torso_height = 0.72;
+  m.roll_pitch = Eigen::Vector2d(0, 0);
+  int64_t k = 0;
+  for (auto _ : state) {
+    m.utime = ++k * 100000;
+    m.odometry = CPose3D((k % 2) * 0.02, 0, 0.72, 0, 0, 0);
+    benchmark::DoNotOptimize(localizer.update(m));
+    benchmark::DoNotOptimize(localizer.estimate());
+  }
+  state.counters["beams"] = static_cast<double>(l.beams.size());
+}
+
+// The subsampling itself: 2000-point cloud -> voxel grid -> 200 beams.
+void BM_LidarSubsample(benchmark::State& state) {
+  const LidarSetup& l = lidarSetup();
+  const auto filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString(
+      "beams: {min_range: 0.3, max_range: 20.0, voxel_size: 0.25, max_beams: 200}"));
+  for (auto _ : state) benchmark::DoNotOptimize(hmcl::observation::beamsFromPoints(l.cloud, filter));
+  state.counters["points"] = static_cast<double>(l.cloud.size());
+}
+
+BENCHMARK_CAPTURE(BM_LidarUpdate, mid360_endpoint, false)->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond)->MinTime(0.3)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LidarUpdate, mid360_raycasting, true)->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond)->MinTime(0.3)->UseRealTime();
+BENCHMARK(BM_LidarSubsample)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 
 }  // namespace
 
