@@ -84,20 +84,27 @@ const Setup& setup() {
   return s;
 }
 
-void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
+// A filter of state.range(0) particles on state.range(1) threads around `torso`, updating on every call.
+std::unique_ptr<Localizer> benchLocalizer(const benchmark::State& state, bool raycasting, const CPose3D& torso) {
   const Setup& s = setup();
-  const size_t particles = static_cast<size_t>(state.range(0));
   LocalizerParams p;
-  p.num_particles = particles;
+  p.num_particles = static_cast<size_t>(state.range(0));
   p.threads = static_cast<int>(state.range(1));
   p.update_min_distance = 0.0;
   p.recovery = false;
   const hmcl::observation::RangeModel* model = raycasting ? static_cast<const hmcl::observation::RangeModel*>(s.raycast.get())
                                                           : s.endpoint.get();
-  Localizer localizer(p, MotionModel(), model, s.height.get(), s.attitude.get());
+  auto localizer = std::make_unique<Localizer>(p, MotionModel(), model, s.height.get(), s.attitude.get());
   Matrix6d cov = Matrix6d::Zero();
   cov.diagonal() << 0.01, 0.01, 1e-4, 1e-4, 1e-4, 0.01;
-  localizer.initializeGaussian(s.torso, cov);
+  localizer->initializeGaussian(torso, cov);
+  return localizer;
+}
+
+void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
+  const Setup& s = setup();
+  const size_t particles = static_cast<size_t>(state.range(0));
+  const auto localizer = benchLocalizer(state, raycasting, s.torso);
   hmcl::observation::BeamFilter filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString("{}"));
   filter.max_beams = static_cast<int>(state.range(2));
   const auto beams = hmcl::observation::beamsFromPlanarScan(s.ranges, 0.3f - 2.0944f, 4.18879f / 682, filter);
@@ -112,9 +119,9 @@ void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
     // Step 2 cm back and forth so that every call is a full update around the scan pose.
     m.utime = ++k * 100000;
     m.odometry = CPose3D((k % 2) * 0.02, 0, 0.33, 0, 0, 0);
-    const auto report = localizer.update(m);
+    const auto report = localizer->update(m);
     const auto t0 = std::chrono::steady_clock::now();
-    const PoseEstimate estimate = localizer.estimate();  // part of every update: it is published
+    const PoseEstimate estimate = localizer->estimate();  // part of every update: it is published
     estimate_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(estimate);
     predict_ms += report->predict_ms;
@@ -186,19 +193,8 @@ const LidarSetup& lidarSetup() {
 }
 
 void BM_LidarUpdate(benchmark::State& state, bool raycasting) {
-  const Setup& s = setup();
   const LidarSetup& l = lidarSetup();
-  LocalizerParams p;
-  p.num_particles = static_cast<size_t>(state.range(0));
-  p.threads = static_cast<int>(state.range(1));
-  p.update_min_distance = 0.0;
-  p.recovery = false;
-  const hmcl::observation::RangeModel* model = raycasting ? static_cast<const hmcl::observation::RangeModel*>(s.raycast.get())
-                                                          : s.endpoint.get();
-  Localizer localizer(p, MotionModel(), model, s.height.get(), s.attitude.get());
-  Matrix6d cov = Matrix6d::Zero();
-  cov.diagonal() << 0.01, 0.01, 1e-4, 1e-4, 1e-4, 0.01;
-  localizer.initializeGaussian(l.torso, cov);
+  const auto localizer = benchLocalizer(state, raycasting, l.torso);
   Measurement m;
   m.sensor_in_torso = l.lidar_in_torso;
   m.beams = &l.beams;
@@ -208,8 +204,8 @@ void BM_LidarUpdate(benchmark::State& state, bool raycasting) {
   for (auto _ : state) {
     m.utime = ++k * 100000;
     m.odometry = CPose3D((k % 2) * 0.02, 0, 0.72, 0, 0, 0);
-    benchmark::DoNotOptimize(localizer.update(m));
-    benchmark::DoNotOptimize(localizer.estimate());
+    benchmark::DoNotOptimize(localizer->update(m));
+    benchmark::DoNotOptimize(localizer->estimate());
   }
   state.counters["beams"] = static_cast<double>(l.beams.size());
 }

@@ -8,6 +8,8 @@
 #include "hmcl/sim/simulation.hpp"
 #include "hmcl/sim/world.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -52,6 +54,19 @@ struct Robot {
 };
 
 inline SimParams defaultParams() { return SimParams::fromConfig(Config::load(sourcePath("config/sim/default.yaml"))); }
+
+// Distance of a point to the nearest surface of a box world's boxes [m] (a point on a face: 0).
+inline double distanceToSurface(const BoxWorld& world, const Eigen::Vector3d& p) {
+  double best = 1e9;
+  for (const Box& b : world.boxes()) {
+    const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+    const Eigen::Vector3d d = p - b.center;
+    const Eigen::Vector3d q =
+        Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()).cwiseAbs() - b.half_size;
+    best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
+  }
+  return best;
+}
 
 inline std::unique_ptr<World> loadWorldFile(const std::string& path) { return loadWorld(Config::load(path)); }
 

@@ -251,17 +251,7 @@ class LidarSink : public SimSink {
       ++lidar_points;
     }
   }
-  double distanceToSurface(const Eigen::Vector3d& p) const {
-    double best = 1e9;
-    for (const Box& b : world_.boxes()) {
-      const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-      const Eigen::Vector3d d = p - b.center;
-      const Eigen::Vector3d q =
-          Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()).cwiseAbs() - b.half_size;
-      best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
-    }
-    return best;
-  }
+  double distanceToSurface(const Eigen::Vector3d& p) const { return testing::distanceToSurface(world_, p); }
   const BoxWorld& world_;
   kinematics::KinematicChain lidar_, depth_;
   Eigen::Isometry3d torso_ = Eigen::Isometry3d::Identity();
