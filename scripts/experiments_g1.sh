@@ -41,6 +41,7 @@ echo "experiments_g1: run directory ${exp_dir#"$root"/}" >&2
 tool="python3 $root/scripts/experiments/lcmlog_tool.py"
 load_start=$(cut -d' ' -f1-3 /proc/loadavg)
 t_start=$(date +%s)
+commit=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
 
 # world name, world file, path file
 worlds="office:config/worlds/office.yaml:config/paths/office_random_5m.yaml
@@ -97,7 +98,7 @@ echo "experiments_g1: $EXP_TOTAL localization runs, $jobs at a time" >&2
 { grep global "$jobs_file" || true; grep -v global "$jobs_file" || true; } | xargs -P "$jobs" -L 1 bash scripts/experiments/run_one.sh
 
 # ---- 3. the table ----
-python3 - "$exp_dir" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" "$load_start" \
+python3 - "$exp_dir" "$commit" "$load_start" \
   "$(cut -d' ' -f1-3 /proc/loadavg)" "$(( $(date +%s) - t_start ))" <<'PY' >"$exp_dir/results_g1.md"
 import csv, statistics, sys
 exp_dir, commit, load_start, load_end, seconds = sys.argv[1:6]
@@ -135,6 +136,7 @@ if any(rs for _, rs in globals_):
         conv = [r for r in rs if r["converged"] == "1"]
         print(f"| {world} | {len(rs)} | {len(conv)} / {len(rs)} | {ms([r['convergence_distance_m'] for r in conv])} | "
               f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} |")
+print("\n" + "The lidar and the D435 depth camera are not fused here: the filter takes one range sensor per configuration until issue 12's list of observation terms lands; so whether both beat either alone is not measured.")
 failures = open(f"{exp_dir}/failures.txt").read().strip()
 if failures: print("\nFailed runs:\n\n```\n" + failures + "\n```")
 PY
