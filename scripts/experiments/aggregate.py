@@ -466,8 +466,11 @@ scripts behind the PNGs), `examples/` (hmcl-eval reports with plots of the two e
         if os.path.abspath(src) != os.path.abspath(dst):
             shutil.copyfile(src, dst)
     if args.docs:
+        # The G1 section comes from scripts/experiments_g1.sh: keep it.
+        old = open(args.docs).read() if os.path.exists(args.docs) else ""
+        g1 = re.search(r"^## Unitree G1 with the Livox MID-360.*?(?=^## |\Z)", old, re.S | re.M)
         with open(args.docs, "w") as f:
-            f.write(md)
+            f.write(md if not g1 else md.rstrip() + "\n\n" + g1.group(0).rstrip() + "\n")
         os.makedirs(args.images, exist_ok=True)
         for name in pngs:
             shutil.copyfile(os.path.join(plots_dir, name), os.path.join(args.images, name))
