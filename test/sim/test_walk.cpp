@@ -316,5 +316,29 @@ TEST(SimLog, SensorEndpointsThroughTheUrdfHeadChainLieOnSurfaces) {
   EXPECT_LT(sink.worst, 1e-4);  // float ranges and points
 }
 
+// The Nao's shipped config keeps the threshold rule (the load-share default ended 1.6 % further off here,
+// docs/odometry.md); the two are compared
+// on the same slipping, noisy walk (default sim config: slip, encoder noise, 1 N force noise).
+TEST(SimOdometry, NaoLoadShareRuleIsWithinTwoPercentOfItsThresholdRule) {
+  const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
+  SimParams params = testing::defaultParams();
+  params.laser.enabled = params.depth.enabled = false;
+  params.mocap.position_sigma = params.mocap.rotation_sigma_deg = 0.0;
+  double final_error[2];
+  for (int rule = 0; rule < 2; ++rule) {
+    auto config = odometry::OdometryConfig::fromConfig(Config::load(sourcePath("config/robots/nao/odometry.yaml")));
+    if (rule == 1) config.contact_rule = odometry::OdometryConfig::ContactRule::LoadShare;
+    Simulation sim(*world, *robot().model, robot().config,
+                   testing::planFile(sourcePath("config/paths/office_5m.yaml"), *world, params), params, 1);
+    testing::OdometrySink sink(*robot().model, robot().config, config);
+    sim.run(sink);
+    const Eigen::Isometry3d align = sink.truth_.front() * sink.odom_.front().inverse();
+    final_error[rule] = ((align * sink.odom_.back()).translation() - sink.truth_.back().translation()).norm();
+  }
+  std::printf("Nao office_5m with slip: final odometry error threshold rule %.4f m, load share %.4f m\n",
+              final_error[0], final_error[1]);
+  EXPECT_LE(final_error[1], final_error[0] * 1.02);
+}
+
 }  // namespace
 }  // namespace hmcl::sim
