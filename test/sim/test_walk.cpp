@@ -1,4 +1,5 @@
 // The walking robot, its logs, and the odometry module on simulated walks.
+#include "odometry_sink.hpp"
 #include "sim_fixture.hpp"
 
 #include "hmcl/core/lcm_log.hpp"
@@ -113,7 +114,7 @@ void checkTouchdowns(bool slip_enabled) {
   SimParams params = testing::defaultParams();
   params.slip.enabled = slip_enabled;
   const FootstepPlan plan = testing::planFile(sourcePath("config/paths/office_tour.yaml"), *world, params);
-  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 9);
+  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 9, params.ik_seed);
   const GaitParams& g = plan.gait;
   double sum_deviation = 0.0;
   for (size_t k = 0; k < plan.steps.size(); ++k) {
@@ -150,7 +151,7 @@ TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
   const auto world = loadWorldFile(sourcePath("config/worlds/two_level.yaml"));
   const SimParams params = testing::defaultParams();
   const FootstepPlan plan = testing::planFile(sourcePath("config/paths/two_level_stairs.yaml"), *world, params);
-  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 2);
+  Walker walker(*robot().model, robot().config, plan, params.slip, params.head, 2, params.ik_seed);
   double top_torso = 0.0;
   for (double t = 0.0; t <= walker.duration(); t += 0.01)
     top_torso = std::max(top_torso, walker.state(t).torso.translation().z());
@@ -167,32 +168,13 @@ TEST(SimWalker, ClimbsAndDescendsTheStaircase) {
   EXPECT_NEAR(end.left_sole.translation().z(), 0.0, 1e-6);  // back down
 }
 
-// Feeds the simulated sensors straight into the odometry module, recording both trajectories.
-class OdometrySink : public SimSink {
+// The simulated sensors straight into the Nao's shipped odometry.
+class OdometrySink : public testing::OdometrySink {
  public:
   OdometrySink()
-      : odometry_(*robot().model, robot().config,
-                  odometry::OdometryConfig::fromConfig(Config::load(sourcePath("config/robots/nao/odometry.yaml")))) {}
-  void groundTruth(int64_t, const TruthSample& truth) override { truth_.push_back(truth.torso); }
-  void jointState(int64_t utime, const JointSample& joints) override {
-    kinematics::JointPositions q;
-    for (size_t i = 0; i < joints.names.size(); ++i) q[joints.names[i]] = joints.positions[i];
-    const auto estimate = odometry_.addJointState(utime, q);
-    ASSERT_TRUE(estimate);
-    odom_.push_back(estimate->torso_in_odom);
-  }
-  void imu(int64_t utime, const ImuSample& imu) override {
-    const Eigen::Matrix3d r = imu.orientation.toRotationMatrix();
-    odometry_.addImu(utime, std::atan2(r(2, 1), r(2, 2)), std::asin(-r(2, 0)));
-  }
-  void footContact(int64_t utime, const ContactSample& c) override {
-    odometry_.addFootContact(utime, c.left_force, c.right_force);
-  }
-  void laserScan(int64_t, const LaserScan&) override {}
-  void depthPoints(int64_t, const std::vector<Eigen::Vector3f>&) override {}
-
-  odometry::WalkingOdometry odometry_;
-  std::vector<Eigen::Isometry3d> truth_, odom_;  // one per tick
+      : testing::OdometrySink(*robot().model, robot().config,
+                              odometry::OdometryConfig::fromConfig(
+                                  Config::load(sourcePath("config/robots/nao/odometry.yaml")))) {}
 };
 
 SimParams odometryParams(bool slip) {
@@ -308,17 +290,7 @@ class EndpointSink : public SimSink {
   int64_t points = 0;
 
  private:
-  double distanceToSurface(const Eigen::Vector3d& p) const {
-    double best = 1e9;
-    for (const Box& b : world_.boxes()) {
-      const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-      const Eigen::Vector3d d = p - b.center;
-      const Eigen::Vector3d q =
-          Eigen::Vector3d(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z()).cwiseAbs() - b.half_size;
-      best = std::min(best, std::abs(q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0)));
-    }
-    return best;
-  }
+  double distanceToSurface(const Eigen::Vector3d& p) const { return testing::distanceToSurface(world_, p); }
   const BoxWorld& world_;
   kinematics::KinematicChain laser_, depth_;
   Eigen::Isometry3d torso_ = Eigen::Isometry3d::Identity();
@@ -342,6 +314,30 @@ TEST(SimLog, SensorEndpointsThroughTheUrdfHeadChainLieOnSurfaces) {
   sim.run(sink);
   EXPECT_GT(sink.points, 50000);
   EXPECT_LT(sink.worst, 1e-4);  // float ranges and points
+}
+
+// The Nao's shipped config keeps the threshold rule (the load-share default ended 1.6 % further off here,
+// docs/odometry.md); the two are compared
+// on the same slipping, noisy walk (default sim config: slip, encoder noise, 1 N force noise).
+TEST(SimOdometry, NaoLoadShareRuleIsWithinTwoPercentOfItsThresholdRule) {
+  const auto world = loadWorldFile(sourcePath("config/worlds/office.yaml"));
+  SimParams params = testing::defaultParams();
+  params.laser.enabled = params.depth.enabled = false;
+  params.mocap.position_sigma = params.mocap.rotation_sigma_deg = 0.0;
+  double final_error[2];
+  for (int rule = 0; rule < 2; ++rule) {
+    auto config = odometry::OdometryConfig::fromConfig(Config::load(sourcePath("config/robots/nao/odometry.yaml")));
+    if (rule == 1) config.contact_rule = odometry::OdometryConfig::ContactRule::LoadShare;
+    Simulation sim(*world, *robot().model, robot().config,
+                   testing::planFile(sourcePath("config/paths/office_5m.yaml"), *world, params), params, 1);
+    testing::OdometrySink sink(*robot().model, robot().config, config);
+    sim.run(sink);
+    const Eigen::Isometry3d align = sink.truth_.front() * sink.odom_.front().inverse();
+    final_error[rule] = ((align * sink.odom_.back()).translation() - sink.truth_.back().translation()).norm();
+  }
+  std::printf("Nao office_5m with slip: final odometry error threshold rule %.4f m, load share %.4f m\n",
+              final_error[0], final_error[1]);
+  EXPECT_LE(final_error[1], final_error[0] * 1.02);
 }
 
 }  // namespace
