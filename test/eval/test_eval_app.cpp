@@ -189,7 +189,8 @@ TEST_F(EvalApp, WritesCsvSummaryAndTumWithTheKnownErrors) {
   EXPECT_THAT(out_, HasSubstr("51 estimates matched to ground truth"));
   EXPECT_THAT(out_, HasSubstr("xy [cm]     "));
   EXPECT_THAT(out_, HasSubstr("5.00 ±  0.00"));
-  EXPECT_THAT(out_, HasSubstr("converged (xy < 10 cm to the end) at 0.00 s"));
+  // Below the threshold from the first estimate on, not a global start: said as such (issue 14).
+  EXPECT_THAT(out_, HasSubstr("started from a known pose: xy < 10 cm from the first estimate to the end"));
   EXPECT_EQ(slurp(report / "summary.txt") + "  in " + report.string() + "\n", out_);
 }
 
@@ -266,7 +267,7 @@ TEST_F(EvalApp, AppendsOneCsvLinePerRunForExperimentTables) {
 
 TEST_F(EvalApp, NamesTheMissingChannelAndTheLog) {
   writeLog("GROUND_TRUTH", /*with_truth=*/false);
-  EXPECT_EQ(runEval("--log " + log_ + " --report " + (dir_ / "r").string() + " --no-plots"), 1);
+  EXPECT_EQ(runEval("--log " + log_ + " --report " + (dir_ / "r").string() + " --no-plots"), 3);  // kExitUnusableInput
   EXPECT_THAT(err_, HasSubstr("no GROUND_TRUTH messages in " + log_));
   EXPECT_THAT(err_, HasSubstr("ODOMETRY (501)"));
 }
