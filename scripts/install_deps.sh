@@ -16,6 +16,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev
   gnuplot-nox
   iproute2
+  python3-venv chromium
 )
 
 missing=()
@@ -24,12 +25,34 @@ for p in "${packages[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+# hmcl-view's Python venv (.venv/, pinned PyPI packages from apps/hmcl-view/requirements.txt).
+# Optional: when it cannot be made, the C++ build and tests still run and the viewer tests skip.
+# Idempotent: a stamp holding the requirements' checksum skips pip when nothing changed.
+install_viewer_venv() {
+  local root venv requirements stamp sum
+  root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+  venv="${HMCL_VENV:-$root/.venv}"
+  requirements="$root/apps/hmcl-view/requirements.txt"
+  stamp="$venv/.hmcl-requirements.sha256"
+  sum="$(sha256sum "$requirements" | cut -d' ' -f1)"
+  if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ]; then
+    echo "install_deps: viewer venv $venv up to date"
+    return 0
+  fi
+  echo "install_deps: making the viewer venv $venv (pinned packages, about 1 GB)"
+  if /usr/bin/python3 -m venv "$venv" && "$venv/bin/pip" install -q --disable-pip-version-check -r "$requirements"; then
+    echo "$sum" >"$stamp"
+  else
+    echo "install_deps: WARNING: the viewer venv could not be made; hmcl-view and its tests are unavailable" >&2
+  fi
+}
+install_viewer_venv || true

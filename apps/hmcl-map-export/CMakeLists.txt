@@ -1,0 +1,6 @@
+if(NOT TARGET hmcl_map)
+  return()
+endif()
+add_executable(hmcl-map-export main.cpp)
+target_link_libraries(hmcl-map-export PRIVATE hmcl::map CLI11::CLI11)
+hmcl_target_warnings(hmcl-map-export)

@@ -1,0 +1,159 @@
+"""The robot's sensor frames relative to the torso, from an hmcl robot config and its URDF.
+
+Reads the same keys as hmcl-localize (robot.urdf, torso_link, laser_frame, depth_frame,
+channels.*) with hmcl's `include:` rule (the including file wins), and evaluates the URDF joint
+chain torso -> sensor frame for given joint positions (the head joints move the sensors).
+"""
+import math
+import os
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import yaml
+
+from . import geometry
+
+DEFAULT_CHANNELS = {
+    "joint_state": "JOINT_STATE", "imu": "IMU", "foot_contact": "FOOT_CONTACT", "scan": "SCAN",
+    "depth_points": "DEPTH_POINTS", "odometry": "ODOMETRY", "pose_estimate": "POSE_ESTIMATE",
+    "particles": "PARTICLES", "localization_status": "LOCALIZATION_STATUS",
+    "initial_pose": "INITIAL_POSE", "ground_truth": "GROUND_TRUTH",
+}
+
+
+class ConfigError(Exception):
+    pass
+
+
+def _merge(base, override):
+    out = dict(base)
+    for key, value in override.items():
+        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_config(path, _seen=None):
+    """A YAML config with its includes resolved (paths relative to the including file)."""
+    path = os.path.abspath(path)
+    seen = set() if _seen is None else _seen
+    if path in seen:
+        raise ConfigError(f"{path}: include cycle")
+    seen.add(path)
+    try:
+        with open(path) as f:
+            data = yaml.safe_load(f) or {}
+    except (OSError, yaml.YAMLError) as e:
+        raise ConfigError(f"{path}: {e}") from e
+    includes = data.pop("include", [])
+    merged = {}
+    for inc in [includes] if isinstance(includes, str) else includes:
+        merged = _merge(merged, load_config(os.path.join(os.path.dirname(path), inc), seen))
+    merged = _merge(merged, data)
+    merged.setdefault("_files", {})[path] = True
+    merged["_path"] = path
+    return merged
+
+
+class _Joint:
+    def __init__(self, element, file):
+        self.name = element.get("name")
+        self.type = element.get("type")
+        self.parent = element.find("parent").get("link")
+        self.child = element.find("child").get("link")
+        origin = element.find("origin")
+        xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+        self.origin = np.eye(4)
+        self.origin[:3, :3] = geometry.rpy_matrix(*rpy)
+        self.origin[:3, 3] = xyz
+        axis = element.find("axis")
+        self.axis = [float(v) for v in axis.get("xyz").split()] if axis is not None else [1.0, 0.0, 0.0]
+        if self.type not in ("fixed", "revolute", "continuous", "prismatic"):
+            raise ConfigError(f"{file}: joint {self.name}: type {self.type} not supported")
+
+    def transform(self, position):
+        m = self.origin.copy()
+        if self.type in ("revolute", "continuous"):
+            motion = np.eye(4)
+            motion[:3, :3] = geometry.axis_angle_matrix(self.axis, position)
+            m = m @ motion
+        elif self.type == "prismatic":
+            motion = np.eye(4)
+            motion[:3, 3] = np.asarray(self.axis) / np.linalg.norm(self.axis) * position
+            m = m @ motion
+        return m
+
+
+class SensorChain:
+    """torso -> sensor frame through the URDF joints; moving joints read from JOINT_STATE."""
+
+    def __init__(self, joints):
+        self.joints = joints
+        self.moving = [j.name for j in joints if j.type != "fixed"]
+
+    def pose(self, joint_positions):
+        m = np.eye(4)
+        for j in self.joints:
+            m = m @ j.transform(joint_positions.get(j.name, 0.0))
+        return m
+
+
+def _chain(urdf_path, root_link, tip_link):
+    try:
+        tree = ET.parse(urdf_path)
+    except (OSError, ET.ParseError) as e:
+        raise ConfigError(f"{urdf_path}: {e}") from e
+    by_child = {}
+    for element in tree.getroot().iter("joint"):
+        joint = _Joint(element, urdf_path)
+        by_child[joint.child] = joint
+    joints, link = [], tip_link
+    while link != root_link:
+        if link not in by_child:
+            raise ConfigError(f"{urdf_path}: no joint chain from {root_link} to {tip_link} (stuck at {link})")
+        joints.append(by_child[link])
+        link = by_child[link].parent
+    return SensorChain(list(reversed(joints)))
+
+
+class Robot:
+    """Sensor chains and channel names of one robot config."""
+
+    def __init__(self, config_path):
+        config = load_config(config_path)
+        self.config_path = config["_path"]
+        robot = config.get("robot") or {}
+        self.channels = dict(DEFAULT_CHANNELS)
+        self.channels.update(config.get("channels") or {})
+        self.chains = {}
+        urdf = robot.get("urdf")
+        torso = robot.get("torso_link")
+        if not urdf or not torso:
+            raise ConfigError(f"{self.config_path}: robot.urdf and robot.torso_link are required")
+        # The URDF path is relative to the file that names it; hmcl's robot files sit beside their URDF.
+        urdf_path = urdf if os.path.isabs(urdf) else None
+        if urdf_path is None:
+            for f in config["_files"]:
+                candidate = os.path.join(os.path.dirname(f), urdf)
+                if os.path.exists(candidate):
+                    urdf_path = candidate
+                    break
+        if urdf_path is None:
+            raise ConfigError(f"{self.config_path}: robot.urdf {urdf} not found beside the config files")
+        for sensor, key in (("laser", "laser_frame"), ("depth", "depth_frame")):
+            if robot.get(key):
+                self.chains[sensor] = _chain(urdf_path, torso, robot[key])
+
+
+def parse_pose6(text):
+    """x,y,z,roll,pitch,yaw (m, rad) -> 4x4."""
+    try:
+        v = [float(s) for s in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) != 6 or not all(math.isfinite(x) for x in v):
+        raise ConfigError(f"'{text}' is not six comma-separated numbers x,y,z,roll,pitch,yaw")
+    m = np.eye(4)
+    m[:3, :3] = geometry.rpy_matrix(v[3], v[4], v[5])
+    m[:3, 3] = v[:3]
+    return m
