@@ -67,13 +67,17 @@ class ViewRecording(unittest.TestCase):
         os.remove(cls.rrd)
 
     def test_map_has_every_occupied_cell_once_static(self):
-        rows = self.rows["/world/map"]
-        self.assertEqual(len(rows), 1)
-        self.assertIsNone(rows[0][0], "the map is static (no utime)")
+        below, above = self.rows["/world/map"], self.rows["/world/map_above"]
+        self.assertEqual((len(below), len(above)), (1, 1))
+        self.assertIsNone(below[0][0], "the map is static (no utime)")
         n = exported_cells(self.map)
         self.assertGreater(n, 10000)
-        self.assertEqual(len(rows[0][1]["Points3D:positions"]), n)
-        self.assertEqual(len(rows[0][1]["Points3D:colors"]), n)
+        below_z = np.array(below[0][1]["Points3D:positions"])[:, 2]
+        above_z = np.array(above[0][1]["Points3D:positions"])[:, 2]
+        self.assertEqual(len(below_z) + len(above_z), n)
+        self.assertEqual(len(below[0][1]["Points3D:colors"]), len(below_z))
+        self.assertGreater(len(above_z), 0, "the office has walls above 1.8 m")
+        self.assertLess(below_z.max(), above_z.min())
 
     def test_geb079_export_has_the_documented_cell_count(self):
         geb079 = os.path.join(SHARED_DATA, "maps", "geb079.bt")

@@ -97,13 +97,15 @@ def main():
     p.add_argument("--grpc-port", type=int, default=19876)
     p.add_argument("--width", type=int, default=1600)
     p.add_argument("--height", type=int, default=900)
+    p.add_argument("--settle", type=float, default=8, help="seconds to wait after the estimate shows")
     p.add_argument("extra", nargs="*", help="more hmcl-view arguments (after --)")
     args = p.parse_args()
     served = Served(args.launcher, args.log, args.map, args.web_port, args.grpc_port, args.extra)
     browser = cdp_browser.Browser(args.width, args.height)
     try:
         prefix = os.path.splitext(args.out)[0]
-        shot, magenta, received, title = open_viewer(browser, served.url, prefix)
+        shot, magenta, received, title = open_viewer(browser, served.url, prefix, timeout=120 + args.settle,
+                                                     settle=args.settle)
         os.replace(shot, args.out)
         print(f"{args.out}: title {title!r}, {received} bytes from the data server, {magenta} magenta pixels")
     finally:

@@ -1,7 +1,8 @@
 """Turns hmcl's LCM messages into Rerun entities. Time is the messages' utime, never receive time.
 
 Entities (all positions in the map frame, metres):
-  world/map                       occupied cell centres, coloured by height (static)
+  world/map, world/map_above      occupied cell centres, coloured by height (static); above = more
+                                  than 1.8 m over the floor (ceilings), hidden by default
   world/particles                 particle positions coloured by weight; world/particles/heading arrows
   world/estimate                  POSE_ESTIMATE heading arrow; world/estimate/ellipse the 95 % xy ellipse
   world/trails/{estimate,ground_truth,odometry}   trails (odometry aligned to the first ground truth
@@ -29,18 +30,26 @@ MODE_NAMES = {0: "TRACKING", 1: "GLOBAL", 2: "LOST", 3: "UNINITIALIZED"}
 TIMELINE = "utime"
 # utimes from 2001-09 on are wall-clock time (shown as dates); smaller ones are durations from 0.
 _WALL_CLOCK_UTIME = 10 ** 15
+# Rerun reads negative radii as screen sizes (UI points): particles and scans stay visible in big maps.
+UI_POINTS = -1.0
+
+
+def map_cut_height(cells, above_floor=1.8):
+    """Cells above this z (the floor, i.e. the 2nd z percentile, + 1.8 m: ceilings) are hidden by default."""
+    return float(np.percentile(cells[:, 2], 2)) + above_floor if len(cells) else 0.0
 
 
 def blueprint(cells):
-    """3D view looking down on the whole map at an angle, the plots beside it."""
+    """3D view looking down on the whole map at an angle (ceiling hidden), the plots beside it."""
     lo, hi = cells.min(axis=0).astype(float), cells.max(axis=0).astype(float)
     centre, size = (lo + hi) / 2, hi - lo
     extent = max(size[0], size[1], 1.0)
-    eye = rrb.EyeControls3D(position=[centre[0], centre[1] - 0.45 * extent, lo[2] + 0.75 * extent],
+    eye = rrb.EyeControls3D(position=[centre[0], centre[1] - 0.35 * extent, lo[2] + 0.55 * extent],
                             look_target=[centre[0], centre[1], lo[2]], eye_up=[0, 0, 1])
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="world", name="map, particles, estimate, scan", eye_controls=eye),
+            rrb.Spatial3DView(origin="world", name="map, particles, estimate, scan", eye_controls=eye,
+                              overrides={"world/map_above": rrb.EntityBehavior(visible=False)}),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="status", name="LOCALIZATION_STATUS",
                                    contents=["+ /status/**", "- /status/num_particles",
@@ -94,7 +103,7 @@ class Trail:
         pts = np.array(self.points)
         if transform is not None:
             pts = geometry.transform_points(transform, pts)
-        rr.log(self.entity, rr.LineStrips3D([pts], colors=[self.color], radii=[0.015]))
+        rr.log(self.entity, rr.LineStrips3D([pts], colors=[self.color], radii=[UI_POINTS * 2.5]))
         self.last_logged_utime = utime
         self.logged_points = len(pts)
         return True
@@ -110,6 +119,7 @@ class Scene:
         self.resolution = resolution
         self.wall_clock = None
         self.last_utime = None
+        self.message_index = 0
         self.counts = collections.Counter()
         self.joints = {}
         self.odometry = []  # (utime, 4x4 torso in odom), time-ordered
@@ -138,11 +148,16 @@ class Scene:
     # ---- setup --------------------------------------------------------------------------------
     def log_static(self):
         rr.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rr.log("world/map", rr.Points3D(self.cells, colors=colors.height_colors(self.cells[:, 2]),
-                                        radii=[self.resolution * 0.5]), static=True)
+        # Two entities so the ceiling can be hidden (by default) without losing it from the recording.
+        cell_colors = colors.height_colors(self.cells[:, 2])
+        below = self.cells[:, 2] <= map_cut_height(self.cells)
+        for entity, keep in (("world/map", below), ("world/map_above", ~below)):
+            rr.log(entity, rr.Points3D(self.cells[keep], colors=cell_colors[keep], radii=[self.resolution * 0.5]),
+                   static=True)
         rr.log("legend", rr.TextDocument(
             "particles: colour = weight relative to the best (blue 1/1000 ... red best), arrows = heading\n"
             "estimate: magenta, ellipse = 95 % xy; ground truth: green; odometry: orange\n"
+            "map: cells more than 1.8 m above the floor are in world/map_above, hidden (toggle it in the blueprint)\n"
             f"scan endpoints: green on the map ... red >= {3 * self.options.fit_sigma:.2f} m from any "
             "occupied cell centre\nmap: colour = height"), static=True)
 
@@ -161,6 +176,10 @@ class Scene:
         handler = self.handlers.get(channel)
         if handler is None:
             return
+        # A second timeline, the message count, tells apart messages of equal utime (the global
+        # filter publishes its prior cloud and its first update at one utime).
+        self.message_index += 1
+        rr.set_time("message", sequence=self.message_index)
         try:
             handler(data)
         except ValueError as e:  # wrong fingerprint or truncated: count, never crash the viewer
@@ -222,7 +241,7 @@ class Scene:
         self.trails["ground_truth"].add(m.utime, m.pos)
         rr.log("height/ground_truth_z", rr.Scalars(m.pos[2]))
         rr.log("world/ground_truth", rr.Arrows3D(origins=[m.pos], vectors=[pose[:3, 0] * 0.3],
-                                                 colors=[[0, 200, 0]], radii=[0.015]))
+                                                 colors=[[0, 200, 0]], radii=[UI_POINTS * 3]))
         self._align_odometry(m.utime, pose)
         self._resolve_errors()
 
@@ -233,9 +252,9 @@ class Scene:
         self.estimate = (m.utime, pose)
         cov = np.array(m.covariance).reshape(6, 6)
         rr.log("world/estimate", rr.Arrows3D(origins=[m.pos], vectors=[pose[:3, 0] * 0.3],
-                                             colors=[[255, 0, 255]], radii=[0.02]))
+                                             colors=[[255, 0, 255]], radii=[UI_POINTS * 4]))
         rr.log("world/estimate/ellipse", rr.LineStrips3D([geometry.ellipse_95(cov[:2, :2], m.pos, m.pos[2])],
-                                                         colors=[[255, 0, 255]], radii=[0.01]))
+                                                         colors=[[255, 0, 255]], radii=[UI_POINTS * 2]))
         rr.log("height/estimate_z", rr.Scalars(m.pos[2]))
         self.trails["estimate"].add(m.utime, m.pos)
         if not self.ground_truth and self.mode == 0:
@@ -284,9 +303,9 @@ class Scene:
         pos = np.array(m.pos, dtype=np.float32).reshape(-1, 3)
         quat = np.array(m.orientation, dtype=np.float32).reshape(-1, 4)
         c = colors.weight_colors(m.log_weight)
-        rr.log("world/particles", rr.Points3D(pos, colors=c, radii=[0.02]))
-        rr.log("world/particles/heading", rr.Arrows3D(origins=pos, vectors=geometry.quats_to_x_axes(quat) * 0.1,
-                                                      colors=c, radii=[0.004]))
+        rr.log("world/particles", rr.Points3D(pos, colors=c, radii=[UI_POINTS * 4]))
+        rr.log("world/particles/heading", rr.Arrows3D(origins=pos, vectors=geometry.quats_to_x_axes(quat) * 0.2,
+                                                      colors=c, radii=[UI_POINTS * 1]))
 
     def _on_status(self, data):
         m = hmcl.localization_status_t.decode(data)
@@ -331,7 +350,7 @@ class Scene:
         local = np.column_stack([ranges[ok] * np.cos(angles[ok]), ranges[ok] * np.sin(angles[ok]),
                                  np.zeros(int(ok.sum()))])
         points = geometry.transform_points(sensor, local)
-        self._log_fit("world/scan", points, radius=0.025)
+        self._log_fit("world/scan", points, radius=UI_POINTS * 3)
 
     def _on_depth(self, data):
         utime, points = _fast_point_cloud(data)
@@ -341,7 +360,7 @@ class Scene:
             return
         points = points[np.all(np.isfinite(points), axis=1)]
         step = max(1, math.ceil(len(points) / self.options.depth_max_points))
-        self._log_fit("world/depth", geometry.transform_points(sensor, points[::step].astype(float)), radius=0.012)
+        self._log_fit("world/depth", geometry.transform_points(sensor, points[::step].astype(float)), radius=UI_POINTS * 1.5)
 
     def _log_fit(self, entity, points, radius):
         if self.tree is not None and len(points):
