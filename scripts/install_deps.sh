@@ -44,15 +44,18 @@ install_viewer_venv() {
   requirements="$root/apps/hmcl-view/requirements.txt"
   stamp="$venv/.hmcl-requirements.sha256"
   sum="$(sha256sum "$requirements" | cut -d' ' -f1)"
-  if [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ]; then
-    echo "install_deps: viewer venv $venv up to date"
-    return 0
-  fi
-  echo "install_deps: making the viewer venv $venv (pinned packages, about 1 GB)"
-  if /usr/bin/python3 -m venv "$venv" && "$venv/bin/pip" install -q --disable-pip-version-check -r "$requirements"; then
-    echo "$sum" >"$stamp"
+  if ! { [ -x "$venv/bin/python" ] && [ "$(cat "$stamp" 2>/dev/null)" = "$sum" ]; }; then
+    echo "install_deps: making the viewer venv $venv (pinned packages, about 1 GB)"
+    if /usr/bin/python3 -m venv "$venv" && "$venv/bin/pip" install -q --disable-pip-version-check -r "$requirements"; then
+      echo "$sum" >"$stamp"
+    else
+      echo "install_deps: WARNING: the viewer venv could not be made; hmcl-view and its tests are unavailable" >&2
+      return 0
+    fi
   else
-    echo "install_deps: WARNING: the viewer venv could not be made; hmcl-view and its tests are unavailable" >&2
+    echo "install_deps: viewer venv $venv up to date"
   fi
+  # Rerun's viewer sends anonymous usage data unless opted out; a robot's tools should not.
+  "$venv/bin/rerun" analytics disable >/dev/null 2>&1 || true
 }
 install_viewer_venv || true

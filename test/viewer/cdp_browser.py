@@ -28,7 +28,10 @@ class Browser:
         self.process = subprocess.Popen(
             [exe, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
              "--remote-debugging-pipe", f"--window-size={width},{height}", "--no-first-run",
-             "--no-default-browser-check", f"--user-data-dir={self.profile}", "about:blank"],
+             "--no-default-browser-check", f"--user-data-dir={self.profile}",
+             # Hermetic: the page may reach this machine only (no telemetry, fonts or updates).
+             "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1, EXCLUDE localhost",
+             "--disable-background-networking", "--disable-component-update", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             # The child puts the pipe ends on fds 3 and 4 before exec; pass_fds keeps those open.
             pass_fds=(3, 4), preexec_fn=lambda: (os.dup2(to_browser_r, 3), os.dup2(from_browser_w, 4)))

@@ -145,6 +145,21 @@ class ViewRecording(unittest.TestCase):
         red, green = (colours >> 24) & 0xFF, (colours >> 16) & 0xFF
         self.assertGreater(np.mean(green > red), 0.7, "most endpoints lie on the map when tracking")
 
+    def test_live_mode_shows_the_same(self):
+        # Live mode through LCM's file:// provider (no network): the same entities and rows as --log.
+        live = os.path.join(DATA_DIR, f"live_{os.getpid()}.rrd")
+        try:
+            run = subprocess.run([LAUNCHER, "--lcm-url", f"file://{self.log}?speed=0", "--map", self.map,
+                                  "--save", live, "--quiet"], capture_output=True, text=True, timeout=600)
+            self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
+            rows = read_rrd(live)
+        finally:
+            if os.path.exists(live):
+                os.remove(live)
+        self.assertEqual({e: len(r) for e, r in rows.items() if e != "/__properties"},
+                         {e: len(r) for e, r in self.rows.items() if e != "/__properties"})
+        self.assertEqual([r[0] for r in rows["/world/particles"]], [r[0] for r in self.rows["/world/particles"]])
+
     def test_time_is_message_utime(self):
         self.assertEqual(self.rows["/world/estimate"][-1][0], self.messages["POSE_ESTIMATE"][-1].utime)
         self.assertIn("PARTICLES", self.summary)

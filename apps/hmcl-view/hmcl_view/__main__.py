@@ -43,7 +43,7 @@ def parse_args(argv):
     p.add_argument("--memory-limit", default="2GiB", help="data the server keeps for late viewers (default: %(default)s)")
     p.add_argument("--laser-pose", help="laser in torso x,y,z,roll,pitch,yaw (m, rad), instead of the URDF chain")
     p.add_argument("--depth-pose", help="depth camera in torso x,y,z,roll,pitch,yaw, instead of the URDF chain")
-    p.add_argument("--depth-max-points", type=int, default=4000, help="points shown per depth cloud (default: %(default)s)")
+    p.add_argument("--depth-max-points", type=int, default=1500, help="points shown per depth cloud (default: %(default)s)")
     p.add_argument("--fit-sigma", type=float, default=None,
                    help="scan fit colour scale [m]: red at 3 sigma (default: raycast.sigma_hit or 0.05)")
     p.add_argument("--map-export", default=None, help="hmcl-map-export executable (set by the build's launcher)")
@@ -161,7 +161,11 @@ def listen(args, view, stop):
     bus.subscribe(".*", lambda channel, data: view.handle(channel, data))
     progress(args, f"hmcl-view: listening on {url or 'LCM default URL'}; Ctrl-C stops")
     while not stop["now"]:
-        bus.handle_timeout(200)
+        try:
+            bus.handle_timeout(200)
+        except OSError:  # the provider ended, e.g. a file:// URL at the end of its log
+            progress(args, f"hmcl-view: {url}: no more messages")
+            break
 
 
 if __name__ == "__main__":

@@ -81,7 +81,8 @@ def _fast_point_cloud(data):
 class Trail:
     """A growing polyline, thinned to `min_step` metres, logged at most every `interval_us`."""
 
-    def __init__(self, entity, color, min_step=0.01, interval_us=100_000, max_points=20000):
+    # The whole polyline is logged each time: at most 5000 points x 4 Hz keeps long live runs cheap.
+    def __init__(self, entity, color, min_step=0.01, interval_us=250_000, max_points=5000):
         self.entity, self.color = entity, color
         self.min_step, self.interval_us, self.max_points = min_step, interval_us, max_points
         self.points = []
