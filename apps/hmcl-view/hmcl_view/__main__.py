@@ -86,7 +86,7 @@ def main(argv=None):
         print(f"hmcl-view: --log {args.log}: no such file", file=sys.stderr)
         return 1
 
-    rr.init("hmcl-view", recording_id=os.path.basename(args.log) if args.log else None)
+    rr.init("hmcl-view")  # a fresh recording id per run, so two runs never merge in one viewer
     sinks = []
     if args.save:
         sinks.append(rr.FileSink(args.save))
@@ -97,6 +97,7 @@ def main(argv=None):
         sinks.append(rr.GrpcServerSink(bind_ip=args.bind, port=args.grpc_port, server_memory_limit=args.memory_limit,
                                        cors_allow_origin=["*"]))
     rr.set_sinks(*sinks, default_blueprint=scene.blueprint(cells))
+    rr.send_recording_name(os.path.basename(args.log) if args.log else f"live {args.lcm_url or 'LCM default URL'}")
     if args.web:
         rr.serve_web_viewer(web_port=args.web_port, open_browser=False,
                             connect_to=f"rerun+http://127.0.0.1:{args.grpc_port}/proxy")
