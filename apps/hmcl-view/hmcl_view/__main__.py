@@ -91,7 +91,10 @@ def main(argv=None):
     if args.save:
         sinks.append(rr.FileSink(args.save))
     if args.window:
-        rr.spawn(port=args.grpc_port, connect=False, memory_limit=args.memory_limit)
+        # The venv's viewer: the launcher runs the venv's Python without putting its bin/ on PATH.
+        venv_rerun = os.path.join(os.path.dirname(sys.executable), "rerun")
+        rr.spawn(port=args.grpc_port, connect=False, memory_limit=args.memory_limit,
+                 executable_path=venv_rerun if os.access(venv_rerun, os.X_OK) else None)
         sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{args.grpc_port}/proxy"))
     if args.web:
         sinks.append(rr.GrpcServerSink(bind_ip=args.bind, port=args.grpc_port, server_memory_limit=args.memory_limit,
