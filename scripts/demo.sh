@@ -107,5 +107,5 @@ lcm_url: "$url"
 files: {sensors: sensors.lcmlog, map: map.bt, result: result.lcmlog, report: report/}
 MANIFEST
 echo "demo: done. Plots and tables: $run_dir/report/"
-echo "demo: watch it in 3D: build/hmcl-view --log $run_dir/result.lcmlog --map $run_dir/map.bt"
+echo "demo: watch it in 3D: build/hmcl-view --log $run_dir/result.lcmlog --map $run_dir/map.bt --config $localize_config"
 echo "      (live: build/hmcl-view --map MAP --lcm-url URL beside hmcl-localize; headless: open the printed URL; docs/viewer.md)"

@@ -98,13 +98,25 @@ class SensorChain:
         return m
 
 
-def _chain(urdf_path, root_link, tip_link):
+def _configured_frame(name, spec, file):
+    """robot.frames.NAME {parent, xyz, rpy}: a fixed frame the URDF lacks (as hmcl's RobotConfig)."""
+    if not isinstance(spec, dict) or "parent" not in spec:
+        raise ConfigError(f"{file}: robot.frames.{name} needs a parent")
+    xyz = " ".join(str(float(v)) for v in spec.get("xyz", [0, 0, 0]))
+    rpy = " ".join(str(float(v)) for v in spec.get("rpy", [0, 0, 0]))
+    return ET.fromstring(f'<joint name="{name}_configured" type="fixed"><parent link="{spec["parent"]}"/>'
+                         f'<child link="{name}"/><origin xyz="{xyz}" rpy="{rpy}"/></joint>')
+
+
+def _chain(urdf_path, root_link, tip_link, frames=None, file=""):
     try:
         tree = ET.parse(urdf_path)
     except (OSError, ET.ParseError) as e:
         raise ConfigError(f"{urdf_path}: {e}") from e
+    elements = list(tree.getroot().iter("joint"))
+    elements += [_configured_frame(name, spec, file) for name, spec in (frames or {}).items()]
     by_child = {}
-    for element in tree.getroot().iter("joint"):
+    for element in elements:
         joint = _Joint(element, urdf_path)
         by_child[joint.child] = joint
     joints, link = [], tip_link
@@ -142,7 +154,7 @@ class Robot:
             raise ConfigError(f"{self.config_path}: robot.urdf {urdf} not found beside the config files")
         for sensor, key in (("laser", "laser_frame"), ("depth", "depth_frame")):
             if robot.get(key):
-                self.chains[sensor] = _chain(urdf_path, torso, robot[key])
+                self.chains[sensor] = _chain(urdf_path, torso, robot[key], robot.get("frames"), self.config_path)
 
 
 def parse_pose6(text):
