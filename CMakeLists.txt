@@ -50,14 +50,25 @@ endfunction()
 add_subdirectory(msgs)
 
 # Modules in dependency order; a module may only use modules listed before it.
-set(HMCL_MODULES core kinematics odometry map observation sim localization calibration eval launch)
+set(HMCL_MODULES geometry core kinematics odometry map observation sim localization calibration eval launch)
+# Every module is required: a missing one is a configure error, never a silently smaller build.
 foreach(module IN LISTS HMCL_MODULES)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/modules/${module}/CMakeLists.txt")
-    add_subdirectory(modules/${module})
+  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/modules/${module}/CMakeLists.txt")
+    message(FATAL_ERROR "hmcl: modules/${module}/CMakeLists.txt is missing (module '${module}' is required)")
   endif()
+  add_subdirectory(modules/${module})
 endforeach()
 
 add_subdirectory(apps)
+
+# Algorithm libraries take plain Eigen/MRPT types and YAML config; LCM, CLI11 (and the hmcl::core
+# runtime that brings them) belong to apps and the LCM-side libraries. Checked here, loudly.
+include(cmake/HmclLayering.cmake)
+hmcl_check_layering(
+  TARGETS hmcl::geometry hmcl::config hmcl::kinematics hmcl::odometry hmcl::map hmcl::observation hmcl::sim
+          hmcl::motion_model hmcl::localization hmcl::calibration hmcl::eval
+  FORBIDDEN hmcl::core hmcl::msgs PkgConfig::LCM CLI11::CLI11
+  HEADER_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/modules")
 
 if(HMCL_BUILD_TESTS)
   enable_testing()

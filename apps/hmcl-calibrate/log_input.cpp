@@ -3,6 +3,7 @@
 #include "hmcl/core/config.hpp"
 #include "hmcl/core/diagnostics.hpp"
 #include "hmcl/core/lcm_log.hpp"
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 
@@ -20,12 +21,6 @@ namespace hmcl::calibration {
 
 namespace {
 
-mrpt::poses::CPose3D toPose(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
-  mrpt::math::CMatrixDouble33 rot;
-  rot.asEigen() = q.normalized().toRotationMatrix();
-  return mrpt::poses::CPose3D(rot, mrpt::math::CVectorFixedDouble<3>(t));
-}
-
 // Appends a sample unless its pose is not finite, its quaternion far from unit, or its time not
 // after the previous one; counts the rejects.
 class TrajectoryBuilder {
@@ -41,7 +36,7 @@ class TrajectoryBuilder {
       ++backwards;
       return;
     }
-    out.push_back({utime, toPose(q, t), step_count});
+    out.push_back({utime, geometry::toPose(q, t), step_count});
   }
   int64_t invalid = 0, backwards = 0;
 };
@@ -73,15 +68,14 @@ Trajectory computeOdometry(const std::string& path, const Channels& channels, co
         continue;
       }
       const Eigen::Quaterniond r(estimate->torso_in_odom.linear());
-      odometry.push_back({estimate->utime, toPose(r, estimate->torso_in_odom.translation()), estimate->step_count});
+      odometry.push_back({estimate->utime, geometry::toPose(r, estimate->torso_in_odom.translation()), estimate->step_count});
     } else if (event->channel == channels.imu) {
       ins_t m;
       if (m.decode(event->data, 0, size) < 0) continue;
       const Eigen::Quaterniond qi(m.quat[0], m.quat[1], m.quat[2], m.quat[3]);
       if (!std::isfinite(qi.norm()) || std::abs(qi.norm() - 1.0) > 0.1) continue;
-      double roll, pitch;
-      odometry::rollPitchOf(qi.normalized().toRotationMatrix() * imu_in_torso.transpose(), roll, pitch);
-      walking.addImu(m.utime, roll, pitch);
+      const Eigen::Vector2d rp = geometry::torsoRollPitchFromImu(qi, imu_in_torso);
+      walking.addImu(m.utime, rp.x(), rp.y());
     } else if (event->channel == channels.foot_contact) {
       foot_contact_t m;
       if (m.decode(event->data, 0, size) < 0) continue;

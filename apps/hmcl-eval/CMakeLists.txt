@@ -1,6 +1,3 @@
-if(NOT TARGET hmcl_eval)
-  return()
-endif()
 add_executable(hmcl-eval main.cpp)
-target_link_libraries(hmcl-eval PRIVATE hmcl::eval hmcl::map hmcl::core CLI11::CLI11)
+target_link_libraries(hmcl-eval PRIVATE hmcl::eval hmcl::geometry hmcl::map hmcl::core CLI11::CLI11)
 hmcl_target_warnings(hmcl-eval)

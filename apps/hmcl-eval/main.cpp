@@ -2,6 +2,8 @@
 // trajectories, a machine-readable summary and PNG plots. Wiring only: the log is read here, the
 // evaluation lives in modules/eval.
 #include "hmcl/core/channels.hpp"
+
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/core/config.hpp"
 #include "hmcl/core/diagnostics.hpp"
 #include "hmcl/core/lcm_log.hpp"
@@ -216,7 +218,7 @@ int run(const Options& opt) {
   info.outputs = {"errors.csv", "summary.yaml", "summary.txt", "estimate.tum", "ground_truth.tum"};
   if (result.has_odometry) {
     const Eigen::Vector3d t = result.map_from_odom.translation();
-    const Eigen::Vector3d rpy = hmcl::eval::rollPitchYaw(Eigen::Quaterniond(result.map_from_odom.rotation()));
+    const Eigen::Vector3d rpy = hmcl::geometry::rollPitchYaw(result.map_from_odom.rotation());
     char how[320];
     std::snprintf(how, sizeof how,
                   "aligned to map with T_map_odom = GT(t0)*odo(t0)^-1, t0 = utime %lld, T_map_odom x y z roll pitch "

@@ -2,6 +2,7 @@
 //
 //   hmcl-odometry --config config/robots/nao/odometry.yaml [--lcm-url URL] [--log IN --out OUT]
 #include "hmcl/core/process.hpp"
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 
@@ -61,10 +62,8 @@ class OdometryModule : public hmcl::Module {
       return;
     }
     // The IMU reports its own frame's attitude; the odometry wants the torso's.
-    const Eigen::Matrix3d torso_in_world = q.normalized().toRotationMatrix() * imu_in_torso_.transpose();
-    double roll, pitch;
-    hmcl::odometry::rollPitchOf(torso_in_world, roll, pitch);
-    odometry_.addImu(m.utime, roll, pitch);
+    const Eigen::Vector2d rp = hmcl::geometry::torsoRollPitchFromImu(q, imu_in_torso_);
+    odometry_.addImu(m.utime, rp.x(), rp.y());
   }
 
   void onJointState(const hmcl::joint_state_t& m) {

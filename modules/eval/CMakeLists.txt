@@ -5,5 +5,5 @@ add_library(hmcl_eval
   src/plots.cpp)
 add_library(hmcl::eval ALIAS hmcl_eval)
 target_include_directories(hmcl_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hmcl_eval PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+target_link_libraries(hmcl_eval PUBLIC Eigen3::Eigen PRIVATE hmcl::geometry yaml-cpp)
 hmcl_target_warnings(hmcl_eval)

@@ -5,5 +5,5 @@ add_library(hmcl_map
 add_library(hmcl::map ALIAS hmcl_map)
 target_include_directories(hmcl_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${OCTOMAP_INCLUDE_DIRS})
 target_include_directories(hmcl_map SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(hmcl_map PUBLIC hmcl::core Eigen3::Eigen ${OCTOMAP_LIBRARIES} PRIVATE ${PCL_LIBRARIES} Threads::Threads)
+target_link_libraries(hmcl_map PUBLIC hmcl::config Eigen3::Eigen ${OCTOMAP_LIBRARIES} PRIVATE ${PCL_LIBRARIES} Threads::Threads OpenMP::OpenMP_CXX)
 hmcl_target_warnings(hmcl_map)

@@ -1,5 +1,5 @@
 add_library(hmcl_odometry src/walking_odometry.cpp)
 add_library(hmcl::odometry ALIAS hmcl_odometry)
 target_include_directories(hmcl_odometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hmcl_odometry PUBLIC hmcl::kinematics hmcl::core Eigen3::Eigen)
+target_link_libraries(hmcl_odometry PUBLIC hmcl::kinematics hmcl::config Eigen3::Eigen PRIVATE hmcl::geometry)
 hmcl_target_warnings(hmcl_odometry)

@@ -1,6 +1,6 @@
 hmcl_add_test(test_core
-  SOURCES test_messages.cpp test_config.cpp test_process.cpp test_gaps.cpp
-  LIBS hmcl::core)
+  SOURCES test_messages.cpp test_config.cpp test_process.cpp test_gaps.cpp test_geometry.cpp
+  LIBS hmcl::core hmcl::geometry)
 
 # The lcm-spy wrapper must start on Java 17 (Debian's passes -Xincgc, which Java 17 rejects) and
 # load hmcl's 10 types; headless, it gets as far as needing a display.

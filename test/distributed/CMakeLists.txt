@@ -3,8 +3,4 @@ hmcl_add_test(test_replay SOURCES test_replay.cpp LIBS hmcl::core)
 
 # Two hosts in network namespaces (root only; skipped otherwise). Runs the real apps.
 hmcl_add_test(test_two_hosts SOURCES test_two_hosts.cpp LIBS hmcl::core)
-foreach(app IN ITEMS hmcl-sim hmcl-odometry hmcl-localize hmcl-launch)
-  if(TARGET ${app})
-    add_dependencies(test_two_hosts ${app})
-  endif()
-endforeach()
+add_dependencies(test_two_hosts hmcl-sim hmcl-odometry hmcl-localize hmcl-launch)

@@ -1,5 +1,7 @@
 // The evaluation core on hand-made trajectories whose errors are known in closed form.
 #include "hmcl/eval/evaluation.hpp"
+
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/eval/plots.hpp"
 #include "hmcl/eval/report.hpp"
 #include "hmcl/eval/trajectory.hpp"
@@ -43,7 +45,7 @@ TEST(WrapAngle, MapsIntoHalfOpenIntervalMinusPiToPi) {
 }
 
 TEST(RollPitchYaw, InvertsTheZyxComposition) {
-  const Eigen::Vector3d rpy = hmcl::eval::rollPitchYaw(fromRpy(0.1, -0.2, 2.5));
+  const Eigen::Vector3d rpy = hmcl::geometry::rollPitchYaw(fromRpy(0.1, -0.2, 2.5).toRotationMatrix());
   EXPECT_NEAR(rpy[0], 0.1, 1e-12);
   EXPECT_NEAR(rpy[1], -0.2, 1e-12);
   EXPECT_NEAR(rpy[2], 2.5, 1e-12);
@@ -75,7 +77,7 @@ TEST(Trajectory, InterpolatesPositionLinearlyAndRotationBySlerp) {
   EXPECT_NEAR(p->position.x(), 0.5, 1e-12);
   EXPECT_NEAR(p->position.y(), 1.0, 1e-12);
   EXPECT_NEAR(p->position.z(), 1.5, 1e-12);
-  EXPECT_NEAR(hmcl::eval::rollPitchYaw(p->orientation)[2], M_PI / 8, 1e-12);
+  EXPECT_NEAR(hmcl::geometry::rollPitchYaw(p->orientation.toRotationMatrix())[2], M_PI / 8, 1e-12);
   // On a sample: that sample.
   EXPECT_NEAR(t.interpolate(kStart + 1000000)->position.z(), 6.0, 0);
   // Outside the span, or across a gap longer than allowed: nothing.

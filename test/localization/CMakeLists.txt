@@ -1,6 +1,3 @@
-if(NOT TARGET hmcl_localization)
-  return()
-endif()
 hmcl_add_test(test_localization_steps
   SOURCES test_filter_steps.cpp
   LIBS hmcl::localization)
@@ -8,13 +5,11 @@ hmcl_add_test(test_localizer_synthetic
   SOURCES test_localizer_synthetic.cpp
   LIBS hmcl::localization hmcl::map)
 
-if(TARGET hmcl-sim AND TARGET hmcl-odometry AND TARGET hmcl-localize)
-  hmcl_add_test(test_localize_sim
-    SOURCES test_localize_sim.cpp
-    LIBS hmcl::localization hmcl::core)
-  target_compile_definitions(test_localize_sim PRIVATE
-    HMCL_SIM_EXE="$<TARGET_FILE:hmcl-sim>"
-    HMCL_ODOMETRY_EXE="$<TARGET_FILE:hmcl-odometry>"
-    HMCL_LOCALIZE_EXE="$<TARGET_FILE:hmcl-localize>")
-  add_dependencies(test_localize_sim hmcl-sim hmcl-odometry hmcl-localize)
-endif()
+hmcl_add_test(test_localize_sim
+  SOURCES test_localize_sim.cpp
+  LIBS hmcl::localization hmcl::core)
+target_compile_definitions(test_localize_sim PRIVATE
+  HMCL_SIM_EXE="$<TARGET_FILE:hmcl-sim>"
+  HMCL_ODOMETRY_EXE="$<TARGET_FILE:hmcl-odometry>"
+  HMCL_LOCALIZE_EXE="$<TARGET_FILE:hmcl-localize>")
+add_dependencies(test_localize_sim hmcl-sim hmcl-odometry hmcl-localize)

@@ -2,6 +2,7 @@
 #include "sim_fixture.hpp"
 
 #include "hmcl/core/lcm_log.hpp"
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 #include "hmcl/sim/sim_log.hpp"
 #include "hmcl/sim/walker.hpp"
@@ -182,8 +183,8 @@ class OdometrySink : public SimSink {
     odom_.push_back(estimate->torso_in_odom);
   }
   void imu(int64_t utime, const ImuSample& imu) override {
-    const Eigen::Matrix3d r = imu.orientation.toRotationMatrix();
-    odometry_.addImu(utime, std::atan2(r(2, 1), r(2, 2)), std::asin(-r(2, 0)));
+    const Eigen::Vector2d rp = geometry::rollPitch(imu.orientation.toRotationMatrix());
+    odometry_.addImu(utime, rp.x(), rp.y());
   }
   void footContact(int64_t utime, const ContactSample& c) override {
     odometry_.addFootContact(utime, c.left_force, c.right_force);

@@ -171,7 +171,8 @@ DriftFit fitDrift(const std::vector<Increment>& increments, const Eigen::Matrix<
 std::vector<Eigen::Vector3d> weights(const std::vector<Increment>& increments, const Eigen::Matrix3d& m,
                                      const Eigen::Matrix3d& a, const Eigen::Vector3d& floor) {
   std::vector<Eigen::Vector3d> sigma(increments.size());
-  for (size_t k = 0; k < increments.size(); ++k) sigma[k] = a * (m * increments[k].odometryPlanar()).cwiseAbs() + floor;
+  for (size_t k = 0; k < increments.size(); ++k)
+    sigma[k] = localization::MotionModel::planarStdDev(a, m * increments[k].odometryPlanar()) + floor;
   return sigma;
 }
 
@@ -203,7 +204,7 @@ NoiseFit fitNoise(const std::vector<Increment>& increments, const Eigen::Matrix3
   NoiseFit fit;
   fit.a = fitNoiseMatrix(calibrated, residuals, inlier, kNoiseFloor);
   for (size_t k = 0; k < n; ++k) {
-    const Eigen::Vector3d sigma = fit.a * calibrated[k].cwiseAbs() + params.sigma_floor;
+    const Eigen::Vector3d sigma = localization::MotionModel::planarStdDev(fit.a, calibrated[k]) + params.sigma_floor;
     inlier[k] = (residuals[k].cwiseAbs().array() <= params.outlier_sigma * sigma.array()).all();
     if (!inlier[k]) ++fit.outliers;
   }

@@ -1,5 +1,7 @@
 #include "hmcl/calibration/increments.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <mrpt/math/wrap2pi.h>
 
 #include <Eigen/Geometry>
@@ -10,20 +12,6 @@
 
 namespace hmcl::calibration {
 
-namespace {
-
-mrpt::poses::CPose3D fromEigen(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
-  mrpt::math::CMatrixDouble33 rot;
-  rot.asEigen() = q.normalized().toRotationMatrix();
-  return mrpt::poses::CPose3D(rot, mrpt::math::CVectorFixedDouble<3>(t));
-}
-
-Eigen::Quaterniond quaternionOf(const mrpt::poses::CPose3D& p) {
-  return Eigen::Quaterniond(p.getRotationMatrix().asEigen());
-}
-
-}  // namespace
-
 std::optional<mrpt::poses::CPose3D> interpolate(const Trajectory& trajectory, int64_t utime, int64_t max_gap_us) {
   if (trajectory.empty() || utime < trajectory.front().utime || utime > trajectory.back().utime) return std::nullopt;
   const auto after = std::lower_bound(trajectory.begin(), trajectory.end(), utime,
@@ -31,10 +19,7 @@ std::optional<mrpt::poses::CPose3D> interpolate(const Trajectory& trajectory, in
   if (after->utime == utime) return after->pose;
   const auto before = after - 1;
   if (after->utime - before->utime > max_gap_us) return std::nullopt;
-  const double f = double(utime - before->utime) / double(after->utime - before->utime);
-  const Eigen::Vector3d p0(before->pose.x(), before->pose.y(), before->pose.z());
-  const Eigen::Vector3d p1(after->pose.x(), after->pose.y(), after->pose.z());
-  return fromEigen(quaternionOf(before->pose).slerp(f, quaternionOf(after->pose)), p0 + f * (p1 - p0));
+  return geometry::interpolate(before->pose, after->pose, geometry::timeFraction(before->utime, after->utime, utime));
 }
 
 SegmentationParams SegmentationParams::fromConfig(const Config& c) {

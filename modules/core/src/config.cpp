@@ -1,9 +1,12 @@
 #include "hmcl/core/config.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <sstream>
 
 namespace hmcl {
@@ -35,6 +38,25 @@ constexpr int kMaxIncludeDepth = 8;
 
 }  // namespace
 
+struct Config::Shared {
+  struct Layer {
+    std::string file;
+    YAML::Node root;
+  };
+  std::vector<Layer> layers;  // main file first, then includes
+  std::set<std::string> used;
+
+  void loadLayers(const std::string& path, int depth);
+  void addLayer(YAML::Node root, const std::string& file, int depth);
+  void markUsed(const std::string& full_key);
+  void markUsedRecursive(const std::string& full_key, const YAML::Node& node);
+};
+
+struct Config::Found {
+  const Shared::Layer* layer = nullptr;
+  YAML::Node node;
+};
+
 template <> const char* configTypeName<double>() { return "a number"; }
 template <> const char* configTypeName<float>() { return "a number"; }
 template <> const char* configTypeName<int>() { return "an integer"; }
@@ -47,13 +69,13 @@ template <> const char* configTypeName<std::string>() { return "a string"; }
 Config::Config(std::shared_ptr<Shared> shared, std::string prefix)
     : shared_(std::move(shared)), prefix_(std::move(prefix)) {}
 
-void Config::addLayer(YAML::Node root, const std::string& file, int depth, Shared& shared) {
+void Config::Shared::addLayer(YAML::Node root, const std::string& file, int depth) {
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw ConfigError(file + ": the top level must be a mapping of keys");
   YAML::Node includes = root["include"];
-  shared.layers.push_back({file, root});
+  layers.push_back({file, root});
   if (!includes) return;
-  shared.used.insert("include");
+  used.insert("include");
   std::vector<std::string> paths;
   if (includes.IsScalar()) {
     paths.push_back(includes.Scalar());
@@ -66,11 +88,11 @@ void Config::addLayer(YAML::Node root, const std::string& file, int depth, Share
   for (const auto& p : paths) {
     const fs::path resolved = fs::path(p).is_absolute() ? fs::path(p) : base / p;
     if (depth >= kMaxIncludeDepth) throw ConfigError(file + ": includes nested too deeply (cycle?) at '" + p + "'");
-    loadLayers(resolved.lexically_normal().string(), depth + 1, shared);
+    loadLayers(resolved.lexically_normal().string(), depth + 1);
   }
 }
 
-void Config::loadLayers(const std::string& path, int depth, Shared& shared) {
+void Config::Shared::loadLayers(const std::string& path, int depth) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open config file (" + (fs::exists(path) ? "not readable" : "no such file") + ")");
   YAML::Node root;
@@ -80,12 +102,12 @@ void Config::loadLayers(const std::string& path, int depth, Shared& shared) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                       ": YAML syntax error: " + e.msg);
   }
-  addLayer(root, path, depth, shared);
+  addLayer(root, path, depth);
 }
 
 Config Config::load(const std::string& path) {
   auto shared = std::make_shared<Shared>();
-  loadLayers(path, 0, *shared);
+  shared->loadLayers(path, 0);
   return Config(shared, "");
 }
 
@@ -97,7 +119,7 @@ Config Config::fromString(const std::string& yaml_text, const std::string& origi
   } catch (const YAML::ParserException& e) {
     throw ConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
   }
-  addLayer(root, origin, 0, *shared);
+  shared->addLayer(root, origin, 0);
   return Config(shared, "");
 }
 
@@ -106,7 +128,7 @@ const std::string& Config::file() const { return shared_->layers.front().file; }
 
 Config::Found Config::find(const std::string& key) const {
   const auto parts = splitKey(fullKey(key));
-  for (const Layer& layer : shared_->layers) {
+  for (const Shared::Layer& layer : shared_->layers) {
     YAML::Node node = layer.root;  // yaml-cpp nodes are handles; reassigning a copy is safe
     bool ok = true;
     for (const auto& part : parts) {
@@ -264,22 +286,24 @@ Config Config::sectionOrEmpty(const std::string& key) const {
   return Config(shared_, fullKey(key) + ".");
 }
 
-void Config::markKeyUsed(const std::string& full_key) const {
+void Config::Shared::markUsed(const std::string& full_key) {
   // A key counts as used together with every mapping above it.
   for (size_t dot = full_key.find('.'); dot != std::string::npos; dot = full_key.find('.', dot + 1))
-    shared_->used.insert(full_key.substr(0, dot));
-  shared_->used.insert(full_key);
+    used.insert(full_key.substr(0, dot));
+  used.insert(full_key);
 }
 
-void Config::markUsedRecursive(const std::string& full_key, const YAML::Node& node) const {
-  markKeyUsed(full_key);
+void Config::Shared::markUsedRecursive(const std::string& full_key, const YAML::Node& node) {
+  markUsed(full_key);
   if (node.IsMap())
     for (const auto& kv : node) markUsedRecursive(full_key + "." + kv.first.Scalar(), kv.second);
 }
 
+void Config::markKeyUsed(const std::string& full_key) const { shared_->markUsed(full_key); }
+
 void Config::markUsed(const std::string& key) const {
   const Found found = find(key);
-  if (found.layer) markUsedRecursive(fullKey(key), found.node);
+  if (found.layer) shared_->markUsedRecursive(fullKey(key), found.node);
 }
 
 std::vector<std::string> Config::unknownKeys() const {
@@ -302,7 +326,7 @@ std::vector<std::string> Config::unknownKeys() const {
           if (reported.insert(key).second) unknown.push_back(file + lineOf(kv.first) + ": " + key);
         }
       };
-  for (const Layer& layer : shared_->layers) walk(layer.root, "", layer.file);
+  for (const Shared::Layer& layer : shared_->layers) walk(layer.root, "", layer.file);
   return unknown;
 }
 

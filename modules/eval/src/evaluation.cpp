@@ -1,5 +1,7 @@
 #include "hmcl/eval/evaluation.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -17,8 +19,8 @@ PoseError poseError(const StampedPose& estimate, const StampedPose& truth) {
   const Eigen::Vector3d d = estimate.position - truth.position;
   e.xy = d.head<2>().norm();
   e.z = d.z();
-  const Eigen::Vector3d rpy_est = rollPitchYaw(estimate.orientation);
-  const Eigen::Vector3d rpy_true = rollPitchYaw(truth.orientation);
+  const Eigen::Vector3d rpy_est = geometry::rollPitchYaw(estimate.orientation.toRotationMatrix());
+  const Eigen::Vector3d rpy_true = geometry::rollPitchYaw(truth.orientation.toRotationMatrix());
   e.roll = wrapAngle(rpy_est[0] - rpy_true[0]);
   e.pitch = wrapAngle(rpy_est[1] - rpy_true[1]);
   e.yaw = wrapAngle(rpy_est[2] - rpy_true[2]);

@@ -1,5 +1,7 @@
 #include "hmcl/eval/plots.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -185,7 +187,7 @@ std::string trajectoryPlot(const std::filesystem::path& dir, const PlotInputs& i
     odo.close();
     DataFile start(dir / "gnuplot" / "start.dat");
     const StampedPose& s = r.rows.front().truth;
-    const double yaw = rollPitchYaw(s.orientation)[2];
+    const double yaw = geometry::rollPitchYaw(s.orientation.toRotationMatrix())[2];
     start.row(s.position.x(), s.position.y(), 0.3 * std::cos(yaw), 0.3 * std::sin(yaw));
     start.close();
   }
@@ -316,7 +318,7 @@ std::string particlesPlot(const std::filesystem::path& dir, const PlotInputs& in
     for (const auto& [suffix, pose] : {std::pair{"_truth", s.truth}, std::pair{"_estimate", s.estimate}}) {
       DataFile f(dir / "gnuplot" / (name + suffix + ".dat"));
       if (pose) {
-        const double yaw = rollPitchYaw(pose->orientation)[2];
+        const double yaw = geometry::rollPitchYaw(pose->orientation.toRotationMatrix())[2];
         f.row(pose->position.x(), pose->position.y(), 3 * arrow * std::cos(yaw), 3 * arrow * std::sin(yaw));
       }
       f.row(NAN, NAN, NAN, NAN);

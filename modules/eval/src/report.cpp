@@ -1,5 +1,7 @@
 #include "hmcl/eval/report.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -28,7 +30,7 @@ std::string num(double v) {
 }
 
 void appendPose(std::ostringstream& out, const StampedPose& p) {
-  const Eigen::Vector3d rpy = rollPitchYaw(p.orientation);
+  const Eigen::Vector3d rpy = geometry::rollPitchYaw(p.orientation.toRotationMatrix());
   out << ',' << num(p.position.x()) << ',' << num(p.position.y()) << ',' << num(p.position.z()) << ',' << num(rpy[0])
       << ',' << num(rpy[1]) << ',' << num(rpy[2]);
 }
@@ -119,7 +121,7 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
     y << YAML::Key << "alignment" << YAML::Value << "T_map_odom = GT(t0) * odo(t0)^-1";
     y << YAML::Key << "alignment_utime" << YAML::Value << result.alignment_utime;
     const Eigen::Vector3d t = result.map_from_odom.translation();
-    const Eigen::Vector3d rpy = rollPitchYaw(Eigen::Quaterniond(result.map_from_odom.rotation()));
+    const Eigen::Vector3d rpy = geometry::rollPitchYaw(result.map_from_odom.rotation());
     y << YAML::Key << "map_from_odom_xyz_rpy" << YAML::Value << YAML::Flow
       << std::vector<double>{t.x(), t.y(), t.z(), rpy[0], rpy[1], rpy[2]};
     emitPoseStats(y, "errors", result.odometry);

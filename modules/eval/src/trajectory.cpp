@@ -1,5 +1,7 @@
 #include "hmcl/eval/trajectory.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -21,11 +23,6 @@ StampedPose StampedPose::fromIsometry(int64_t utime, const Eigen::Isometry3d& pa
   p.position = parent_from_body.translation();
   p.orientation = Eigen::Quaterniond(parent_from_body.rotation()).normalized();
   return p;
-}
-
-Eigen::Vector3d rollPitchYaw(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d r = q.toRotationMatrix();
-  return {std::atan2(r(2, 1), r(2, 2)), std::asin(std::clamp(-r(2, 0), -1.0, 1.0)), std::atan2(r(1, 0), r(0, 0))};
 }
 
 Trajectory::Trajectory(std::vector<StampedPose> poses) {
@@ -59,12 +56,8 @@ std::optional<StampedPose> Trajectory::interpolate(int64_t utime, int64_t max_ga
   const StampedPose& b = *after;
   const StampedPose& a = *(after - 1);
   if (b.utime - a.utime > max_gap_us) return std::nullopt;
-  const double s = static_cast<double>(utime - a.utime) / static_cast<double>(b.utime - a.utime);
-  StampedPose p;
-  p.utime = utime;
-  p.position = a.position + s * (b.position - a.position);
-  p.orientation = a.orientation.slerp(s, b.orientation).normalized();
-  return p;
+  return StampedPose::fromIsometry(utime, geometry::interpolate(a.isometry(), b.isometry(),
+                                                                  geometry::timeFraction(a.utime, b.utime, utime)));
 }
 
 Trajectory Trajectory::transformed(const Eigen::Isometry3d& transform) const {

@@ -24,8 +24,12 @@ Eigen::Vector3d MotionModel::calibratedPlanar(const mrpt::poses::CPose3D& u) con
   return params_.drift_matrix * planarPart(u);
 }
 
+Eigen::Vector3d MotionModel::planarStdDev(const Eigen::Matrix3d& noise_matrix, const Eigen::Vector3d& calibrated) {
+  return noise_matrix * calibrated.cwiseAbs();
+}
+
 Eigen::Vector3d MotionModel::planarStdDev(const Eigen::Vector3d& calibrated) const {
-  return params_.noise_matrix * calibrated.cwiseAbs();
+  return planarStdDev(params_.noise_matrix, calibrated);
 }
 
 mrpt::poses::CPose3D MotionModel::calibrated(const mrpt::poses::CPose3D& u) const {

@@ -1,5 +1,7 @@
 #include "hmcl/odometry/walking_odometry.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -37,11 +39,6 @@ const char* supportName(Support support) {
       return "right";
   }
   return "?";
-}
-
-void rollPitchOf(const Eigen::Matrix3d& r, double& roll, double& pitch) {
-  pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-  roll = std::atan2(r(2, 1), r(2, 2));
 }
 
 OdometryConfig OdometryConfig::fromConfig(const hmcl::Config& config) {
@@ -191,9 +188,8 @@ std::optional<OdometryEstimate> WalkingOdometry::addJointState(int64_t utime, co
   const std::optional<Eigen::Matrix3d> imu_attitude = gravityAttitude(utime);
   Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity();
   auto odomAttitude = [this] {
-    double roll, pitch;
-    rollPitchOf(torso_in_odom_.linear(), roll, pitch);
-    return rollPitchMatrix(roll, pitch);
+    const Eigen::Vector2d rp = geometry::rollPitch(torso_in_odom_.linear());
+    return rollPitchMatrix(rp.x(), rp.y());
   };
   if (imu_attitude) {
     attitude = *imu_attitude;

@@ -1,5 +1,7 @@
 #include "hmcl/sim/sensors.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -106,9 +108,8 @@ ImuSample ImuModel::sample(const Eigen::Isometry3d& now, const Eigen::Isometry3d
   ImuSample s;
   const Eigen::Matrix3d& r = now.linear();
   // Z-Y-X (yaw, pitch, roll) decomposition of the true attitude.
-  const double yaw = std::atan2(r(1, 0), r(0, 0));
-  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-  const double roll = std::atan2(r(2, 1), r(2, 2));
+  const Eigen::Vector3d rpy = geometry::rollPitchYaw(r);
+  const double roll = rpy[0], pitch = rpy[1], yaw = rpy[2];
   yaw_drift_ += p_.yaw_random_walk_deg * kDeg * std::sqrt(dt) * gauss(rng);
   const double sigma = p_.roll_pitch_sigma_deg * kDeg;
   s.orientation = Eigen::AngleAxisd(yaw + yaw_drift_, Eigen::Vector3d::UnitZ()) *

@@ -1,5 +1,7 @@
 #include "hmcl/sim/sim_log.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <hmcl/foot_contact_t.hpp>
 #include <hmcl/ins_t.hpp>
 #include <hmcl/joint_state_t.hpp>
@@ -122,7 +124,7 @@ void writeManifest(const std::string& manifest_path, const RunRecord& run, const
   for (const auto& [channel, frame] : run.frames) n["channels"][channel]["frame"] = frame;
   if (!run.map_path.empty()) n["map"]["octomap"] = run.map_path;
   if (!run.cloud_path.empty()) n["map"]["cloud"] = run.cloud_path;
-  n["parameters"] = params.toYaml();
+  n["parameters"] = YAML::Load(params.toYamlText());
   std::ofstream out(manifest_path);
   if (!out) throw std::runtime_error(manifest_path + ": cannot write the run manifest");
   out << "# hmcl-sim run manifest: everything needed to reproduce " << run.log_path << "\n" << n << "\n";

@@ -1,5 +1,7 @@
 #include "hmcl/sim/simulation.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -71,7 +73,7 @@ SimParams SimParams::fromConfig(const Config& config) {
   return p;
 }
 
-YAML::Node SimParams::toYaml() const {
+std::string SimParams::toYamlText() const {
   YAML::Node n;
   n["rate_hz"] = rate_hz;
   n["start_utime"] = start_utime;
@@ -158,7 +160,9 @@ YAML::Node SimParams::toYaml() const {
   YAML::Node m = n["mocap"];
   m["position_sigma"] = mocap.position_sigma;
   m["rotation_sigma_deg"] = mocap.rotation_sigma_deg;
-  return n;
+  YAML::Emitter text;
+  text << n;
+  return text.c_str();
 }
 
 Simulation::Simulation(const World& world, const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,

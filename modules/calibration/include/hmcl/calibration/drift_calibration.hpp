@@ -44,8 +44,7 @@ struct FitParams {
   // Floors of the standard deviations used to weight the fit, [m], [m], [rad].
   Eigen::Vector3d sigma_floor{2e-4, 2e-4, 2e-4};
   // Prior noise matrix weighting the first pass (the localization's default).
-  Eigen::Matrix3d prior_noise_matrix =
-      (Eigen::Matrix3d() << 0.15, 0.02, 0.02, 0.05, 0.1, 0.02, 0.1, 0.05, 0.2).finished();
+  Eigen::Matrix3d prior_noise_matrix = localization::MotionModelParams{}.noise_matrix;
   int max_iterations = 100;
 
   // Reads a `fit:` section (all keys optional).

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "hmcl/core/config.hpp"
+#include "hmcl/localization/motion_model.hpp"
 
 #include <mrpt/poses/CPose3D.h>
 
@@ -26,15 +27,13 @@ using Trajectory = std::vector<StampedPose>;
 // outside the trajectory or when those samples are more than `max_gap_us` apart.
 std::optional<mrpt::poses::CPose3D> interpolate(const Trajectory& trajectory, int64_t utime, int64_t max_gap_us);
 
-// (dx, dy, dyaw) of a 6D increment, as the motion model reads it.
-inline Eigen::Vector3d planarPart(const mrpt::poses::CPose3D& u) { return {u.x(), u.y(), u.yaw()}; }
-
 struct Increment {
   int64_t begin_utime = 0, end_utime = 0;
   mrpt::poses::CPose3D odometry;  // x̃_a⁻¹ ⊕ x̃_b of the odometry torso poses
   mrpt::poses::CPose3D truth;     // the same for the ground-truth torso poses
-  Eigen::Vector3d odometryPlanar() const { return planarPart(odometry); }
-  Eigen::Vector3d truthPlanar() const { return planarPart(truth); }
+  // (dx, dy, dyaw), as the motion model reads them.
+  Eigen::Vector3d odometryPlanar() const { return localization::MotionModel::planarPart(odometry); }
+  Eigen::Vector3d truthPlanar() const { return localization::MotionModel::planarPart(truth); }
 };
 
 struct SegmentationParams {

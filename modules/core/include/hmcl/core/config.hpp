@@ -1,11 +1,10 @@
-// Typed, checked access to YAML configuration files.
+// Typed, checked access to YAML configuration files (library hmcl::config: yaml-cpp stays a
+// private dependency, so code that reads a Config does not see yaml-cpp's headers).
 #pragma once
 
 #include <Eigen/Core>
-#include <yaml-cpp/yaml.h>
 
 #include <memory>
-#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -73,18 +72,10 @@ class Config {
   std::string fullKey(const std::string& key) const;
 
  private:
-  struct Layer {
-    std::string file;
-    YAML::Node root;
-  };
-  struct Shared {
-    std::vector<Layer> layers;  // main file first, then includes
-    std::set<std::string> used;
-  };
-  struct Found {
-    const Layer* layer = nullptr;
-    YAML::Node node;
-  };
+  // The parsed files (main file first, then includes) and the keys read so far, and a key's
+  // place in them; defined in config.cpp, where the YAML nodes are.
+  struct Shared;
+  struct Found;
 
   Config(std::shared_ptr<Shared> shared, std::string prefix);
   Found find(const std::string& key) const;
@@ -93,9 +84,6 @@ class Config {
   template <class T>
   T convert(const Found& found, const std::string& key) const;
   void markKeyUsed(const std::string& full_key) const;
-  void markUsedRecursive(const std::string& full_key, const YAML::Node& node) const;
-  static void loadLayers(const std::string& path, int depth, Shared& shared);
-  static void addLayer(YAML::Node root, const std::string& file, int depth, Shared& shared);
 
   std::shared_ptr<Shared> shared_;
   std::string prefix_;  // "" or "a.b." for a section

@@ -29,9 +29,6 @@ struct StampedPose {
   static StampedPose fromIsometry(int64_t utime, const Eigen::Isometry3d& parent_from_body);
 };
 
-// Roll, pitch, yaw [rad] of R = Rz(yaw)·Ry(pitch)·Rx(roll) (docs/conventions.md).
-Eigen::Vector3d rollPitchYaw(const Eigen::Quaterniond& q);
-
 // Poses sorted by utime, one per utime.
 class Trajectory {
  public:

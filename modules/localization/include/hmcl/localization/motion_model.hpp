@@ -1,4 +1,6 @@
 // The humanoid odometry motion model: per-particle samples of the calibrated odometry increment.
+// Its form (planar part, M, σ = A·|M u'|, the default A) is also what hmcl-calibrate fits, so
+// calibration uses these same functions (target hmcl::motion_model, no filter attached).
 #pragma once
 
 #include "hmcl/core/config.hpp"
@@ -32,6 +34,8 @@ class MotionModel {
 
   // (dx, dy, dyaw) of a 6D increment.
   static Eigen::Vector3d planarPart(const mrpt::poses::CPose3D& increment);
+  // σ = A · |u''|: standard deviations of (dx, dy, dyaw) for a calibrated planar increment u''.
+  static Eigen::Vector3d planarStdDev(const Eigen::Matrix3d& noise_matrix, const Eigen::Vector3d& calibrated_planar);
   // M · u' for an odometry increment.
   Eigen::Vector3d calibratedPlanar(const mrpt::poses::CPose3D& increment) const;
   // Standard deviations of (dx, dy, dyaw) for a calibrated planar increment.

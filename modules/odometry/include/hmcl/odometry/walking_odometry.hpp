@@ -119,7 +119,4 @@ class WalkingOdometry {
   std::vector<double> values_, left_q_, right_q_;
 };
 
-// Roll and pitch (ZYX Euler) of a rotation, for gravity attitude from an IMU quaternion.
-void rollPitchOf(const Eigen::Matrix3d& rotation, double& roll, double& pitch);
-
 }  // namespace hmcl::odometry

@@ -5,8 +5,6 @@
 #include "hmcl/core/lcm_log.hpp"
 #include "hmcl/sim/simulation.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <map>
 #include <string>
 

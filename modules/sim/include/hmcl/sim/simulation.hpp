@@ -9,8 +9,6 @@
 #include "hmcl/sim/walker.hpp"
 #include "hmcl/sim/world.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -41,8 +39,8 @@ struct SimParams {
 
   // Reads the `sim:` section (all keys optional except robot_config).
   static SimParams fromConfig(const Config& config);
-  // Every value, for the run manifest.
-  YAML::Node toYaml() const;
+  // Every value as a YAML mapping, for the run manifest.
+  std::string toYamlText() const;
 };
 
 struct JointSample {
