@@ -232,7 +232,24 @@ void BM_HmclRaycastModel(benchmark::State& state) {
   state.counters["items"] = double(ps.size()) * double(in.beams.size());
 }
 
-// A 100 m x 100 m x 5 m building at 5 cm: floor, ceiling, walls every 10 m with doors.
+map::DistanceFieldMethod fieldMethod(int64_t arg) {
+  return arg ? map::DistanceFieldMethod::KdTree : map::DistanceFieldMethod::Edt;
+}
+
+// The 1 m field of geb079 (all threads) by the voxel EDT (method 0) and by the PCL KD-tree (1).
+void BM_Geb079FieldBuild(benchmark::State& state) {
+  const map::OccupancyMap& m = *inputs().map;
+  for (auto _ : state) {
+    map::DistanceFieldOptions options{1.0};
+    options.method = fieldMethod(state.range(0));
+    const map::DistanceField field(m, options);
+    state.counters["build_s"] = field.buildSeconds();
+    state.counters["MiB"] = double(field.memoryBytes()) / (1 << 20);
+  }
+}
+
+// A 100 m x 100 m x 5 m building at 5 cm: floor, ceiling, walls every 10 m with doors; field by
+// the voxel EDT (method 0, what OctoMaps get) or the PCL KD-tree (method 1, point clouds).
 void BM_LargeBuildingField(benchmark::State& state) {
   testing::BoxWorld building;
   building.boxes.emplace_back(Eigen::Vector3f(0, 0, -0.05f), Eigen::Vector3f(100, 100, 0));
@@ -247,6 +264,7 @@ void BM_LargeBuildingField(benchmark::State& state) {
   for (auto _ : state) {
     map::DistanceFieldOptions options{1.0};
     options.show_progress = true;
+    options.method = fieldMethod(state.range(0));
     const map::DistanceField field(m, options);
     state.counters["build_s"] = field.buildSeconds();
     state.counters["MiB"] = double(field.memoryBytes()) / (1 << 20);
@@ -271,7 +289,8 @@ BENCHMARK(BM_HmclEndpoint)
 BENCHMARK(BM_OctomapCastRay)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 BENCHMARK(BM_HmclCastRay)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(BM_HmclRaycastModel)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(0.5);
-BENCHMARK(BM_LargeBuildingField)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Geb079FieldBuild)->ArgName("method")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_LargeBuildingField)->ArgName("method")->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
 // Collects ns per item for the summary.
 class SummaryReporter : public benchmark::ConsoleReporter {

@@ -19,7 +19,9 @@
 namespace {
 
 using hmcl::map::DistanceField;
+using hmcl::map::DistanceFieldMethod;
 using hmcl::map::DistanceFieldOptions;
+using hmcl::map::NearestPoints;
 using hmcl::map::MapError;
 using hmcl::map::OccupancyGrid;
 using hmcl::map::OccupancyMap;
@@ -144,6 +146,7 @@ TEST_F(MapFileTest, BadFilesGiveClearErrors) {
 // Field distances equal exact KD-tree distances; a point differs from its cell's centre by at
 // most half the cell diagonal, which bounds the error of a nearest-cell field.
 void expectFieldMatchesKdTree(const OccupancyMap& map, const DistanceField& field, int samples) {
+  const NearestPoints nearest(map.surfacePoints());
   std::mt19937 rng(42);
   const Eigen::AlignedBox3d box = map.bounds();
   std::uniform_real_distribution<double> ux(box.min().x() - 0.5, box.max().x() + 0.5),
@@ -154,11 +157,11 @@ void expectFieldMatchesKdTree(const OccupancyMap& map, const DistanceField& fiel
   double max_centre_error = 0;
   for (int i = 0; i < samples; ++i) {
     const Eigen::Vector3f p(float(ux(rng)), float(uy(rng)), float(uz(rng)));
-    const float exact = field.exactDistance(p);
+    const float exact = nearest.distance(p);
     const uint8_t code = field.code(p);
     if (code == DistanceField::kFar) {
       EXPECT_GE(exact, field.maxDistance() - half_diagonal - field.quantum()) << p.transpose();
-      EXPECT_FLOAT_EQ(field.distance(p), exact);  // the KD-tree answers where the field has no value
+      EXPECT_EQ(field.distance(p), float(field.maxDistance()));  // saturated beyond the band
       continue;
     }
     ++valued;
@@ -167,7 +170,7 @@ void expectFieldMatchesKdTree(const OccupancyMap& map, const DistanceField& fiel
     // At the cell centre the field is the exact KD-tree distance up to quantization.
     const Eigen::Vector3f centre = field.geometry().centre(field.geometry().cellOf(p));
     max_centre_error =
-        std::max(max_centre_error, double(std::abs(field.codeDistance(code) - field.exactDistance(centre))));
+        std::max(max_centre_error, double(std::abs(field.codeDistance(code) - nearest.distance(centre))));
   }
   EXPECT_GT(valued, samples / 10);
   EXPECT_LE(max_centre_error, field.quantum() / 2 + 1e-5);
@@ -207,7 +210,7 @@ TEST(DistanceFieldTest, InsideAnObstacleIsDistanceZero) {
   EXPECT_EQ(field.code(Eigen::Vector3f(0.101f, 0.199f, 0.15f)), 0);
   EXPECT_EQ(field.distance(Eigen::Vector3f(0.101f, 0.199f, 0.15f)), 0.f);
   EXPECT_NEAR(field.distance(Eigen::Vector3f(0.45f, 0.15f, 0.15f)), 0.3f, field.quantum());
-  EXPECT_NEAR(field.distance(Eigen::Vector3f(5.f, 0.15f, 0.15f)), 4.85f, 1e-5);  // KD-tree beyond the field
+  EXPECT_EQ(field.distance(Eigen::Vector3f(5.f, 0.15f, 0.15f)), 0.5f);  // saturated at max_distance beyond it
   // sumTable: one pose, three points; table = code.
   float table[256];
   for (int i = 0; i < 256; ++i) table[i] = float(i);
@@ -216,6 +219,120 @@ TEST(DistanceFieldTest, InsideAnObstacleIsDistanceZero) {
   double sum = 0;
   field.sumTable(table, &pose, 1, xs, ys, zs, 3, &sum);
   EXPECT_DOUBLE_EQ(sum, 0 + field.code(Eigen::Vector3f(0.35f, 0.15f, 0.15f)) + 255);
+}
+
+// Exact distance from p to the closest of `points`, by brute force in double precision.
+double bruteForceDistance(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3f& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& q : points) best = std::min(best, (q.cast<double>() - p.cast<double>()).squaredNorm());
+  return std::sqrt(best);
+}
+
+// A real point cloud: geb079's occupied voxels as points jittered anywhere inside their voxels.
+OccupancyMap jitteredGeb079Cloud() {
+  std::mt19937 rng(3);
+  const float half = float(geb079().resolution() / 2) * 0.999f;
+  std::uniform_real_distribution<float> jitter(-half, half);
+  std::vector<Eigen::Vector3f> cloud;
+  for (const auto& c : geb079().occupiedPoints()) cloud.push_back(c + Eigen::Vector3f(jitter(rng), jitter(rng), jitter(rng)));
+  return OccupancyMap::fromPointCloud(cloud, geb079().resolution(), "geb079 jittered");
+}
+
+// The field of a point-cloud map is built from the cloud's points by the KD-tree: at 10,000
+// sampled cells the KD-tree distance equals brute force to 1e-6 m and the stored code is that
+// distance quantized, while a voxel EDT (distances to cell centres) is off by up to half a cell
+// diagonal there.
+TEST(DistanceFieldTest, KdTreeFieldIsExactOnPointCloud) {
+  SKIP_WITHOUT_GEB079();
+  const OccupancyMap cloud = jitteredGeb079Cloud();
+  ASSERT_TRUE(cloud.isPointCloud());
+  ASSERT_EQ(cloud.surfacePoints().size(), geb079().occupiedPoints().size());
+  DistanceFieldOptions options{0.5};
+  const DistanceField field(cloud, options);
+  ASSERT_EQ(field.method(), DistanceFieldMethod::KdTree);  // Auto on a point cloud
+  EXPECT_FALSE(field.toCellCentres());
+  options.method = DistanceFieldMethod::Edt;
+  const DistanceField edt(cloud, options);
+  EXPECT_TRUE(edt.toCellCentres());
+
+  const NearestPoints nearest(cloud.surfacePoints());
+  const auto& g = field.geometry();
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> ux(0, g.size.x() - 1), uy(0, g.size.y() - 1), uz(0, g.size.z() - 1);
+  double max_kd_error = 0, max_code_error = 0, max_edt_error = 0;
+  int in_band = 0, ties = 0;
+  for (int sampled = 0; sampled < 10000;) {
+    // Half the samples uniform over the grid, half next to a surface (in the band).
+    Eigen::Vector3i c(ux(rng), uy(rng), uz(rng));
+    if (sampled % 2) c = g.cellOf(cloud.surfacePoints()[size_t(rng() % cloud.surfacePoints().size())]) +
+                         Eigen::Vector3i(int(rng() % 9) - 4, int(rng() % 9) - 4, int(rng() % 9) - 4);
+    if (!g.contains(c)) continue;
+    ++sampled;
+    const Eigen::Vector3f centre = g.centre(c);
+    const double exact = bruteForceDistance(cloud.surfacePoints(), centre);
+    max_kd_error = std::max(max_kd_error, std::abs(double(nearest.distance(centre)) - exact));
+    const uint8_t code = field.code(centre);
+    if (exact > field.maxDistance() + 1e-6) {
+      EXPECT_EQ(code, DistanceField::kFar) << c.transpose();
+      continue;
+    }
+    if (exact < field.maxDistance() - 1e-6) ASSERT_NE(code, DistanceField::kFar) << c.transpose() << " at " << exact;
+    ++in_band;
+    const double steps = exact / field.quantum();
+    if (std::abs(steps - std::floor(steps) - 0.5) < 1e-4) {
+      ++ties;  // a rounding tie: either neighbour code is exact
+    } else {
+      EXPECT_EQ(code, field.quantize(exact)) << c.transpose() << " at " << exact;
+    }
+    max_code_error = std::max(max_code_error, std::abs(double(field.codeDistance(code)) - exact));
+    if (edt.code(centre) != DistanceField::kFar)
+      max_edt_error = std::max(max_edt_error, std::abs(double(edt.codeDistance(edt.code(centre))) - exact));
+  }
+  EXPECT_LE(max_kd_error, 1e-6);
+  EXPECT_GT(in_band, 4000);
+  EXPECT_LE(ties, 5);
+  EXPECT_LE(max_code_error, field.quantum() / 2 + 1e-6);
+  // The voxel EDT measures to cell centres: errors up to half the cell diagonal.
+  EXPECT_GT(max_edt_error, 0.25 * geb079().resolution());
+  std::cout << "[ info ] 10000 sampled cells, " << in_band << " in the band; KD-tree vs brute force max " << max_kd_error
+            << " m; field code max " << max_code_error << " m (quantum " << field.quantum() << "); voxel EDT max "
+            << max_edt_error << " m\n";
+}
+
+// On an OctoMap the surface points are the cell centres, and the voxel EDT (the fast path) gives
+// the same field as the KD-tree: every cell's code equal, except at exact rounding ties.
+TEST(DistanceFieldTest, EdtEqualsKdTreeOnOctoMap) {
+  SKIP_WITHOUT_GEB079();
+  DistanceFieldOptions options{0.6};
+  const DistanceField edt(geb079(), options);
+  ASSERT_EQ(edt.method(), DistanceFieldMethod::Edt);  // Auto on a voxel map
+  options.method = DistanceFieldMethod::KdTree;
+  const DistanceField kd(geb079(), options);
+  ASSERT_EQ(kd.geometry().size, edt.geometry().size);
+  const NearestPoints nearest(geb079().surfacePoints());
+  const auto& g = edt.geometry();
+  int64_t valued = 0, differ = 0;
+  for (int z = 0; z < g.size.z(); ++z)
+    for (int y = 0; y < g.size.y(); ++y)
+      for (int x = 0; x < g.size.x(); ++x) {
+        const Eigen::Vector3f centre = g.centre(Eigen::Vector3i(x, y, z));
+        const uint8_t a = edt.code(centre), b = kd.code(centre);
+        valued += a != DistanceField::kFar;
+        if (a == b) continue;
+        ++differ;
+        // Only a tie may round either way: the exact distance lies on a code boundary (or on max_distance).
+        const double steps = nearest.distance(centre) / edt.quantum();
+        ASSERT_LT(std::abs(steps - std::floor(steps) - 0.5) * (a != DistanceField::kFar && b != DistanceField::kFar) +
+                      (a == DistanceField::kFar || b == DistanceField::kFar) * std::abs(steps - 254),
+                  1e-3)
+            << "cell " << x << " " << y << " " << z << ": EDT " << int(a) << " vs KD-tree " << int(b);
+        ASSERT_LE(std::abs(int(a) - int(b)) * (a != DistanceField::kFar && b != DistanceField::kFar), 1);
+      }
+  EXPECT_GT(valued, 1000000);
+  EXPECT_LE(differ, valued / 10000);
+  std::cout << "[ info ] geb079 field (0.6 m): " << valued << " valued cells, " << differ
+            << " differ at rounding ties; build EDT " << edt.buildSeconds() << " s, KD-tree " << kd.buildSeconds()
+            << " s\n";
 }
 
 // The SIMD inner loop (used when the CPU has AVX2) and the portable one give the same sums.

@@ -206,7 +206,14 @@ TEST_F(RoomTest, FastEndpointPathMatchesExactKdTreePath) {
   for (int i = 0; i < 200; ++i) poses.push_back(pose6(2.f + n(rng), 1.5f + n(rng), 0.4f, 0, 0, 0.3f + n(rng)));
   std::vector<double> fast(poses.size()), exact(poses.size());
   endpoint_->logLikelihoods(poses.data(), poses.size(), beams, fast.data());
-  endpoint_->logLikelihoodsExact(poses.data(), poses.size(), beams, exact.data());
+  // Reference: exact KD-tree distances of every endpoint to the map's cell centres.
+  const hmcl::map::NearestPoints nearest(map_->surfacePoints());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    for (size_t k = 0; k < beams.size(); ++k) {
+      if (beams.max_range[k]) continue;
+      exact[i] += endpoint_->logLikelihoodOfDistance(nearest.distance(poses[i] * (beams.ranges[k] * beams.directions[k])));
+    }
+  }
   // Per beam the two differ only by the field's cell size: compare the per-beam mean.
   for (size_t i = 0; i < poses.size(); ++i) EXPECT_NEAR(fast[i] / beams.size(), exact[i] / beams.size(), 0.5) << i;
   // The ranking of poses is preserved: best pose of one is near the top of the other.

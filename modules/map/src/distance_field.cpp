@@ -6,6 +6,7 @@
 #include <pcl/point_types.h>
 
 #include <immintrin.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <atomic>
@@ -17,9 +18,44 @@
 
 namespace hmcl::map {
 
-struct DistanceField::KdTree {
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+struct NearestPoints::Tree {
+  pcl::KdTreeFLANN<pcl::PointXYZ> flann;
+  pcl::PointCloud<pcl::PointXYZ>::ConstPtr cloud;
 };
+
+NearestPoints::NearestPoints(const std::vector<Eigen::Vector3f>& points) : tree_(std::make_unique<Tree>()) {
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(points.size());
+  for (const auto& p : points)
+    if (p.allFinite()) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  if (cloud->empty()) throw MapError("nearest-point search over an empty point set");
+  tree_->flann.setInputCloud(cloud);
+  tree_->cloud = cloud;
+}
+
+NearestPoints::~NearestPoints() = default;
+
+float NearestPoints::distance(const Eigen::Vector3f& p, float radius) const {
+  pcl::Indices index(1);
+  std::vector<float> sq(1);
+  const pcl::PointXYZ q(p.x(), p.y(), p.z());
+  // max_nn = 1 within a radius: FLANN keeps the nearest inside the ball and prunes with it.
+  const int found = std::isfinite(radius) ? tree_->flann.radiusSearch(q, double(radius), index, sq, 1)
+                                          : tree_->flann.nearestKSearch(q, 1, index, sq);
+  return found < 1 ? std::numeric_limits<float>::infinity() : std::sqrt(sq[0]);
+}
+
+void NearestPoints::within(const Eigen::Vector3f& p, float radius, std::vector<Eigen::Vector3f>& points,
+                           std::vector<float>& distances) const {
+  thread_local pcl::Indices index;
+  tree_->flann.radiusSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), double(radius), index, distances);  // sorted
+  points.resize(index.size());
+  for (size_t i = 0; i < index.size(); ++i) {
+    const pcl::PointXYZ& q = (*tree_->cloud)[size_t(index[i])];
+    points[i] = Eigen::Vector3f(q.x, q.y, q.z);
+    distances[i] = std::sqrt(distances[i]);
+  }
+}
 
 namespace {
 
@@ -147,7 +183,11 @@ DistanceField::DistanceField(const OccupancyMap& map, const DistanceFieldOptions
     : max_distance_(options.max_distance), quantum_(float(options.max_distance / 254.0)) {
   if (!(options.max_distance > 0)) throw MapError(map.source() + ": distance field max_distance must be > 0");
   const auto start = std::chrono::steady_clock::now();
-  points_ = map.occupiedPoints();
+  method_ = options.method != DistanceFieldMethod::Auto ? options.method
+            : map.isPointCloud()                        ? DistanceFieldMethod::KdTree
+                                                        : DistanceFieldMethod::Edt;
+  // The EDT sees only occupied cells: on a point-cloud map it measures to their centres.
+  to_cell_centres_ = !map.isPointCloud() || method_ == DistanceFieldMethod::Edt;
   build(map, options);
   build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -168,32 +208,14 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
   if (dense_) {
     cells_.assign(size_t(geometry_.numCells()) + 1 + kGatherPadding, kFar);
     outside_index_ = uint32_t(geometry_.numCells());
-  } else {
-    block_size_ = (n / kBlock).cast<int64_t>();
-    const int64_t num_blocks = block_size_.prod();
-    std::vector<uint8_t> near(size_t(num_blocks), 0);
-    const auto block_index = [&](int64_t x, int64_t y, int64_t z) {
-      return x + block_size_.x() * (y + block_size_.y() * z);
-    };
-    for (const auto& p : map.occupiedPoints()) {
-      const Eigen::Vector3i c = geometry_.cellOf(p) / kBlock;
-      near[size_t(block_index(c.x(), c.y(), c.z()))] = 1;
-    }
-    // Separable Chebyshev dilation by the block radius that max_distance can reach.
-    const int reach = (margin + kBlock - 1) / kBlock;
-    for (int axis = 0; axis < 3; ++axis) {
-      std::vector<uint8_t> next(near.size(), 0);
-      for (int64_t z = 0; z < block_size_.z(); ++z)
-        for (int64_t y = 0; y < block_size_.y(); ++y)
-          for (int64_t x = 0; x < block_size_.x(); ++x) {
-            if (!near[size_t(block_index(x, y, z))]) continue;
-            Eigen::Matrix<int64_t, 3, 1> b(x, y, z);
-            const int64_t lo = std::max<int64_t>(0, b[axis] - reach),
-                          hi = std::min(block_size_[axis] - 1, b[axis] + reach);
-            for (b[axis] = lo; b[axis] <= hi; ++b[axis]) next[size_t(block_index(b.x(), b.y(), b.z()))] = 1;
-          }
-      near.swap(next);
-    }
+  }
+  block_size_ = (n / kBlock).cast<int64_t>();
+  const int64_t num_blocks = block_size_.prod();
+  // Blocks within reach of an occupied cell: the only ones the KD-tree is asked about, and the
+  // only ones a sparse field stores.
+  std::vector<uint8_t> near;
+  if (!dense_ || method_ == DistanceFieldMethod::KdTree) near = nearBlocks(map, margin);
+  if (!dense_) {
     block_table_.assign(size_t(num_blocks) + 1, 0);
     uint32_t next_id = 1;
     for (size_t i = 0; i < near.size(); ++i)
@@ -207,6 +229,59 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
     const int local = x % kBlock + kBlock * (y % kBlock + kBlock * (z % kBlock));
     return pool_[size_t(block_table_[size_t(b)]) * kBlockCells + size_t(local)];
   };
+  const int threads = options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency());
+
+  if (method_ == DistanceFieldMethod::KdTree) {
+    const NearestPoints nearest(map.surfacePoints());
+    std::vector<int64_t> blocks;
+    for (int64_t b = 0; b < num_blocks; ++b)
+      if (near[size_t(b)]) blocks.push_back(b);
+    std::unique_ptr<Progress> progress;
+    if (options.show_progress) progress = std::make_unique<Progress>("distance field (KD-tree)", int64_t(blocks.size()));
+    std::atomic<int64_t> blocks_done{0};
+    constexpr int kSub = 4;
+    // Every cell centre of a sub-block lies within `reach` of the sub-block's centre m. The
+    // nearest point p* of a cell c is then within |p* - m| <= d(m) + 2 reach, and, when c is in
+    // the band, within max_distance + reach: candidates are the points inside the smaller ball.
+    const float reach = float(0.5 * (kSub - 1) * res * std::sqrt(3.0)) * 1.0001f;
+    const float max_d = float(max_distance_);
+#pragma omp parallel for schedule(dynamic, 4) num_threads(std::max(1, threads))
+    for (int64_t i = 0; i < int64_t(blocks.size()); ++i) {
+      thread_local std::vector<Eigen::Vector3f> candidates;
+      thread_local std::vector<float> candidate_distance;
+      const int64_t b = blocks[size_t(i)];
+      const Eigen::Vector3i first(int(b % block_size_.x()) * kBlock, int((b / block_size_.x()) % block_size_.y()) * kBlock,
+                                  int(b / (block_size_.x() * block_size_.y())) * kBlock);
+      for (int sz = 0; sz < kBlock; sz += kSub)
+        for (int sy = 0; sy < kBlock; sy += kSub)
+          for (int sx = 0; sx < kBlock; sx += kSub) {
+            const Eigen::Vector3i corner = first + Eigen::Vector3i(sx, sy, sz);
+            const Eigen::Vector3f middle =
+                0.5f * (geometry_.centre(corner) + geometry_.centre(corner + Eigen::Vector3i::Constant(kSub - 1)));
+            const float d_middle = nearest.distance(middle);
+            if (d_middle - reach > max_d) continue;  // every cell beyond the band: stays kFar
+            nearest.within(middle, std::min(d_middle + 2 * reach, max_d + reach), candidates, candidate_distance);
+            for (int z = corner.z(); z < corner.z() + kSub; ++z)
+              for (int y = corner.y(); y < corner.y() + kSub; ++y)
+                for (int x = corner.x(); x < corner.x() + kSub; ++x) {
+                  const Eigen::Vector3f c = geometry_.centre(Eigen::Vector3i(x, y, z));
+                  const float offset = (c - middle).norm();
+                  float best2 = std::numeric_limits<float>::infinity();
+                  for (size_t k = 0; k < candidates.size(); ++k) {
+                    // Nearest first: once |p - m| - |c - m| (a lower bound of |p - c|) passes the best, stop.
+                    const float lower = candidate_distance[k] - offset - 1e-6f;
+                    if (lower > 0 && lower * lower > best2) break;
+                    best2 = std::min(best2, (candidates[k] - c).squaredNorm());
+                  }
+                  cell_ref(x, y, z) = quantize(std::sqrt(best2));
+                }
+          }
+      const int64_t done = ++blocks_done;
+      if (progress && omp_get_thread_num() == 0) progress->update(double(done));
+    }
+    if (progress) progress->finish();
+    return;
+  }
 
   // Exact EDT per x-y tile with a halo of `margin` cells: every occupied cell within
   // max_distance of a tile cell lies inside the tile plus halo.
@@ -265,43 +340,43 @@ void DistanceField::build(const OccupancyMap& map, const DistanceFieldOptions& o
       }
     }
   };
-  const int threads = std::max(
-      1, std::min(num_tiles, options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency())));
   std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  for (int i = 1; i < std::max(1, std::min(num_tiles, threads)); ++i) pool.emplace_back(worker);
   worker();
   for (auto& th : pool) th.join();
   if (progress) progress->finish();
 }
 
-float DistanceField::distance(const Eigen::Vector3f& p) const {
-  const uint8_t c = code(p);
-  return c == kFar ? exactDistance(p) : codeDistance(c);
+uint8_t DistanceField::quantize(double d) const {
+  if (!(d <= max_distance_)) return kFar;
+  return uint8_t(std::min<long>(254, std::lround(d / double(quantum_))));
 }
 
-const DistanceField::KdTree& DistanceField::kdtree() const {
-  std::call_once(kdtree_once_, [this] {
-    auto tree = std::make_unique<KdTree>();
-    auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    cloud->reserve(points_.size());
-    for (const auto& p : points_) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
-    tree->tree.setInputCloud(cloud);
-    kdtree_ = std::move(tree);
-  });
-  return *kdtree_;
+std::vector<uint8_t> DistanceField::nearBlocks(const OccupancyMap& map, int margin) const {
+  std::vector<uint8_t> near(size_t(block_size_.prod()), 0);
+  const auto block_index = [&](int64_t x, int64_t y, int64_t z) { return x + block_size_.x() * (y + block_size_.y() * z); };
+  for (const auto& p : map.occupiedPoints()) {
+    const Eigen::Vector3i c = geometry_.cellOf(p) / kBlock;
+    near[size_t(block_index(c.x(), c.y(), c.z()))] = 1;
+  }
+  // Separable Chebyshev dilation by the block radius that max_distance can reach.
+  const int reach = (margin + kBlock - 1) / kBlock;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<uint8_t> next(near.size(), 0);
+    for (int64_t z = 0; z < block_size_.z(); ++z)
+      for (int64_t y = 0; y < block_size_.y(); ++y)
+        for (int64_t x = 0; x < block_size_.x(); ++x) {
+          if (!near[size_t(block_index(x, y, z))]) continue;
+          Eigen::Matrix<int64_t, 3, 1> b(x, y, z);
+          const int64_t lo = std::max<int64_t>(0, b[axis] - reach), hi = std::min(block_size_[axis] - 1, b[axis] + reach);
+          for (b[axis] = lo; b[axis] <= hi; ++b[axis]) next[size_t(block_index(b.x(), b.y(), b.z()))] = 1;
+        }
+    near.swap(next);
+  }
+  return near;
 }
 
-float DistanceField::exactDistance(const Eigen::Vector3f& p) const {
-  pcl::Indices index(1);
-  std::vector<float> sq(1);
-  if (kdtree().tree.nearestKSearch(pcl::PointXYZ(p.x(), p.y(), p.z()), 1, index, sq) < 1) return kInf;
-  return std::sqrt(sq[0]);
-}
-
-size_t DistanceField::memoryBytes() const {
-  return cells_.size() + block_table_.size() * sizeof(uint32_t) + pool_.size() +
-         points_.size() * sizeof(Eigen::Vector3f);
-}
+size_t DistanceField::memoryBytes() const { return cells_.size() + block_table_.size() * sizeof(uint32_t) + pool_.size(); }
 
 template <bool kDense>
 void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,

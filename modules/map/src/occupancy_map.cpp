@@ -140,7 +140,7 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
     const int status = ext == ".pcd" ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
     if (status < 0)
       throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
-    return fromCellKeys(voxelKeys(cloudPoints(cloud), point_cloud_resolution), point_cloud_resolution, path);
+    return fromPointCloud(cloudPoints(cloud), point_cloud_resolution, path);
   }
   throw MapError(path + ": unknown map file extension '" + ext + "' (expected .bt, .ot, .pcd or .ply)");
 }
@@ -148,6 +148,16 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
 OccupancyMap OccupancyMap::fromPoints(const std::vector<Eigen::Vector3f>& points, double resolution) {
   if (!(resolution > 0)) throw MapError("<points>: resolution must be > 0");
   return fromCellKeys(voxelKeys(points, resolution), resolution, "<points>");
+}
+
+OccupancyMap OccupancyMap::fromPointCloud(const std::vector<Eigen::Vector3f>& points, double resolution,
+                                          std::string source) {
+  if (!(resolution > 0)) throw MapError(source + ": resolution must be > 0");
+  OccupancyMap map = fromCellKeys(voxelKeys(points, resolution), resolution, source);
+  map.cloud_points_.reserve(points.size());
+  for (const auto& p : points)
+    if (p.allFinite()) map.cloud_points_.push_back(p);
+  return map;
 }
 
 OccupancyMap OccupancyMap::fromCellKeys(std::vector<Eigen::Vector3i> keys, double resolution, std::string source) {

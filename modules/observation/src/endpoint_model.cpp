@@ -35,7 +35,9 @@ EndpointModel::EndpointModel(const map::OccupancyMap& map, const EndpointParams&
 EndpointModel::EndpointModel(std::shared_ptr<const map::DistanceField> field, const EndpointParams& params)
     : params_(params),
       field_(std::move(field)),
-      surface_offset_(params.surface_offset >= 0 ? params.surface_offset : field_->geometry().resolution / 2) {
+      surface_offset_(params.surface_offset >= 0 ? params.surface_offset
+                      : field_->toCellCentres() ? field_->geometry().resolution / 2
+                                                : 0.0) {
   for (int code = 0; code < 255; ++code)
     table_[size_t(code)] = float(logLikelihoodOfDistance(field_->codeDistance(uint8_t(code))));
   table_[255] = float(logLikelihoodOfDistance(std::numeric_limits<double>::infinity()));  // beyond max_distance
@@ -54,18 +56,6 @@ void EndpointModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_
                                    double* out) const {
   const Endpoints e(beams);
   field_->sumTable(table_.data(), sensor_in_map, num_particles, e.x.data(), e.y.data(), e.z.data(), e.x.size(), out);
-}
-
-void EndpointModel::logLikelihoodsExact(const Eigen::Isometry3f* sensor_in_map, size_t num_particles,
-                                        const Beams& beams, double* out) const {
-  const Endpoints e(beams);
-  for (size_t i = 0; i < num_particles; ++i) {
-    double sum = 0;
-    for (size_t k = 0; k < e.x.size(); ++k) {
-      sum += logLikelihoodOfDistance(field_->exactDistance(sensor_in_map[i] * Eigen::Vector3f(e.x[k], e.y[k], e.z[k])));
-    }
-    out[i] = sum;
-  }
 }
 
 }  // namespace hmcl::observation

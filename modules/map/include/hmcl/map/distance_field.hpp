@@ -1,4 +1,4 @@
-// Precomputed distance to the closest occupied cell centre, for likelihood-field models.
+// Precomputed distance to the closest map surface point, for likelihood-field models.
 #pragma once
 
 #include "hmcl/map/occupancy_grid.hpp"
@@ -7,30 +7,61 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <limits>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 namespace hmcl::map {
+
+// Exact nearest-neighbour distances to a point set (PCL KdTreeFLANN, eps = 0). Thread-safe queries.
+class NearestPoints {
+ public:
+  explicit NearestPoints(const std::vector<Eigen::Vector3f>& points);
+  ~NearestPoints();
+  NearestPoints(const NearestPoints&) = delete;
+  NearestPoints& operator=(const NearestPoints&) = delete;
+  // Distance [m] from p to the closest point; +inf when none lies within `radius` [m].
+  float distance(const Eigen::Vector3f& p, float radius = std::numeric_limits<float>::infinity()) const;
+  // The points within `radius` of p, nearest first: their coordinates and distances [m].
+  void within(const Eigen::Vector3f& p, float radius, std::vector<Eigen::Vector3f>& points,
+              std::vector<float>& distances) const;
+
+ private:
+  struct Tree;
+  std::unique_ptr<Tree> tree_;
+};
+
+enum class DistanceFieldMethod {
+  Auto,    // KdTree for point-cloud maps, Edt for voxel maps (both give the same field there)
+  KdTree,  // the nearest surface point of each cell in the band, by NearestPoints, in parallel
+  Edt,     // exact Euclidean distance transform over the occupied cell centres
+};
 
 struct DistanceFieldOptions {
   double max_distance = 1.0;                     // distances are stored up to here [m]; beyond: "far"
   int64_t dense_max_bytes = int64_t(256) << 20;  // above this the field is block-sparse
   int threads = 0;                               // 0: all hardware threads
   bool show_progress = false;                    // progress bar on stderr while building
+  DistanceFieldMethod method = DistanceFieldMethod::Auto;
 };
 
-// The distance from a cell's centre to the closest occupied cell centre of the map (exactly
-// what a KD-tree over OccupancyMap::occupiedPoints() returns there), stored as one byte per cell
-// at the map resolution, quantized to max_distance / 255. A query point uses the value of the cell
-// it lies in, so an endpoint inside an occupied cell has distance 0.
+// The distance from a cell's centre to the closest surface point of the map
+// (OccupancyMap::surfacePoints(): the cloud's points for point-cloud maps, the occupied cell
+// centres for voxel maps), stored as one byte per cell at the map resolution, quantized to
+// max_distance / 254. A query point uses the value of the cell it lies in. Cells farther than
+// max_distance hold code 255 (kFar): their distance saturates at max_distance, which is where the
+// likelihood's Gaussian part has vanished.
 //
-// Built with an exact separable Euclidean distance transform (Felzenszwalb & Huttenlocher) in
-// x-y tiles, in parallel. Dense when it fits in dense_max_bytes; otherwise block-sparse: only the
-// 8x8x8 blocks within max_distance of an occupied cell are stored, every other block shares one
-// "far" block. Cells farther than max_distance have code 255 ("no value"); distance() answers
-// those with a PCL KD-tree over the occupied cell centres, built on first use (most users never
-// need it, and for large maps it costs more memory and time than the field).
+// Point-cloud maps: PCL KdTreeFLANN over the surface points, for every cell of the 8x8x8 blocks
+// within reach of an occupied cell, in parallel (OpenMP): per 4x4x4 sub-block one nearest-point
+// query at its centre bounds where any of its cells' nearest points can lie, one radius query
+// returns those candidates (sorted), and each cell takes the exact minimum over them — exact to
+// the point, inside a cell too. Voxel maps (OctoMaps): the surface points are
+// the cell centres, where an exact separable Euclidean distance transform (Felzenszwalb &
+// Huttenlocher, x-y tiles in parallel) gives the same distances several times faster
+// (test/map: DistanceFieldTest.EdtEqualsKdTreeOnOctoMap). Dense when it fits in dense_max_bytes;
+// otherwise block-sparse: only the blocks within max_distance of an occupied cell are stored,
+// every other block shares one "far" block.
 class DistanceField {
  public:
   static constexpr uint8_t kFar = 255;
@@ -41,18 +72,18 @@ class DistanceField {
   DistanceField(const DistanceField&) = delete;
   DistanceField& operator=(const DistanceField&) = delete;
 
-  // Field distance of the cell containing p [m]; exact KD-tree distance where the field has no value.
-  float distance(const Eigen::Vector3f& p) const;
-  // Exact distance from p to the closest occupied cell centre (PCL KdTreeFLANN). Thread-safe.
-  float exactDistance(const Eigen::Vector3f& p) const;
+  // Field distance of the cell containing p [m]; max_distance beyond the field (saturated).
+  float distance(const Eigen::Vector3f& p) const { return codeDistance(code(p)); }
   // Quantized field code of the cell containing p (kFar outside the field or beyond max_distance).
   uint8_t code(const Eigen::Vector3f& p) const {
     const Eigen::Vector3i c = geometry_.cellOf(p);
     if (!geometry_.contains(c)) return kFar;
     return dense_ ? cells_[size_t(geometry_.index(c))] : sparseCode(c);
   }
-  // Distance [m] that a code stands for (max_distance for kFar).
-  float codeDistance(uint8_t code) const { return float(code) * quantum_; }
+  // Distance [m] that a code stands for (max_distance for kFar: 255 · max_distance / 254 rounds to it).
+  float codeDistance(uint8_t code) const { return code == kFar ? float(max_distance_) : float(code) * quantum_; }
+  // The code of a distance d >= 0 [m]: round(d / quantum), kFar beyond max_distance.
+  uint8_t quantize(double d) const;
   float quantum() const { return quantum_; }
   double maxDistance() const { return max_distance_; }
 
@@ -70,6 +101,10 @@ class DistanceField {
   void sumTablePortable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
                         const float* ys, const float* zs, size_t num_points, double* out) const;
   double buildSeconds() const { return build_seconds_; }
+  // How the field was built (Auto resolved), and whether its distances are to cell centres
+  // (voxel maps) rather than to measured surface points (point-cloud maps).
+  DistanceFieldMethod method() const { return method_; }
+  bool toCellCentres() const { return to_cell_centres_; }
 
  private:
   uint8_t sparseCode(const Eigen::Vector3i& c) const {
@@ -79,6 +114,7 @@ class DistanceField {
     return pool_[size_t(block_table_[size_t(b)]) * kBlock * kBlock * kBlock + size_t(local)];
   }
   void build(const OccupancyMap& map, const DistanceFieldOptions& options);
+  std::vector<uint8_t> nearBlocks(const OccupancyMap& map, int margin) const;
   template <bool kDense>
   void sumTableImpl(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
                     const float* ys, const float* zs, size_t num_points, double* out) const;
@@ -92,11 +128,8 @@ class DistanceField {
   std::vector<uint32_t> block_table_;  // sparse: block -> index into pool_ (0: the far block), plus one far entry
   std::vector<uint8_t> pool_;          // sparse: 512-byte blocks, block 0 is all kFar
   uint32_t outside_index_ = 0;         // dense: the kFar cell; sparse: the table entry of the far block
-  struct KdTree;
-  const KdTree& kdtree() const;
-  std::vector<Eigen::Vector3f> points_;  // occupied cell centres, for the KD-tree
-  mutable std::once_flag kdtree_once_;
-  mutable std::unique_ptr<KdTree> kdtree_;
+  DistanceFieldMethod method_ = DistanceFieldMethod::Edt;
+  bool to_cell_centres_ = true;
   double build_seconds_ = 0;
 };
 

@@ -27,17 +27,28 @@ class MapError : public std::runtime_error {
 class OccupancyMap {
  public:
   // .bt / .ot via liboctomap (every occupied leaf, pruned leaves expanded to the finest
-  // resolution); .pcd / .ply via PCL, voxelized at `point_cloud_resolution`.
+  // resolution); .pcd / .ply via PCL, as fromPointCloud at `point_cloud_resolution`.
   // Throws MapError for a missing, unreadable, corrupt or empty file or an unknown extension.
   static OccupancyMap load(const std::string& path, double point_cloud_resolution = 0.05);
-  // Voxelizes points (map frame) at `resolution`; non-finite points are skipped.
+  // Voxelizes points (map frame) at `resolution`; non-finite points are skipped. A voxel map:
+  // its surface points are the cell centres.
   static OccupancyMap fromPoints(const std::vector<Eigen::Vector3f>& points, double resolution);
+  // A measured point cloud: voxelized like fromPoints, and the finite points are kept as the
+  // surface points, so distance fields measure to them (sub-voxel exact), not to cell centres.
+  static OccupancyMap fromPointCloud(const std::vector<Eigen::Vector3f>& points, double resolution,
+                                     std::string source = "<cloud>");
 
   double resolution() const { return resolution_; }
   // The union of the occupied cells' boxes.
   Eigen::AlignedBox3d bounds() const { return bounds_; }
   // Cell centres, map frame [m], sorted by (z, y, x) cell key, no duplicates.
   const std::vector<Eigen::Vector3f>& occupiedPoints() const { return points_; }
+  // Where the surfaces are, map frame [m]: the cloud's points for point-cloud maps, else the
+  // occupied cell centres.
+  const std::vector<Eigen::Vector3f>& surfacePoints() const { return cloud_points_.empty() ? points_ : cloud_points_; }
+  // True for maps from point clouds (.pcd, .ply, fromPointCloud), whose surface points lie
+  // anywhere inside their cells.
+  bool isPointCloud() const { return !cloud_points_.empty(); }
   // Where the map came from (a file path or "<points>"), for messages.
   const std::string& source() const { return source_; }
 
@@ -54,6 +65,7 @@ class OccupancyMap {
   double resolution_ = 0.05;
   Eigen::AlignedBox3d bounds_;
   std::vector<Eigen::Vector3f> points_;
+  std::vector<Eigen::Vector3f> cloud_points_;  // finite input points of point-cloud maps
   std::string source_;
   std::shared_ptr<const octomap::OcTree> octree_;
 };

@@ -17,7 +17,8 @@ struct EndpointParams {
   double z_rand = 0.1;         // weight of the uniform part, density 1 / max_range
   double max_range = 5.6;      // [m], for the uniform density
   double max_distance = 1.0;   // distance field extent [m]; beyond, the Gaussian part counts as 0
-  double surface_offset = -1;  // subtracted from centre distances [m]; < 0: half the map resolution
+  double surface_offset = -1;  // subtracted from field distances [m]; < 0: half the map resolution when
+                               // they are to cell centres (voxel maps), 0 for point-cloud maps
   double dense_max_mb = 256;   // larger fields are block-sparse
   bool show_progress = false;  // progress bar while building the field
   // Reads the `endpoint:` section of `config` if it has one, else `config` itself is the section.
@@ -25,10 +26,11 @@ struct EndpointParams {
 };
 
 // log p(beam) = log(z_hit N(d; 0, sigma) + z_rand / max_range), d = max(0, c - surface_offset),
-// c = distance from the beam's endpoint (sensor pose * range * direction) to the closest occupied
-// cell centre. Surfaces lie on average half a cell outside the centres of the cells that hold
-// them, so subtracting half a cell removes that bias. An endpoint inside an occupied cell has
-// d = 0: the best likelihood. Max-range beams carry no endpoint and are skipped.
+// c = distance from the beam's endpoint (sensor pose * range * direction) to the map's closest
+// surface point (DistanceField: a point-cloud map's points, a voxel map's occupied cell centres).
+// On voxel maps surfaces lie on average half a cell outside the centres of the cells that hold
+// them, so subtracting half a cell removes that bias, and an endpoint inside an occupied cell
+// has d = 0: the best likelihood. Max-range beams carry no endpoint and are skipped.
 class EndpointModel : public RangeModel {
  public:
   EndpointModel(const map::OccupancyMap& map, const EndpointParams& params);
@@ -37,9 +39,6 @@ class EndpointModel : public RangeModel {
 
   void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                       double* out) const override;
-  // Same sum with exact KD-tree distances per beam (slow; the reference for tests).
-  void logLikelihoodsExact(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
-                           double* out) const;
   // log p of one beam whose endpoint lies at distance c from the closest occupied cell centre.
   double logLikelihoodOfDistance(double c) const;
   double surfaceOffset() const { return surface_offset_; }
