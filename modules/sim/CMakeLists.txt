@@ -6,6 +6,7 @@ add_library(hmcl_sim
   src/leg_ik.cpp
   src/walker.cpp
   src/sensors.cpp
+  src/lidar3d.cpp
   src/simulation.cpp
   src/map_export.cpp)
 add_library(hmcl::sim ALIAS hmcl_sim)
