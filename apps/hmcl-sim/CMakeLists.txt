@@ -1,5 +1,5 @@
 add_executable(hmcl-sim main.cpp)
-target_link_libraries(hmcl-sim PRIVATE hmcl::sim CLI11::CLI11)
+target_link_libraries(hmcl-sim PRIVATE hmcl::sim_log CLI11::CLI11)
 hmcl_target_warnings(hmcl-sim)
 
 # `cmake --build BUILD --target sim_maps`: the maps of the simulated worlds in BUILD/maps/
