@@ -10,11 +10,19 @@ file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/share/hmcl")
 file(CREATE_LINK "${CMAKE_SOURCE_DIR}/config" "${CMAKE_BINARY_DIR}/share/hmcl/config" SYMBOLIC)
 
 # Every module library (and the generated message types), exported as hmcl::<module>.
+# (every hmcl_* library a module folder defines, e.g. hmcl_config and hmcl_core from modules/core)
 set(hmcl_export_targets hmcl_msgs)
 foreach(module IN LISTS HMCL_MODULES)
-  if(TARGET hmcl_${module})
-    list(APPEND hmcl_export_targets hmcl_${module})
+  if(NOT IS_DIRECTORY "${CMAKE_SOURCE_DIR}/modules/${module}")
+    continue()
   endif()
+  get_property(module_targets DIRECTORY "${CMAKE_SOURCE_DIR}/modules/${module}" PROPERTY BUILDSYSTEM_TARGETS)
+  foreach(target IN LISTS module_targets)
+    get_target_property(type ${target} TYPE)
+    if(target MATCHES "^hmcl_" AND type MATCHES "LIBRARY")
+      list(APPEND hmcl_export_targets ${target})
+    endif()
+  endforeach()
 endforeach()
 
 # Include folders of the build tree are BUILD_INTERFACE only; installed code finds P/include.

@@ -132,7 +132,7 @@ Config Config::fromString(const std::string& yaml_text, const std::string& origi
 
 std::string Config::fullKey(const std::string& key) const { return prefix_ + key; }
 const std::string& Config::file() const {
-  for (const Layer& layer : shared_->layers)
+  for (const Shared::Layer& layer : shared_->layers)
     if (!fromCommandLine(layer.file)) return layer.file;
   return shared_->layers.front().file;
 }

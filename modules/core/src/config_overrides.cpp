@@ -2,6 +2,8 @@
 
 #include "hmcl/core/exit_codes.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 #include <map>
 #include <sstream>
