@@ -1,0 +1,17 @@
+# The wheeled base with a fixed SICK LMS (config/robots/sick_base), 3D ray casting, with the
+# shipped filter defaults of common.yaml. The robot has no IMU and no joints, so only ODOMETRY and
+# SCAN are used. For the real recording ../shared/data/real/fr079_first500.lcmlog start at its
+# first ground-truth pose: --initial-pose 17.8615,0.2704,0,0,0,0.0830 (scripts/real_log.sh).
+include: [../robots/sick_base/robot.yaml, common.yaml]
+localization:
+  sensor: laser
+  model: raycasting
+  publish_particles_every: 5
+  publish_particles_max: 1000
+beams:
+  min_range: 0.05
+  max_range: 30.0     # the LMS reports 81.91 m for "no return"; beyond 30 m its returns are sparse
+  max_beams: 100
+raycast:
+  sigma_hit: 0.05
+  max_range: 30.0

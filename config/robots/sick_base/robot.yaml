@@ -1,0 +1,15 @@
+# A wheeled base with a fixed planar laser 0.40 m above the floor (the robot of the real recording
+# ../shared/data/real/fr079_first500.lcmlog): no joints, no IMU, no depth camera. Its ODOMETRY
+# comes from the wheels (torso_height 0), so hmcl-odometry is not needed.
+robot:
+  urdf: sick_base.urdf      # relative to this file
+  torso_link: base_link     # the frame odometry and localization estimate (on the floor)
+  # hmcl's robot section still asks for sole frames (legged odometry uses them; hmcl-localize
+  # does not): on a wheeled base the floor contact frame is the base itself.
+  left_sole_link: base_link
+  right_sole_link: base_link
+  laser_frame: laser_frame  # frame of the SCAN channel (x forward, z up)
+
+channels:
+  scan: SCAN
+  odometry: ODOMETRY
