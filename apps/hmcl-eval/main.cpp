@@ -39,7 +39,7 @@ struct Options {
   std::string log, map, report, config, label, append_csv;
   bool quiet = false, no_plots = false;
   int snapshots = 4;
-  double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+  double convergence_xy = 0.10, tracking_xy = 0.30, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
   std::string command;          // argv, shell-quoted where needed
   std::set<std::string> given;  // options set on the command line: they win over the config
 };
@@ -73,6 +73,7 @@ struct ResultLog {
   std::vector<double> torso_heights;  // per odometry message
   std::vector<hmcl::eval::ParticleSnapshot> particles;
   std::vector<hmcl::localization_status_t> status;
+  hmcl::eval::EstimateAnnotations annotations;  // covariances and modes
   std::map<std::string, int64_t> events_per_channel, decode_errors;
 };
 
@@ -91,7 +92,12 @@ ResultLog readResultLog(const std::string& path, const hmcl::Channels& ch, bool 
     ++log.events_per_channel[e->channel];
     if (e->channel == ch.pose_estimate) {
       hmcl::pose_cov_t m;
-      if (decode(m, *e)) log.estimates.push_back(stamped(m.utime, m.pos, m.orientation));
+      if (decode(m, *e)) {
+        log.estimates.push_back(stamped(m.utime, m.pos, m.orientation));
+        hmcl::eval::Covariance6& c = log.annotations.covariance[m.utime];
+        for (int r = 0; r < 6; ++r)
+          for (int k = 0; k < 6; ++k) c(r, k) = m.covariance[r][k];
+      }
     } else if (e->channel == ch.ground_truth) {
       hmcl::pose_t m;
       if (decode(m, *e)) log.truth.push_back(stamped(m.utime, m.pos, m.orientation));
@@ -116,7 +122,10 @@ ResultLog readResultLog(const std::string& path, const hmcl::Channels& ch, bool 
       }
     } else if (e->channel == ch.localization_status) {
       hmcl::localization_status_t m;
-      if (decode(m, *e)) log.status.push_back(m);
+      if (decode(m, *e)) {
+        log.status.push_back(m);
+        log.annotations.mode[m.utime] = modeName(m.mode);
+      }
     }
     if (progress && ++events % 2000 == 0) progress->update(double(reader.position()));
   }
@@ -167,6 +176,8 @@ int run(const Options& opt) {
   hmcl::eval::EvaluationParams params;
   params.convergence_xy = choose("--convergence-xy", opt.convergence_xy,
                                  eval_config.getInRange<double>("convergence_xy", 1e-6, 1e6, opt.convergence_xy));
+  params.tracking_xy = choose("--tracking-xy", opt.tracking_xy,
+                              eval_config.getInRange<double>("tracking_xy", 1e-6, 1e6, opt.tracking_xy));
   const double max_gap_s =
       choose("--max-gap", opt.max_gap_s, eval_config.getInRange<double>("max_gap_s", 1e-6, 1e9, opt.max_gap_s));
   params.max_gap_us = static_cast<int64_t>(std::llround(1e6 * max_gap_s));
@@ -191,7 +202,9 @@ int run(const Options& opt) {
 
   const hmcl::eval::EvaluationResult result = [&] {
     try {
-      return hmcl::eval::evaluate(estimate, truth, odometry, params);
+      hmcl::eval::EvaluationResult r = hmcl::eval::evaluate(estimate, truth, odometry, params);
+      hmcl::eval::annotate(r, log.annotations);
+      return r;
     } catch (const hmcl::eval::EvalError& e) {
       throw std::runtime_error(opt.log + ": " + channels.pose_estimate + " vs " + channels.ground_truth + ": " +
                                e.what());
@@ -281,10 +294,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--config", opt.config,
                  "YAML with an optional channels: section and eval: section "
-                 "(convergence_xy, max_gap_s, particle_snapshots, floor_band)")
+                 "(convergence_xy, tracking_xy, max_gap_s, particle_snapshots, floor_band)")
       ->check(CLI::ExistingFile);
   app.add_option("--label", opt.label, "Free text shown in plot titles and the summary (e.g. the configuration)");
   app.add_option("--convergence-xy", opt.convergence_xy, "Converged once the xy error stays below this [m]")
+      ->capture_default_str();
+  app.add_option("--tracking-xy", opt.tracking_xy, "An estimate is within (tracking) below this xy error [m]")
       ->capture_default_str();
   app.add_option("--max-gap", opt.max_gap_s, "Do not interpolate across ground-truth gaps longer than this [s]")
       ->capture_default_str();
@@ -307,7 +322,7 @@ int main(int argc, char** argv) {
                                            "0123456789-_=./,:+") == std::string::npos;
     opt.command += (i ? " " : "") + (plain ? arg : "'" + arg + "'");
   }
-  for (const char* name : {"--convergence-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
+  for (const char* name : {"--convergence-xy", "--tracking-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
     if (app.count(name) > 0) opt.given.insert(name);
   try {
     return run(opt);

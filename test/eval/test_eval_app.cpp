@@ -259,7 +259,10 @@ TEST_F(EvalApp, AppendsOneCsvLinePerRunForExperimentTables) {
   EXPECT_THAT(lines[0], ::testing::StartsWith("label,log,matched,unmatched,duration_s,distance_m,est_xy_mean,"));
   EXPECT_THAT(lines[1], ::testing::StartsWith("first," + log_ + ",51,0,5,1,0.05,"));
   EXPECT_THAT(lines[2], ::testing::StartsWith("\"second, with comma\"," + log_ + ",51,"));
-  EXPECT_THAT(lines[2], ::testing::EndsWith(",51,2,2,50"));  // updates, update_ms mean and max, particles
+  // updates, update_ms mean and max, particles; within 0.3 m, median xy, LOST while within;
+  // truth in the 95 % xy ellipse and yaw interval (the log's covariances are 0: degenerate, outside),
+  // no NEES (no non-degenerate covariance).
+  EXPECT_THAT(lines[2], ::testing::EndsWith(",51,2,2,50,1,0.05,0,0,0,,"));
   // As many fields as header columns (the label's comma is quoted).
   EXPECT_EQ(std::count(lines[1].begin(), lines[1].end(), ','), std::count(lines[0].begin(), lines[0].end(), ','));
 }

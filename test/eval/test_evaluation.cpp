@@ -339,3 +339,66 @@ TEST_F(Report, CsvHasOneRowPerMatchedEstimateWithTheErrors) {
 }
 
 }  // namespace
+
+// Consistency and tracking figures on five estimates whose Mahalanobis distances are known in
+// closed form (truth at the origin, yaw 0, throughout).
+TEST(Consistency, FractionsInsideThe95PercentRegionsAndNeesMatchClosedForm) {
+  std::vector<StampedPose> truth;
+  for (int k = 0; k <= 4; ++k) truth.push_back(pose(kStart + k * 1000000, 0, 0, 0));
+  const Trajectory estimate({pose(kStart, 1, 0, 0), pose(kStart + 1000000, 0, 6, 0, 0, 0, 0.1),
+                             pose(kStart + 2000000, 0, 0, 0, 0, 0, 0.25), pose(kStart + 3000000, 0.1, 0, 0),
+                             pose(kStart + 4000000, 1, 1, 0)});
+  hmcl::eval::EvaluationParams params;
+  params.tracking_xy = 0.3;
+  hmcl::eval::EvaluationResult r = hmcl::eval::evaluate(estimate, Trajectory(truth), Trajectory(), params);
+
+  hmcl::eval::Covariance6 diag = hmcl::eval::Covariance6::Identity() * 1e-4;
+  diag(0, 0) = 1, diag(1, 1) = 4, diag(5, 5) = 0.01;  // sigma x 1 m, y 2 m, yaw 0.1 rad
+  hmcl::eval::Covariance6 correlated = diag;
+  correlated(0, 0) = 2, correlated(1, 1) = 2, correlated(0, 1) = correlated(1, 0) = 1;
+  hmcl::eval::EstimateAnnotations a;
+  a.covariance[kStart] = diag;                                     // e = (1, 0, 0): d2 1, NEES 1
+  a.covariance[kStart + 1000000] = diag;                           // e = (0, 6, 0.1): d2 9, 1 sigma, NEES 10
+  a.covariance[kStart + 2000000] = diag;                           // e = (0, 0, 0.25): 2.5 sigma, NEES 6.25
+  a.covariance[kStart + 3000000] = hmcl::eval::Covariance6::Zero();  // a collapsed cloud: degenerate
+  a.covariance[kStart + 4000000] = correlated;                     // e = (1, 1, 0): d2 = NEES = 2/3
+  a.mode[kStart] = "TRACKING";
+  a.mode[kStart + 1500000] = "LOST";  // holds for the estimates at 2, 3 and 4 s
+  hmcl::eval::annotate(r, a);
+
+  const hmcl::eval::Consistency& c = r.consistency;
+  EXPECT_EQ(c.count, 5u);
+  EXPECT_EQ(c.degenerate, 1u);
+  EXPECT_DOUBLE_EQ(c.in_xy95, 3.0 / 5);   // estimates 1, 3, 5
+  EXPECT_DOUBLE_EQ(c.in_yaw95, 3.0 / 5);  // estimates 1, 2, 5
+  EXPECT_NEAR(c.mean_nees, (1 + 10 + 6.25 + 2.0 / 3) / 4, 1e-12);
+  EXPECT_NEAR(c.median_nees, (1 + 6.25) / 2, 1e-12);
+  ASSERT_TRUE(r.rows[1].consistency);
+  EXPECT_NEAR(r.rows[1].consistency->xy_mahalanobis2, 9, 1e-12);
+  EXPECT_NEAR(r.rows[1].consistency->yaw_sigmas, 1, 1e-12);
+  EXPECT_NEAR(r.rows[4].consistency->xy_mahalanobis2, 2.0 / 3, 1e-12);
+  EXPECT_TRUE(r.rows[3].consistency->degenerate);
+
+  const hmcl::eval::TrackingFigures& t = r.tracking;
+  EXPECT_DOUBLE_EQ(t.within_fraction, 2.0 / 5);  // xy errors 1, 6, 0, 0.1, 1.414
+  EXPECT_NEAR(t.median_xy, 1, 1e-12);
+  EXPECT_EQ(t.with_mode, 5u);
+  EXPECT_EQ(t.lost_while_within, 2u);  // at 2 s (0 m) and 3 s (0.1 m)
+  EXPECT_EQ(r.rows[1].mode, "TRACKING");
+  EXPECT_EQ(r.rows[2].mode, "LOST");
+}
+
+TEST(Consistency, EstimatesBeforeTheFirstModeOrWithoutCovarianceAreNotCounted) {
+  const Trajectory truth({pose(kStart, 0, 0, 0), pose(kStart + 500000, 0, 0, 0), pose(kStart + 1000000, 0, 0, 0)});
+  const Trajectory estimate({pose(kStart, 0.5, 0, 0), pose(kStart + 1000000, 0.2, 0, 0)});
+  hmcl::eval::EvaluationResult r = hmcl::eval::evaluate(estimate, truth, Trajectory());
+  hmcl::eval::EstimateAnnotations a;
+  a.mode[kStart + 500000] = "LOST";
+  hmcl::eval::annotate(r, a);
+  EXPECT_EQ(r.consistency.count, 0u);
+  EXPECT_TRUE(std::isnan(r.consistency.in_xy95));
+  EXPECT_EQ(r.tracking.with_mode, 1u);
+  EXPECT_EQ(r.tracking.lost_while_within, 1u);
+  EXPECT_DOUBLE_EQ(r.tracking.within_fraction, 0.5);
+  EXPECT_NEAR(r.tracking.median_xy, 0.35, 1e-12);
+}

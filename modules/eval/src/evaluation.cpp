@@ -1,7 +1,11 @@
 #include "hmcl/eval/evaluation.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <numeric>
 #include <sstream>
 
 namespace hmcl::eval {
@@ -58,6 +62,13 @@ PoseErrorStats computeStats(const std::vector<PoseError>& errors) {
   return {column(&PoseError::xy),    column(&PoseError::z),   column(&PoseError::roll),
           column(&PoseError::pitch), column(&PoseError::yaw), column(&PoseError::angle)};
 }
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
 
 std::optional<std::pair<int64_t, Eigen::Isometry3d>> alignOdometry(const Trajectory& odometry, const Trajectory& truth,
                                                                    int64_t max_gap_us) {
@@ -130,6 +141,12 @@ EvaluationResult evaluate(const Trajectory& estimate, const Trajectory& truth, c
   r.distance_m = r.rows.back().distance_m;
   r.estimate = computeStats(errors);
   r.odometry = computeStats(odometry_errors);
+  r.tracking.threshold_xy = params.tracking_xy;
+  std::vector<double> xy;
+  for (const PoseError& e : errors) xy.push_back(e.xy);
+  r.tracking.within_fraction =
+      double(std::count_if(xy.begin(), xy.end(), [&](double v) { return v < params.tracking_xy; })) / double(xy.size());
+  r.tracking.median_xy = median(xy);
 
   // Converged from the row after the last one at or above the threshold.
   size_t first_good = 0;
@@ -148,6 +165,62 @@ EvaluationResult evaluate(const Trajectory& estimate, const Trajectory& truth, c
     r.after_convergence = computeStats(std::vector<PoseError>{});
   }
   return r;
+}
+
+EstimateConsistency estimateConsistency(const Eigen::Vector3d& e, const Covariance6& covariance) {
+  EstimateConsistency c;
+  const int index[3] = {0, 1, 5};  // x, y, yaw
+  Eigen::Matrix3d s;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) s(r, k) = covariance(index[r], index[k]);
+  const Eigen::LLT<Eigen::Matrix3d> llt(s);
+  const Eigen::LLT<Eigen::Matrix2d> llt_xy(s.topLeftCorner<2, 2>());
+  if (!s.allFinite() || llt.info() != Eigen::Success || llt_xy.info() != Eigen::Success || !(s(2, 2) > 0)) {
+    c.degenerate = true;
+    c.xy_mahalanobis2 = c.yaw_sigmas = c.nees = std::numeric_limits<double>::infinity();
+    return c;
+  }
+  c.xy_mahalanobis2 = e.head<2>().dot(llt_xy.solve(e.head<2>()));
+  c.yaw_sigmas = std::abs(e[2]) / std::sqrt(s(2, 2));
+  c.nees = e.dot(llt.solve(e));
+  return c;
+}
+
+void annotate(EvaluationResult& result, const EstimateAnnotations& annotations) {
+  Consistency& c = result.consistency;
+  c = Consistency{};
+  size_t in_xy = 0, in_yaw = 0;
+  std::vector<double> nees;
+  result.tracking.with_mode = result.tracking.lost_while_within = 0;
+  for (ErrorRow& row : result.rows) {
+    const int64_t t = row.estimate.utime;
+    if (const auto it = annotations.covariance.find(t); it != annotations.covariance.end()) {
+      const Eigen::Vector3d e(row.estimate.position.x() - row.truth.position.x(),
+                              row.estimate.position.y() - row.truth.position.y(), row.error.yaw);
+      row.consistency = estimateConsistency(e, it->second);
+      ++c.count;
+      if (row.consistency->degenerate) {
+        ++c.degenerate;
+      } else {
+        in_xy += row.consistency->xy_mahalanobis2 <= Consistency::kXy95;
+        in_yaw += row.consistency->yaw_sigmas <= Consistency::kYaw95;
+        nees.push_back(row.consistency->nees);
+      }
+    }
+    if (auto it = annotations.mode.upper_bound(t); it != annotations.mode.begin()) {
+      row.mode = std::prev(it)->second;
+      ++result.tracking.with_mode;
+      if (row.mode == "LOST" && row.error.xy < result.tracking.threshold_xy) ++result.tracking.lost_while_within;
+    }
+  }
+  if (c.count > 0) {
+    c.in_xy95 = double(in_xy) / double(c.count);
+    c.in_yaw95 = double(in_yaw) / double(c.count);
+  }
+  if (!nees.empty()) {
+    c.mean_nees = std::accumulate(nees.begin(), nees.end(), 0.0) / double(nees.size());
+    c.median_nees = median(nees);
+  }
 }
 
 }  // namespace hmcl::eval

@@ -64,6 +64,8 @@ void emitPoseStats(YAML::Emitter& y, const std::string& key, const PoseErrorStat
   y << YAML::EndMap;
 }
 
+std::string csvField(const std::string& s);
+
 void emitError(YAML::Emitter& y, const PoseError& e) {
   y << YAML::Flow << YAML::BeginMap << YAML::Key << "xy" << YAML::Value << e.xy << YAML::Key << "z" << YAML::Value
     << e.z << YAML::Key << "roll" << YAML::Value << e.roll << YAML::Key << "pitch" << YAML::Value << e.pitch
@@ -76,7 +78,8 @@ void writeErrorsCsv(const std::string& path, const EvaluationResult& result) {
   std::ostringstream out;
   out << "utime,time_s,distance_m,est_x,est_y,est_z,est_roll,est_pitch,est_yaw,gt_x,gt_y,gt_z,gt_roll,gt_pitch,gt_yaw,"
          "err_xy,err_z,err_roll,err_pitch,err_yaw,err_angle,odo_x,odo_y,odo_z,odo_roll,odo_pitch,odo_yaw,"
-         "odo_err_xy,odo_err_z,odo_err_roll,odo_err_pitch,odo_err_yaw,odo_err_angle\n";
+         "odo_err_xy,odo_err_z,odo_err_roll,odo_err_pitch,odo_err_yaw,odo_err_angle,mode,xy_mahalanobis2,yaw_sigmas,"
+         "nees\n";
   for (const ErrorRow& row : result.rows) {
     out << row.estimate.utime << ',' << num(row.time_s) << ',' << num(row.distance_m);
     appendPose(out, row.estimate);
@@ -88,6 +91,12 @@ void writeErrorsCsv(const std::string& path, const EvaluationResult& result) {
     } else {
       out << ",,,,,,,,,,,,";
     }
+    out << ',' << csvField(row.mode);
+    if (row.consistency && !row.consistency->degenerate)
+      out << ',' << num(row.consistency->xy_mahalanobis2) << ',' << num(row.consistency->yaw_sigmas) << ','
+          << num(row.consistency->nees);
+    else
+      out << (row.consistency ? ",inf,inf,inf" : ",,,");
     out << '\n';
   }
   writeFile(path, out.str());
@@ -141,6 +150,28 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
   }
   y << YAML::EndMap;
   emitPoseStats(y, "after_convergence", result.after_convergence);
+  const TrackingFigures& t = result.tracking;
+  y << YAML::Key << "tracking" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "threshold_xy" << YAML::Value << t.threshold_xy;
+  y << YAML::Key << "within_fraction" << YAML::Value << t.within_fraction;
+  y << YAML::Key << "median_xy" << YAML::Value << t.median_xy;
+  y << YAML::Key << "estimates_with_mode" << YAML::Value << t.with_mode;
+  y << YAML::Key << "lost_while_within" << YAML::Value << t.lost_while_within;
+  y << YAML::EndMap;
+  const Consistency& k = result.consistency;
+  y << YAML::Key << "consistency" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "quantities" << YAML::Value << "x y yaw";
+  y << YAML::Key << "count" << YAML::Value << k.count;
+  y << YAML::Key << "degenerate" << YAML::Value << k.degenerate;
+  if (k.count > 0) {
+    y << YAML::Key << "in_xy95" << YAML::Value << k.in_xy95;
+    y << YAML::Key << "in_yaw95" << YAML::Value << k.in_yaw95;
+  }
+  if (k.count > k.degenerate)
+    y << YAML::Key << "mean_nees" << YAML::Value << k.mean_nees << YAML::Key << "median_nees" << YAML::Value
+      << k.median_nees;
+  y << YAML::Key << "nees_dof" << YAML::Value << 3;
+  y << YAML::EndMap;
   if (info.filter) {
     const FilterStats& f = *info.filter;
     y << YAML::Key << "filter" << YAML::Value << YAML::BeginMap;
@@ -184,7 +215,8 @@ std::string runCsvHeader() {
     for (const auto& [name, member] : kQuantities)
       for (const char* stat : {"mean", "std", "rmse", "max"}) h += std::string(",") + who + "_" + name + "_" + stat;
   h += ",converged,convergence_time_s,convergence_distance_m,after_convergence_xy_mean,after_convergence_yaw_mean,"
-       "final_xy,final_z,final_yaw,updates,update_ms_mean,update_ms_max,num_particles";
+       "final_xy,final_z,final_yaw,updates,update_ms_mean,update_ms_max,num_particles,within_xy_fraction,median_xy,"
+       "lost_while_within,in_xy95,in_yaw95,mean_nees,median_nees";
   return h;
 }
 
@@ -209,6 +241,10 @@ std::string runCsvRow(const EvaluationResult& r, const RunInfo& info) {
         << numOrEmpty(info.filter->update_ms.max) << ',' << info.filter->num_particles;
   else
     out << ",,,,";
+  out << ',' << num(r.tracking.within_fraction) << ',' << num(r.tracking.median_xy) << ','
+      << (r.tracking.with_mode ? std::to_string(r.tracking.lost_while_within) : "") << ','
+      << numOrEmpty(r.consistency.in_xy95) << ',' << numOrEmpty(r.consistency.in_yaw95) << ','
+      << numOrEmpty(r.consistency.mean_nees) << ',' << numOrEmpty(r.consistency.median_nees);
   return out.str();
 }
 
@@ -270,6 +306,21 @@ std::string formatSummary(const EvaluationResult& r, const EvaluationParams& par
     std::snprintf(line, sizeof line, "  not converged: xy error is not below %.0f cm at the end\n",
                   params.convergence_xy * 100);
   out << line;
+  const TrackingFigures& t = r.tracking;
+  std::snprintf(line, sizeof line, "  within %.0f cm: %.1f %% of estimates, median xy %.2f cm", t.threshold_xy * 100,
+                t.within_fraction * 100, t.median_xy * 100);
+  out << line;
+  if (t.with_mode) out << ", LOST while within: " << t.lost_while_within;
+  out << "\n";
+  const Consistency& k = r.consistency;
+  if (k.count > 0) {
+    std::snprintf(line, sizeof line,
+                  "  consistency (x, y, yaw; %zu estimates%s): truth in 95 %% xy ellipse %.1f %%, in 95 %% yaw "
+                  "interval %.1f %%, NEES mean %.3g, median %.3g (3, 2.37 if consistent)\n",
+                  k.count, k.degenerate ? (", " + std::to_string(k.degenerate) + " degenerate").c_str() : "",
+                  k.in_xy95 * 100, k.in_yaw95 * 100, k.mean_nees, k.median_nees);
+    out << line;
+  }
   if (info.filter) {
     const FilterStats& f = *info.filter;
     std::snprintf(line, sizeof line, "  filter: %zu updates, %.2f ± %.2f ms (max %.2f), N_eff %.0f of %d particles",

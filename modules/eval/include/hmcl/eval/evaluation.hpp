@@ -8,7 +8,9 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace hmcl::eval {
@@ -43,6 +45,52 @@ struct EvaluationParams {
   int64_t max_gap_us = 500000;
   // Converged: the xy error stays below this from some estimate to the end [m].
   double convergence_xy = 0.10;
+  // Tracking: an estimate is "within" when its xy error is below this [m].
+  double tracking_xy = 0.30;
+};
+
+// Covariance of (x, y, z [m], roll, pitch, yaw [rad]) as in pose_cov_t.
+using Covariance6 = Eigen::Matrix<double, 6, 6>;
+
+// How well one estimate's reported covariance explains its error, on (x, y, yaw): the three
+// quantities every robot, planar or not, is localized in (z, roll, pitch are often fixed or
+// measured directly, with near-zero variance).
+struct EstimateConsistency {
+  bool degenerate = false;     // the (x, y, yaw) covariance is not positive definite: counted outside
+  double xy_mahalanobis2 = 0;  // e_xy^T S_xy^-1 e_xy; inside the 95 % ellipse when <= chi2_2(0.95) = 5.991
+  double yaw_sigmas = 0;       // |e_yaw| / sigma_yaw; inside the 95 % interval when <= 1.960
+  double nees = 0;             // e^T S^-1 e over e = (x, y, yaw); chi2 with 3 dof: mean 3 when consistent
+};
+EstimateConsistency estimateConsistency(const Eigen::Vector3d& error_xy_yaw, const Covariance6& covariance);
+
+// Over all estimates with a covariance. Fractions and the mean are NaN when count is 0.
+struct Consistency {
+  static constexpr double kXy95 = 5.991464547107979;  // chi2 quantile, 2 dof, p = 0.95 (= -2 ln 0.05)
+  static constexpr double kYaw95 = 1.959963984540054;  // normal quantile, two-sided 95 %
+  size_t count = 0;       // estimates with a covariance
+  size_t degenerate = 0;  // of those, with a covariance that is not positive definite
+  double in_xy95 = ErrorStats::kNaN, in_yaw95 = ErrorStats::kNaN;  // fractions of count
+  // Over the non-degenerate ones. The mean is what NEES tests use; one collapsed cloud (variance
+  // ~1e-12) makes it huge, so the median (2.37 for chi2 with 3 dof) is reported too.
+  double mean_nees = ErrorStats::kNaN, median_nees = ErrorStats::kNaN;
+};
+
+// The figures a tracking target is stated in: share of estimates within params.tracking_xy,
+// median xy error, and estimates the filter called LOST while within tracking_xy.
+struct TrackingFigures {
+  double threshold_xy = 0;
+  double within_fraction = ErrorStats::kNaN;
+  double median_xy = ErrorStats::kNaN;
+  size_t with_mode = 0;          // estimates with a known filter mode
+  size_t lost_while_within = 0;  // mode LOST and xy error below threshold_xy
+};
+
+// What the filter said about each estimate besides the pose, keyed by the estimate's utime.
+struct EstimateAnnotations {
+  std::map<int64_t, Covariance6> covariance;
+  // Filter mode (e.g. "TRACKING", "LOST") per update time; an estimate takes the latest mode at or
+  // before its utime.
+  std::map<int64_t, std::string> mode;
 };
 
 // One estimate with the ground truth interpolated at its utime.
@@ -53,6 +101,8 @@ struct ErrorRow {
   double distance_m = 0;                // ground-truth xy path length since the first matched estimate
   std::optional<StampedPose> odometry;  // odometry in the map frame at utime (when available)
   std::optional<PoseError> odometry_error;
+  std::optional<EstimateConsistency> consistency;  // when the estimate came with a covariance
+  std::string mode;                                // filter mode at the estimate ("" unknown)
 };
 
 struct Convergence {
@@ -81,6 +131,9 @@ struct EvaluationResult {
   Convergence convergence;
   // Estimate errors from convergence on (count 0 when not converged).
   PoseErrorStats after_convergence;
+
+  Consistency consistency;   // filled by annotate()
+  TrackingFigures tracking;  // filled by evaluate(); lost_while_within by annotate()
 };
 
 // T_map_odom = GT(t0)·odo(t0)⁻¹ at the first t0 (an odometry sample time, or the ground truth's
@@ -93,5 +146,9 @@ std::optional<std::pair<int64_t, Eigen::Isometry3d>> alignOdometry(const Traject
 // Throws EvalError when no estimate falls within the ground truth.
 EvaluationResult evaluate(const Trajectory& estimate, const Trajectory& truth, const Trajectory& odometry,
                           const EvaluationParams& params = {});
+
+// Adds the filter's covariances and modes to the rows and computes result.consistency and
+// result.tracking's LOST count. Error e = estimate - truth: x, y in the map frame, yaw wrapped.
+void annotate(EvaluationResult& result, const EstimateAnnotations& annotations);
 
 }  // namespace hmcl::eval
