@@ -1,5 +1,5 @@
 hmcl_add_test(test_sim
-  SOURCES test_world.cpp test_walk.cpp test_cli.cpp
+  SOURCES test_world.cpp test_walk.cpp test_cli.cpp test_mismatch.cpp
   LIBS hmcl::sim hmcl::odometry yaml-cpp)
 add_dependencies(test_sim hmcl-sim)  # test_cli runs the app
 hmcl_add_benchmark(bench_sim

@@ -275,11 +275,11 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
     sink.groundTruth(utime, truth);
 
     if (laser_every > 0 && i % laser_every == 0) {
-      sink.laserScan(utime, simulateLaser(world_, s.torso * laser_chain_.pose(s.joints), p.laser, laser_rng));
+      sink.laserScan(utime, simulateLaser(WorldAt(world_, t), s.torso * laser_chain_.pose(s.joints), p.laser, laser_rng));
       ++summary.scans;
     }
     if (depth_every > 0 && i % depth_every == 0) {
-      sink.depthPoints(utime, simulateDepth(world_, s.torso * depth_chain_.pose(s.joints), p.depth, depth_rng));
+      sink.depthPoints(utime, simulateDepth(WorldAt(world_, t), s.torso * depth_chain_.pose(s.joints), p.depth, depth_rng));
       ++summary.depth_frames;
     }
     torso_hist[1] = torso_hist[0];

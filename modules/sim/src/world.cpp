@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 namespace hmcl::sim {
@@ -260,6 +261,141 @@ std::string OctoMapWorld::description() const {
   return s.str();
 }
 
+// ---- worlds that differ from their maps -------------------------------------------------
+
+namespace {
+// Where a ray leaves a box it is inside of (or crosses), for skipping removed geometry.
+double exitDistance(const Box& box, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  const Eigen::Vector3d d = origin - box.center;
+  const Eigen::Vector3d o(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  const Eigen::Vector3d v(c * direction.x() + s * direction.y(), -s * direction.x() + c * direction.y(), direction.z());
+  double t_far = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(v[i]) < 1e-15) continue;
+    t_far = std::min(t_far, std::max((-box.half_size[i] - o[i]) / v[i], (box.half_size[i] - o[i]) / v[i]));
+  }
+  return std::max(0.0, t_far);
+}
+
+double nearestBox(const std::vector<Box>& boxes, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                  double max_range) {
+  double best = kNoHit;
+  for (const Box& b : boxes) best = std::min(best, b.intersect(origin, direction, std::min(best, max_range)));
+  return best;
+}
+}  // namespace
+
+Box Pedestrian::at(double time_s) const {
+  std::vector<double> along{0.0};
+  for (size_t i = 1; i < path.size(); ++i) along.push_back(along.back() + (path[i] - path[i - 1]).head<2>().norm());
+  const double length = along.back();
+  Box b;
+  b.name = name;
+  b.half_size = size / 2;
+  if (!(length > 0)) {
+    b.center = path.front() + Eigen::Vector3d(0, 0, size.z() / 2);
+    return b;
+  }
+  // Back and forth: position s along the path, folded into [0, length].
+  double s = std::fmod(start_offset + speed * time_s, 2 * length);
+  if (s < 0) s += 2 * length;
+  const bool returning = s > length;
+  if (returning) s = 2 * length - s;
+  size_t k = 1;
+  while (k + 1 < path.size() && along[k] < s) ++k;
+  const double f = (s - along[k - 1]) / std::max(1e-12, along[k] - along[k - 1]);
+  const Eigen::Vector3d p = path[k - 1] + f * (path[k] - path[k - 1]);
+  const Eigen::Vector3d dir = (returning ? -1.0 : 1.0) * (path[k] - path[k - 1]);
+  b.center = p + Eigen::Vector3d(0, 0, size.z() / 2);
+  b.yaw = std::atan2(dir.y(), dir.x());
+  return b;
+}
+
+MismatchWorld::MismatchWorld(std::string name, std::shared_ptr<const World> world, std::shared_ptr<const World> map,
+                             Mismatch mismatch)
+    : name_(std::move(name)), world_(std::move(world)), map_(std::move(map)), mismatch_(std::move(mismatch)) {
+  std::vector<Box> extra = mismatch_.map_only;
+  extra.insert(extra.end(), mismatch_.glass.begin(), mismatch_.glass.end());
+  map_extra_ = std::make_unique<BoxWorld>(name_ + " map extras", std::move(extra));
+}
+
+double MismatchWorld::castStatic(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range,
+                                 bool& is_glass) const {
+  // The world's own geometry, skipping what lies inside map-only boxes (removed since mapping).
+  double offset = 0, hit = kNoHit;
+  for (int guard = 0; guard < 64 && offset <= max_range; ++guard) {
+    const Eigen::Vector3d from = origin + offset * direction;
+    const double t = world_->castRay(from, direction, max_range - offset);
+    if (t == kNoHit) break;
+    const Eigen::Vector3d p = from + t * direction;
+    const auto inside = std::find_if(mismatch_.map_only.begin(), mismatch_.map_only.end(),
+                                     [&](const Box& b) { return b.contains(p, -1e-6); });
+    if (inside == mismatch_.map_only.end()) {
+      hit = offset + t;
+      break;
+    }
+    offset += t + exitDistance(*inside, p, direction) + 1e-6;
+  }
+  const double unmapped = nearestBox(mismatch_.unmapped, origin, direction, std::min(hit, max_range));
+  const double glass = nearestBox(mismatch_.glass, origin, direction, std::min(std::min(hit, unmapped), max_range));
+  is_glass = glass != kNoHit && glass <= std::min(hit, unmapped);
+  return std::min(std::min(hit, unmapped), glass);
+}
+
+double MismatchWorld::castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                              double max_range) const {
+  bool is_glass = false;
+  return castStatic(origin, direction, max_range, is_glass);  // glass is solid for walking
+}
+
+double MismatchWorld::castRayAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range,
+                                double time_s) const {
+  bool is_glass = false;
+  double t = castStatic(origin, direction, max_range, is_glass);
+  for (const Pedestrian& w : mismatch_.people) {
+    const double p = w.at(time_s).intersect(origin, direction, std::min(t, max_range));
+    if (p != kNoHit && p <= t) t = p, is_glass = false;
+  }
+  if (is_glass) return kNoHit;
+  if (mismatch_.no_return_beyond > 0 && t != kNoHit && t > mismatch_.no_return_beyond) return kNoHit;
+  return t;
+}
+
+double MismatchWorld::castRayMapped(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                    double max_range) const {
+  return std::min(map_->castRay(origin, direction, max_range), map_extra_->castRay(origin, direction, max_range));
+}
+
+std::vector<Eigen::Vector3d> MismatchWorld::sampleSurfaces(double spacing) const {
+  std::vector<Eigen::Vector3d> points = map_->sampleSurfaces(spacing);
+  if (!map_extra_->boxes().empty()) {
+    const std::vector<Eigen::Vector3d> extra = map_extra_->sampleSurfaces(spacing);
+    points.insert(points.end(), extra.begin(), extra.end());
+  }
+  return points;
+}
+
+Eigen::AlignedBox3d MismatchWorld::bounds() const {
+  Eigen::AlignedBox3d b = map_->bounds();
+  for (const Box& box : mismatch_.unmapped) b.extend(box.aabb());
+  if (!map_extra_->boxes().empty()) b.extend(map_extra_->bounds());
+  return b;
+}
+
+std::string MismatchWorld::description() const {
+  std::ostringstream s;
+  s << map_->description() << ", differing from its map: " << mismatch_.unmapped.size() << " unmapped, "
+    << mismatch_.map_only.size() << " map-only, " << mismatch_.glass.size() << " glass boxes, "
+    << mismatch_.people.size() << " people";
+  if (mismatch_.no_return_beyond > 0) s << ", no return beyond " << mismatch_.no_return_beyond << " m";
+  return s.str();
+}
+
+std::optional<double> MismatchWorld::groundHeight(double x, double y, double z_from, double max_drop) const {
+  return world_->groundHeight(x, y, z_from, max_drop);
+}
+
 // ---- loading ------------------------------------------------------------------------------
 
 namespace {
@@ -300,8 +436,8 @@ void addWalls(const Config& world, double default_height, double default_thickne
   }
 }
 
-void addBoxes(const Config& world, std::vector<Box>& boxes) {
-  for (const auto& item : detail::listItems(world, "boxes")) {
+void addBoxes(const Config& world, std::vector<Box>& boxes, const std::string& key = "boxes") {
+  for (const auto& item : detail::listItems(world, key)) {
     Box b;
     b.name = item.text("name", "box");
     if (item.has("min")) {
@@ -351,8 +487,77 @@ void addStaircases(const Config& world, std::vector<Box>& boxes) {
 }
 }  // namespace
 
+static std::vector<Pedestrian> readPeople(const Config& world) {
+  std::vector<Pedestrian> people;
+  for (const auto& item : detail::listItems(world, "people")) {
+    Pedestrian w;
+    w.name = item.text("name", "person");
+    if (item.has("size")) {
+      const auto s = item.vector("size", 3);
+      for (int i = 0; i < 3; ++i) {
+        if (!(s[i] > 0)) item.fail("size", "every size must be > 0");
+        w.size[i] = s[i];
+      }
+    }
+    w.speed = item.positive("speed", w.speed);
+    w.start_offset = item.number("start_offset", 0.0);
+    const YAML::Node path = item.child("path");
+    if (!path.IsSequence() || path.size() < 2) item.fail("path", "expected a list of at least two [x, y] or [x, y, z]");
+    for (const auto& point : path) {
+      if (!point.IsSequence() || point.size() < 2 || point.size() > 3)
+        item.fail("path", "every point must be [x, y] or [x, y, z]");
+      try {
+        w.path.emplace_back(point[0].as<double>(), point[1].as<double>(), point.size() == 3 ? point[2].as<double>() : 0.0);
+      } catch (const YAML::Exception&) {
+        item.fail("path", "every point must be [x, y] or [x, y, z] numbers");
+      }
+    }
+    item.finish();
+    people.push_back(w);
+  }
+  return people;
+}
+
+// A variant: `base` (another world file) with a mismatch between what the sensors see and the map.
+static std::unique_ptr<World> loadVariant(const Config& world_file) {
+  const Config world = world_file.section("world");
+  const std::string name = world.get<std::string>("name");
+  const Config base_file = Config::load(world.getPath("base"));
+  if (base_file.section("world").has("base"))
+    throw ConfigError(world_file.file() + ": key 'world.base': " + base_file.file() + " is a variant itself");
+  std::shared_ptr<const World> map = loadWorld(base_file);
+  std::shared_ptr<const World> sensed = map;
+  const auto removed = detail::listItems(world, "removed");
+  if (!removed.empty()) {
+    const auto* boxes = dynamic_cast<const BoxWorld*>(map.get());
+    if (!boxes)
+      throw ConfigError(world_file.file() + ": key 'world.removed': only box worlds have named boxes; use map_only");
+    std::set<std::string> names;
+    for (const auto& item : removed) {
+      if (!item.isScalar()) item.fail("", "expected a box name");
+      const std::string n = item.node().as<std::string>();
+      if (std::none_of(boxes->boxes().begin(), boxes->boxes().end(), [&](const Box& b) { return b.name == n; }))
+        item.fail("", "no box named '" + n + "' in " + base_file.file());
+      names.insert(n);
+    }
+    std::vector<Box> kept;
+    for (const Box& b : boxes->boxes())
+      if (!names.count(b.name)) kept.push_back(b);
+    sensed = std::make_shared<BoxWorld>(name, std::move(kept), std::filesystem::path(base_file.file()).filename().string());
+  }
+  Mismatch m;
+  addBoxes(world, m.unmapped, "unmapped");
+  addBoxes(world, m.map_only, "map_only");
+  addBoxes(world, m.glass, "glass");
+  m.people = readPeople(world);
+  m.no_return_beyond = world.getInRange<double>("no_return_beyond", 0.0, 1e4, 0.0);
+  world_file.requireAllKeysUsed();
+  return std::make_unique<MismatchWorld>(name, std::move(sensed), std::move(map), std::move(m));
+}
+
 std::unique_ptr<World> loadWorld(const Config& world_file) {
   const Config world = world_file.section("world");
+  if (world.has("base")) return loadVariant(world_file);
   if (world.has("octomap")) {
     const std::string path = world.getPath("octomap");
     world.get<std::string>("name", "");

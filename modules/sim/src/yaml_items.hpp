@@ -31,6 +31,12 @@ class YamlItem {
   bool isScalar() const { return node_.IsScalar(); }
   bool has(const std::string& sub) const { return node_.IsMap() && node_[sub]; }
   const YAML::Node& node() const { return node_; }
+  // The raw value of `sub` (marked as read), for nested lists the typed readers do not cover.
+  YAML::Node child(const std::string& sub) const {
+    used_.insert(sub);
+    if (!has(sub)) fail("", "missing required key '" + sub + "'");
+    return node_[sub];
+  }
 
   double scalarNumber() const {
     try {

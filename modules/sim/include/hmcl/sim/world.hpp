@@ -37,6 +37,32 @@ class World {
 
   // Height of the first surface below (x, y), searching down from z_from by at most max_drop.
   virtual std::optional<double> groundHeight(double x, double y, double z_from, double max_drop = 3.0) const;
+  // castRay at time `time_s` of a run: worlds with moving occluders (people) override it; castRay
+  // itself is the static world (what footstep planning avoids).
+  virtual double castRayAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range,
+                           double /*time_s*/) const {
+    return castRay(origin, direction, max_range);
+  }
+};
+
+// A world frozen at one time of a run: castRay is the world's castRayAt(time). What the sensors see.
+class WorldAt : public World {
+ public:
+  WorldAt(const World& world, double time_s) : world_(world), time_s_(time_s) {}
+  double castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range) const override {
+    return world_.castRayAt(origin, direction, max_range, time_s_);
+  }
+  std::vector<Eigen::Vector3d> sampleSurfaces(double spacing) const override { return world_.sampleSurfaces(spacing); }
+  Eigen::AlignedBox3d bounds() const override { return world_.bounds(); }
+  std::string description() const override { return world_.description(); }
+  std::string name() const override { return world_.name(); }
+  std::optional<double> groundHeight(double x, double y, double z_from, double max_drop = 3.0) const override {
+    return world_.groundHeight(x, y, z_from, max_drop);
+  }
+
+ private:
+  const World& world_;
+  double time_s_;
 };
 
 // A solid box: center, half extents along its own axes, rotated by yaw about z.
@@ -102,6 +128,59 @@ class OctoMapWorld : public World {
   std::string path_, name_;
   double floor_z_;
   std::unique_ptr<octomap::OcTree> tree_;
+};
+
+// A person (or anything moving) walking back and forth along a polyline at constant speed: a box
+// of `size` facing its direction of travel, standing on z = 0 of its path points.
+struct Pedestrian {
+  std::string name;
+  Eigen::Vector3d size = Eigen::Vector3d(0.45, 0.3, 1.75);  // along travel, across, height [m]
+  std::vector<Eigen::Vector3d> path;                        // x, y, floor z of each point [m]
+  double speed = 0.8;                                       // [m/s]
+  double start_offset = 0;                                  // [m] along the path at t = 0
+  Box at(double time_s) const;
+};
+
+// What differs between the world the sensors see and the map the localizer gets (docs/simulator.md,
+// "Worlds that differ from their maps").
+struct Mismatch {
+  std::vector<Box> unmapped;  // in the world, not in the map (furniture added, a door closed now)
+  std::vector<Box> map_only;  // solid in the map, empty in the world: the world's own geometry inside is removed too
+  std::vector<Box> glass;     // in the map and in the world, but a beam reaching it returns nothing
+  std::vector<Pedestrian> people; // in the world at their time, never in the map
+  double no_return_beyond = 0;  // [m] surfaces farther than this return nothing (dark, grazing); 0: off
+};
+
+// A world whose map differs from it. The sensors see `world` changed by the mismatch (castRayAt);
+// sampleSurfaces (and so every exported map) is `map` plus map_only and glass boxes.
+class MismatchWorld : public World {
+ public:
+  // `world` and `map` may be the same object (an OctoMap world), or the base with and without
+  // the boxes named in a variant's `removed:` list.
+  MismatchWorld(std::string name, std::shared_ptr<const World> world, std::shared_ptr<const World> map,
+                Mismatch mismatch);
+
+  double castRay(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range) const override;
+  double castRayAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range,
+                   double time_s) const override;
+  // The same ray against what the map holds (map, map_only and glass boxes as solids).
+  double castRayMapped(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range) const;
+  std::vector<Eigen::Vector3d> sampleSurfaces(double spacing) const override;
+  Eigen::AlignedBox3d bounds() const override;
+  std::string description() const override;
+  std::string name() const override { return name_; }
+  // The ground of the base world: nobody stands on people or unmapped furniture.
+  std::optional<double> groundHeight(double x, double y, double z_from, double max_drop = 3.0) const override;
+  const Mismatch& mismatch() const { return mismatch_; }
+
+ private:
+  double castStatic(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double max_range,
+                    bool& is_glass) const;
+
+  std::string name_;
+  std::shared_ptr<const World> world_, map_;
+  Mismatch mismatch_;
+  std::unique_ptr<BoxWorld> map_extra_;  // map_only and glass boxes, for sampling and castRayMapped
 };
 
 // Reads the `world:` section of a world file (see docs/simulator.md). Throws ConfigError naming
