@@ -267,6 +267,50 @@ TEST_F(RoomTest, BeamMixtureMatchesThrun) {
               std::log(p.z_hit / (std::sqrt(2 * M_PI) * p.sigma_hit) + p.z_max), 1e-6);
 }
 
+TEST(BeamTempering, ScalesToTheEffectiveBeamCountAndNeverAmplifies) {
+  EXPECT_DOUBLE_EQ(beamTempering(0, 100), 1.0);   // off
+  EXPECT_DOUBLE_EQ(beamTempering(10, 100), 0.1);
+  EXPECT_DOUBLE_EQ(beamTempering(10, 40), 0.25);
+  EXPECT_DOUBLE_EQ(beamTempering(50, 20), 1.0);   // fewer beams than N_eff: as they are
+  EXPECT_DOUBLE_EQ(beamTempering(10, 0), 1.0);
+}
+
+TEST_F(RoomTest, EffectiveBeamsScaleBothModelsScanSums) {
+  BeamFilter filter;
+  filter.max_range = kMaxRange;
+  const Eigen::Isometry3f truth = pose6(2.f, 1.5f, 0.4f, 0, 0, 0.3f);
+  const Beams beams = beamsFromPlanarScan(laserScan(truth, 240, -2.1f, 4.2f / 240), -2.1f, 4.2f / 240, filter);
+  ASSERT_EQ(beams.size(), 240u);  // every beam hits in the closed room
+  std::vector<Eigen::Isometry3f> poses{truth, pose6(2.1f, 1.45f, 0.4f, 0, 0, 0.35f)};
+  EndpointParams ep;
+  ep.effective_beams = 12;
+  RaycastParams rp;
+  rp.effective_beams = 12;
+  const EndpointModel tempered_endpoint(std::shared_ptr<const hmcl::map::DistanceField>(
+                                            &endpoint_->field(), [](const hmcl::map::DistanceField*) {}),
+                                        ep);
+  const RaycastModel tempered_raycast(*map_, rp);
+  RaycastParams untempered;
+  untempered.effective_beams = 0;
+  const RaycastModel plain_raycast(*map_, untempered);
+  for (const auto& [plain, tempered] : {std::pair<const RangeModel*, const RangeModel*>{endpoint_, &tempered_endpoint},
+                                        {&plain_raycast, &tempered_raycast}}) {
+    std::vector<double> a(2), b(2);
+    plain->logLikelihoods(poses.data(), 2, beams, a.data());
+    tempered->logLikelihoods(poses.data(), 2, beams, b.data());
+    for (int i = 0; i < 2; ++i) EXPECT_NEAR(b[i], a[i] * 12.0 / 240.0, 1e-9 * std::abs(a[i]));
+  }
+  std::vector<double> exact(2);
+  tempered_endpoint.logLikelihoodsExact(poses.data(), 2, beams, exact.data());
+  std::vector<double> plain_exact(2);
+  endpoint_->logLikelihoodsExact(poses.data(), 2, beams, plain_exact.data());
+  EXPECT_NEAR(exact[0], plain_exact[0] * 0.05, 1e-9 * std::abs(plain_exact[0]));
+  EXPECT_DOUBLE_EQ(EndpointParams::fromConfig(hmcl::Config::fromString("effective_beams: 20\n")).effective_beams, 20);
+  EXPECT_DOUBLE_EQ(RaycastParams::fromConfig(hmcl::Config::fromString("effective_beams: 20\n")).effective_beams, 20);
+  EXPECT_DOUBLE_EQ(RaycastParams{}.effective_beams, 10);  // the default (docs/localization.md)
+  EXPECT_DOUBLE_EQ(EndpointParams{}.effective_beams, 0);
+}
+
 // ---------------------------------------------------------------- height and attitude
 
 TEST(HeightModelTest, StaircasePicksTheRightLevel) {

@@ -54,6 +54,9 @@ void EndpointModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_
                                    double* out) const {
   const Endpoints e(beams);
   field_->sumTable(table_.data(), sensor_in_map, num_particles, e.x.data(), e.y.data(), e.z.data(), e.x.size(), out);
+  const double tempering = beamTempering(params_.effective_beams, e.x.size());
+  if (tempering != 1.0)
+    for (size_t i = 0; i < num_particles; ++i) out[i] *= tempering;
 }
 
 void EndpointModel::logLikelihoodsExact(const Eigen::Isometry3f* sensor_in_map, size_t num_particles,
@@ -64,7 +67,7 @@ void EndpointModel::logLikelihoodsExact(const Eigen::Isometry3f* sensor_in_map, 
     for (size_t k = 0; k < e.x.size(); ++k) {
       sum += logLikelihoodOfDistance(field_->exactDistance(sensor_in_map[i] * Eigen::Vector3f(e.x[k], e.y[k], e.z[k])));
     }
-    out[i] = sum;
+    out[i] = beamTempering(params_.effective_beams, e.x.size()) * sum;
   }
 }
 

@@ -28,6 +28,7 @@ EndpointParams EndpointParams::fromConfig(const Config& root) {
   p.surface_offset = c.getInRange<double>("surface_offset", -1.0, 10.0, p.surface_offset);
   p.dense_max_mb = c.getInRange<double>("dense_max_mb", 0.0, 1e6, p.dense_max_mb);
   p.show_progress = c.get<bool>("show_progress", p.show_progress);
+  p.effective_beams = c.getInRange<double>("effective_beams", 0.0, 1e6, p.effective_beams);
   requirePositiveSum(c, p.z_hit + p.z_rand, "z_hit");
   if (p.max_distance < 3 * p.sigma) {
     throw ConfigError(c.file() + ": " + c.fullKey("max_distance") + " must be at least 3 * sigma (" +
@@ -47,6 +48,7 @@ RaycastParams RaycastParams::fromConfig(const Config& root) {
   p.z_rand = c.getInRange<double>("z_rand", 0.0, 1.0, p.z_rand);
   p.max_range = c.getInRange<double>("max_range", 0.1, 1e3, p.max_range);
   p.surface_offset = c.getInRange<double>("surface_offset", -1.0, 10.0, p.surface_offset);
+  p.effective_beams = c.getInRange<double>("effective_beams", 0.0, 1e6, p.effective_beams);
   requirePositiveSum(c, p.z_hit + p.z_short + p.z_max + p.z_rand, "z_hit");
   return p;
 }

@@ -30,6 +30,7 @@ double RaycastModel::logLikelihoodOfRange(float measured, bool is_max_range, flo
 void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                                   double* out) const {
   const float max_range = float(params_.max_range);
+  const double tempering = beamTempering(params_.effective_beams, beams.size());
   for (size_t i = 0; i < num_particles; ++i) {
     const Eigen::Matrix3f rotation = sensor_in_map[i].linear();
     const Eigen::Vector3f origin = sensor_in_map[i].translation();
@@ -39,8 +40,13 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
       const float expected = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
       sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
     }
-    out[i] = sum;
+    out[i] = tempering * sum;
   }
+}
+
+double beamTempering(double effective_beams, size_t num_beams) {
+  if (!(effective_beams > 0) || double(num_beams) <= effective_beams) return 1.0;
+  return effective_beams / double(num_beams);
 }
 
 }  // namespace hmcl::observation

@@ -20,6 +20,9 @@ struct EndpointParams {
   double surface_offset = -1;  // subtracted from centre distances [m]; < 0: half the map resolution
   double dense_max_mb = 256;   // larger fields are block-sparse
   bool show_progress = false;  // progress bar while building the field
+  // Correlated beams count as this many independent ones: the scan's summed log-likelihood is
+  // scaled by min(1, effective_beams / beams used); 0: off (every beam independent evidence).
+  double effective_beams = 0;
   // Reads the `endpoint:` section of `config` if it has one, else `config` itself is the section.
   static EndpointParams fromConfig(const hmcl::Config& config);
 };

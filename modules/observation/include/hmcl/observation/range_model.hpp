@@ -12,7 +12,8 @@ namespace hmcl::observation {
 class RangeModel {
  public:
   virtual ~RangeModel() = default;
-  // out[i] = sum over beams of log p(beam | map, sensor pose i), finite (never -inf or NaN).
+  // out[i] = sum over beams of log p(beam | map, sensor pose i), times the model's beamTempering
+  // factor (1 unless effective_beams is set), finite (never -inf or NaN).
   // Const and thread-safe: callers may split the particles over threads and pass sub-ranges.
   virtual void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                               double* out) const = 0;
@@ -20,5 +21,10 @@ class RangeModel {
   // whether splitting the work over threads pays.
   virtual double relativeCostPerBeam() const { return 1.0; }
 };
+
+// Tempering of correlated beams: the factor a scan's summed log-likelihood is multiplied by so
+// that `num_beams` beams count as `effective_beams` independent ones (min(1, N_eff / N)); 1 when
+// effective_beams <= 0 (off). Derivation and measurements: docs/localization.md, "Correlated beams".
+double beamTempering(double effective_beams, size_t num_beams);
 
 }  // namespace hmcl::observation

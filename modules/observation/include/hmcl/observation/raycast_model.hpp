@@ -18,6 +18,11 @@ struct RaycastParams {
   // Added to the range where a ray enters an occupied cell [m]; < 0: half the map resolution. A
   // surface lies anywhere inside its cell, on average at the centre, not on the entry face.
   double surface_offset = -1;
+  // Correlated beams count as this many independent ones: the scan's summed log-likelihood is
+  // scaled by min(1, effective_beams / beams used); 0: off (every beam independent evidence).
+  // 10 by default: measured on the real log, the mismatch worlds and the clean sim
+  // (docs/localization.md, "Correlated beams").
+  double effective_beams = 10;
   // Reads the `raycast:` section of `config` if it has one, else `config` itself is the section.
   static RaycastParams fromConfig(const hmcl::Config& config);
 };
