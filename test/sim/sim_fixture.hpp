@@ -53,6 +53,19 @@ struct Robot {
 
 inline SimParams defaultParams() { return SimParams::fromConfig(Config::load(sourcePath("config/sim/default.yaml"))); }
 
+// A 4 m x 3 m room (inner faces at x = 0, 4 and y = 0, 3), walls 0.1 m thick, floor top at z = 0.
+inline constexpr const char* kKnownRoomYaml = R"(
+world:
+  name: room
+  floors:
+    - {min: [-1, -1], max: [5, 4], z: 0.0, thickness: 0.1}
+  walls:
+    - {from: [-0.05, -0.05], to: [4.05, -0.05]}
+    - {from: [4.05, -0.05], to: [4.05, 3.05]}
+    - {from: [4.05, 3.05], to: [-0.05, 3.05]}
+    - {from: [-0.05, 3.05], to: [-0.05, -0.05]}
+)";
+
 inline std::unique_ptr<World> loadWorldFile(const std::string& path) { return loadWorld(Config::load(path)); }
 
 inline FootstepPlan planFile(const std::string& path, const World& world, const SimParams& params, uint64_t seed = 1) {

@@ -15,24 +15,15 @@ using testing::loadWorldFile;
 using testing::sourcePath;
 using testing::writeTemp;
 
-// Room with inner wall faces at x = 0 and x = 4 (walls 0.1 m thick), y = 0 and y = 3.
-const char* kRoom = R"(
-world:
-  name: room
-  floors:
-    - {min: [-1, -1], max: [5, 4], z: 0.0, thickness: 0.1}
-  walls:
-    - {from: [-0.05, -0.05], to: [4.05, -0.05]}
-    - {from: [4.05, -0.05], to: [4.05, 3.05]}
-    - {from: [4.05, 3.05], to: [-0.05, 3.05]}
-    - {from: [-0.05, 3.05], to: [-0.05, -0.05]}
-  boxes:
+// testing::kKnownRoomYaml plus a crate.
+const std::string kRoom = std::string(testing::kKnownRoomYaml) + R"(  boxes:
     - {name: crate, min: [3.0, 2.0, 0.0], max: [3.5, 2.5, 1.0]}
 )";
 
 std::unique_ptr<World> variant(const std::string& body) {
-  writeTemp("room.yaml", kRoom);
-  return loadWorldFile(writeTemp("room_variant.yaml", "world:\n  name: room_variant\n  base: room.yaml\n" + body));
+  writeTemp("mismatch_room.yaml", kRoom);
+  return loadWorldFile(
+      writeTemp("room_variant.yaml", "world:\n  name: room_variant\n  base: mismatch_room.yaml\n" + body));
 }
 
 const Eigen::Vector3d kEast(1, 0, 0), kNorth(0, 1, 0);

@@ -16,23 +16,14 @@
 namespace hmcl::sim {
 namespace {
 
+using testing::kKnownRoomYaml;
 using testing::loadWorldFile;
 using testing::sourcePath;
 using testing::writeTemp;
 
-// A 4 m x 3 m room (inner faces at x = 0, 4 and y = 0, 3), walls 0.1 m thick, floor top at z = 0.
+// testing::kKnownRoomYaml.
 std::unique_ptr<World> knownRoom() {
-  const std::string path = writeTemp("room.yaml", R"(
-world:
-  name: room
-  floors:
-    - {min: [-1, -1], max: [5, 4], z: 0.0, thickness: 0.1}
-  walls:
-    - {from: [-0.05, -0.05], to: [4.05, -0.05]}
-    - {from: [4.05, -0.05], to: [4.05, 3.05]}
-    - {from: [4.05, 3.05], to: [-0.05, 3.05]}
-    - {from: [-0.05, 3.05], to: [-0.05, -0.05]}
-)");
+  const std::string path = writeTemp("room.yaml", kKnownRoomYaml);
   return loadWorldFile(path);
 }
 
