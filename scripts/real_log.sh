@@ -9,7 +9,8 @@
 #
 #   bash scripts/real_log.sh                       # 5 seeds, both models, recovery default and off
 #   bash scripts/real_log.sh --seeds 2 --recovery off --models endpoint
-#   bash scripts/real_log.sh --override my.yaml    # layer a YAML over both configs (e.g. model keys)
+#   bash scripts/real_log.sh --override 'my_{model}.yaml'   # layer a YAML over the configs; {model}
+#                                                  # becomes raycasting or endpoint (their keys differ)
 #
 # Options: --seeds N (5), --models "raycasting endpoint", --recovery default|off|both (both),
 # --override FILE, --out DIR (runs/real_log-<time>), --data DIR (../shared/data).
@@ -23,10 +24,10 @@ while [ $# -gt 0 ]; do
     --seeds) seeds=$2; shift 2 ;;
     --models) models=$2; shift 2 ;;
     --recovery) recovery=$2; shift 2 ;;
-    --override) override=$(realpath "$2"); shift 2 ;;
+    --override) override=$(realpath -m "$2"); shift 2 ;;
     --out) out=$2; shift 2 ;;
     --data) data=$(realpath "$2"); shift 2 ;;
-    -h | --help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "real_log: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -43,11 +44,11 @@ mkdir -p "$out"
 initial_pose=17.8615,0.2704,0,0,0,0.0830  # the log's first GROUND_TRUTH pose (x, y, z, roll, pitch, yaw)
 
 run_one() {  # model recovery seed
-  local model=$1 rec=$2 seed=$3 name="$1-recovery_$2-seed$3" base
+  local model=$1 rec=$2 seed=$3 name="$1-recovery_$2-seed$3" base over=${override//\{model\}/$1}
   base="$root/config/localization/sick_base_laser.yaml"
   [ "$model" = endpoint ] && base="$root/config/localization/sick_base_laser_endpoint.yaml"
   {
-    echo "include: [$base${override:+, $override}]"
+    echo "include: [$base${over:+, $over}]"
     echo "filter:"
     echo "  seed: $seed"
     [ "$rec" = off ] && echo "  recovery: false"
