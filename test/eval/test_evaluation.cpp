@@ -332,10 +332,13 @@ TEST_F(Report, CsvHasOneRowPerMatchedEstimateWithTheErrors) {
   std::getline(in, row1);
   EXPECT_FALSE(std::getline(in, extra));
   EXPECT_THAT(header, ::testing::StartsWith("utime,time_s,distance_m,est_x"));
-  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 32);
+  EXPECT_EQ(std::count(header.begin(), header.end(), ','), 36);
+  EXPECT_THAT(header, ::testing::EndsWith(",odo_err_angle,mode,xy_mahalanobis2,yaw_sigmas,nees"));
   EXPECT_THAT(row0, ::testing::StartsWith("1700000000000000,0,0,0.3,0.4,0.1,0,0,0.2,0,0,0,0,0,0,0.5,0.1,0,0,0.2,0.2,"));
   EXPECT_THAT(row1, ::testing::StartsWith("1700000000500000,0.5,0.5,0.5,0,0,"));
-  EXPECT_THAT(row1, ::testing::EndsWith(",,,,,,,,,,,,"));  // no odometry
+  // No odometry, no filter mode, no covariance.
+  EXPECT_THAT(row1, ::testing::EndsWith(",,,,,,,,,,,,,,,,"));
+  EXPECT_EQ(std::count(row1.begin(), row1.end(), ','), 36);
 }
 
 }  // namespace
