@@ -56,6 +56,9 @@ void EndpointModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_
                                    double* out) const {
   const Endpoints e(beams);
   field_->sumTable(table_.data(), sensor_in_map, num_particles, e.x.data(), e.y.data(), e.z.data(), e.x.size(), out);
+  const double tempering = beamTempering(params_.effective_beams, e.x.size());
+  if (tempering != 1.0)
+    for (size_t i = 0; i < num_particles; ++i) out[i] *= tempering;
 }
 
 }  // namespace hmcl::observation
