@@ -1,6 +1,3 @@
-if(NOT TARGET hmcl_localization)
-  return()
-endif()
 add_executable(hmcl-localize main.cpp)
-target_link_libraries(hmcl-localize PRIVATE hmcl::localization hmcl::kinematics hmcl::map hmcl::core)
+target_link_libraries(hmcl-localize PRIVATE hmcl::localization_node hmcl::core)
 hmcl_target_warnings(hmcl-localize)

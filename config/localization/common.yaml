@@ -1,17 +1,21 @@
-# Settings shared by every hmcl-localize configuration; the variants include this file and
-# override what differs. Every key is documented in docs/localization.md.
+# Settings shared by every hmcl-localize configuration; the variants include this file, add their
+# sensors and observation terms and override what differs. Every key: docs/localization.md.
 filter:
   num_particles: 500            # J while tracking
   global_num_particles: 20000   # J for --global (reduced to num_particles once converged)
-  resample_threshold: 0.5       # resample when N_eff < 0.5 J
-  resampling: low_variance      # or multinomial
-  update_min_distance: 0.05     # [m] walked before the next update
-  update_min_rotation: 0.1      # [rad] turned before the next update
-  update_max_interval: 2.0      # [s] at the latest
   threads: 2
   seed: 1
-  use_height: true
-  use_attitude: true
+  update:                       # when a measurement runs an update (any trigger suffices)
+    min_distance: 0.05          # [m] walked since the last update
+    min_rotation: 0.1           # [rad] turned since the last update
+    max_interval: 2.0           # [s] since the last update
+    every_n: 0                  # every n-th measurement; 0: off
+  resample:                     # when and how to resample
+    when: n_eff                 # n_eff | every_n | always
+    n_eff_threshold: 0.5        # resample when N_eff < 0.5 J
+    scheme: low_variance        # or multinomial
+    kld:                        # adaptive particle count (KLD-sampling, Fox 2003)
+      enabled: false
   max_odometry_jump: 0.5        # [m] per update; larger increments are reported
   converged_xy_stddev: 0.15     # [m] global -> tracking
   global_cell_spacing: 0.1      # [m]
@@ -29,10 +33,3 @@ motion:
   z_noise_per_m: 0.05
   roll_noise_per_m: 0.05
   pitch_noise_per_m: 0.05
-
-height:
-  sigma: 0.02
-
-attitude:
-  sigma_roll: 0.01
-  sigma_pitch: 0.01

@@ -1,12 +1,8 @@
 # Nao with the head laser, endpoint (likelihood-field) model.
 include: [../robots/nao/robot.yaml, common.yaml]
-localization:
-  sensor: laser
-  model: endpoint
-beams:
-  min_range: 0.05
-  max_range: 5.6
-  max_beams: 100
-endpoint:
-  sigma: 0.05
-  max_range: 5.6
+sensors:
+  laser: {min_range: 0.05, max_range: 5.6, max_beams: 100}
+observation:
+  - {type: endpoint, sensor: laser, sigma: 0.05}
+  - {type: height, sigma: 0.02}
+  - {type: attitude, sigma_roll: 0.01, sigma_pitch: 0.01}

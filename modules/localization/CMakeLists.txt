@@ -1,15 +1,27 @@
-if(NOT TARGET hmcl_observation)
-  message(STATUS "hmcl: modules/observation not present yet; skipping modules/localization")
-  return()
-endif()
+# The filter (no LCM): steps, particle set, observation terms and their registry, config setup.
 add_library(hmcl_localization
+  src/filter_setup.cpp
+  src/kld.cpp
   src/localizer.cpp
   src/measurement_sync.cpp
   src/motion_model.cpp
-  src/particle_set.cpp)
+  src/observation_term.cpp
+  src/particle_set.cpp
+  src/terms/height_attitude_terms.cpp
+  src/terms/range_terms.cpp)
 add_library(hmcl::localization ALIAS hmcl_localization)
-target_include_directories(hmcl_localization PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(hmcl_localization PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(hmcl_localization
-  PUBLIC hmcl::core hmcl::observation mrpt::poses mrpt::bayes mrpt::random Eigen3::Eigen
+  PUBLIC hmcl::core hmcl::observation hmcl::map mrpt::poses mrpt::random Eigen3::Eigen
   PRIVATE OpenMP::OpenMP_CXX)
 hmcl_target_warnings(hmcl_localization)
+
+# The LCM module around it (hmcl-localize's body): sensor handlers, sync, publishing.
+add_library(hmcl_localization_node
+  node/src/localize_module.cpp
+  node/src/sensor_handlers.cpp)
+add_library(hmcl::localization_node ALIAS hmcl_localization_node)
+target_include_directories(hmcl_localization_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/node/include)
+target_link_libraries(hmcl_localization_node PUBLIC hmcl::localization hmcl::kinematics hmcl::core hmcl::msgs)
+hmcl_target_warnings(hmcl_localization_node)

@@ -1,4 +1,1 @@
-if(NOT TARGET hmcl_localization)
-  return()
-endif()
 hmcl_add_benchmark(bench_localization SOURCES bench_localization.cpp LIBS hmcl::localization hmcl::map ${OCTOMAP_LIBRARIES})

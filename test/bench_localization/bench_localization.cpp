@@ -3,6 +3,8 @@
 // real 3D map) or, when absent, a generated room. The scan is a 683-beam URG-04LX-like scan ray
 // cast in that map with liboctomap at a free pose; the filter uses `beams` of its valid beams.
 #include "hmcl/localization/localizer.hpp"
+#include "hmcl/localization/terms.hpp"
+#include "hmcl/observation/observation.hpp"
 #include "hmcl/map/occupancy_map.hpp"
 
 #include <octomap/OcTree.h>
@@ -22,10 +24,9 @@ using mrpt::poses::CPose3D;
 
 struct Setup {
   std::unique_ptr<hmcl::map::OccupancyMap> map;
-  std::unique_ptr<hmcl::observation::EndpointModel> endpoint;
-  std::unique_ptr<hmcl::observation::RaycastModel> raycast;
-  std::unique_ptr<hmcl::observation::HeightModel> height;
-  std::unique_ptr<hmcl::observation::AttitudeModel> attitude;
+  std::shared_ptr<hmcl::observation::EndpointModel> endpoint;
+  std::shared_ptr<hmcl::observation::RaycastModel> raycast;
+  std::shared_ptr<hmcl::observation::HeightModel> height;
   std::vector<float> ranges;
   CPose3D torso;  // where the scan was taken
   Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
@@ -52,10 +53,9 @@ const Setup& setup() {
       s.map_name = "generated 10x8 m room";
     }
     const hmcl::Config empty = hmcl::Config::fromString("{}");
-    s.endpoint = std::make_unique<hmcl::observation::EndpointModel>(*s.map, hmcl::observation::EndpointParams::fromConfig(empty));
-    s.raycast = std::make_unique<hmcl::observation::RaycastModel>(*s.map, hmcl::observation::RaycastParams::fromConfig(empty));
-    s.height = std::make_unique<hmcl::observation::HeightModel>(*s.map, hmcl::observation::HeightParams::fromConfig(empty));
-    s.attitude = std::make_unique<hmcl::observation::AttitudeModel>(hmcl::observation::AttitudeParams::fromConfig(empty));
+    s.endpoint = std::make_shared<hmcl::observation::EndpointModel>(*s.map, hmcl::observation::EndpointParams::fromConfig(empty));
+    s.raycast = std::make_shared<hmcl::observation::RaycastModel>(*s.map, hmcl::observation::RaycastParams::fromConfig(empty));
+    s.height = std::make_shared<hmcl::observation::HeightModel>(*s.map, hmcl::observation::HeightParams::fromConfig(empty));
     // A standable cell with the most free space around it: the scan pose.
     const auto cells = s.height->standableCells(0.5, 1.2);
     const auto octree = s.map->toOcTree();
@@ -89,11 +89,17 @@ void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
   LocalizerParams p;
   p.num_particles = particles;
   p.threads = static_cast<int>(state.range(1));
-  p.update_min_distance = 0.0;
+  p.update.min_distance = 0.0;
   p.recovery = false;
-  const hmcl::observation::RangeModel* model = raycasting ? static_cast<const hmcl::observation::RangeModel*>(s.raycast.get())
-                                                          : s.endpoint.get();
-  Localizer localizer(p, MotionModel(), model, s.height.get(), s.attitude.get());
+  std::shared_ptr<const hmcl::observation::RangeModel> model = raycasting
+                                                                   ? std::shared_ptr<const hmcl::observation::RangeModel>(s.raycast)
+                                                                   : s.endpoint;
+  // The terms of the shipped configurations: range model on the laser, torso height, IMU attitude.
+  Localizer localizer(p, MotionModel(),
+                      {std::make_shared<RangeTerm>(raycasting ? "raycast" : "endpoint", "laser", model),
+                       std::make_shared<HeightTerm>(s.height),
+                       std::make_shared<AttitudeTerm>(hmcl::observation::AttitudeParams::fromConfig(hmcl::Config::fromString("{}")))},
+                      s.height);
   Matrix6d cov = Matrix6d::Zero();
   cov.diagonal() << 0.01, 0.01, 1e-4, 1e-4, 1e-4, 0.01;
   localizer.initializeGaussian(s.torso, cov);
@@ -101,12 +107,11 @@ void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
   filter.max_beams = static_cast<int>(state.range(2));
   const auto beams = hmcl::observation::beamsFromPlanarScan(s.ranges, 0.3f - 2.0944f, 4.18879f / 682, filter);
   Measurement m;
-  m.sensor_in_torso = s.laser_in_torso;
-  m.beams = &beams;
+  m.ranges.push_back({"laser", s.laser_in_torso, beams});
   m.torso_height = 0.33;
   m.roll_pitch = Eigen::Vector2d(0, 0);
   int64_t k = 0;
-  double predict_ms = 0, weight_ms = 0, rest_ms = 0, estimate_ms = 0;
+  double predict_ms = 0, weight_ms = 0, rest_ms = 0, estimate_ms = 0, threads_used = 0;
   for (auto _ : state) {
     // Step 2 cm back and forth so that every call is a full update around the scan pose.
     m.utime = ++k * 100000;
@@ -119,6 +124,7 @@ void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
     predict_ms += report->predict_ms;
     weight_ms += report->weight_ms;
     rest_ms += report->resample_ms;
+    threads_used += report->threads_used;
   }
   const double n = static_cast<double>(state.iterations());
   state.counters["predict_ms"] = predict_ms / n;
@@ -126,6 +132,7 @@ void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
   state.counters["resample_ms"] = rest_ms / n;
   state.counters["estimate_ms"] = estimate_ms / n;
   state.counters["beams"] = static_cast<double>(beams.size());
+  state.counters["threads_used"] = threads_used / n;
   state.counters["ns_per_particle_beam"] = benchmark::Counter(
       static_cast<double>(particles * beams.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }

@@ -1,6 +1,8 @@
 // The filter's steps on their own: motion sampling, weights, resampling, estimate, time sync.
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/motion_model.hpp"
+#include "hmcl/localization/kld.hpp"
+#include "hmcl/localization/localizer.hpp"
 #include "hmcl/localization/particle_set.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +14,12 @@ namespace {
 
 using namespace hmcl::localization;
 using mrpt::poses::CPose3D;
+
+std::vector<Pose> posesOf(const std::vector<CPose3D>& poses) {
+  std::vector<Pose> out;
+  for (const CPose3D& p : poses) out.push_back(Pose::fromCPose3D(p));
+  return out;
+}
 
 TEST(MotionModel, SamplesHaveCalibratedMeanAndConfiguredSpread) {
   MotionModelParams p;
@@ -52,7 +60,7 @@ TEST(MotionModel, SamplesHaveCalibratedMeanAndConfiguredSpread) {
 
 TEST(ParticleSet, EffectiveSampleSizeAndNonFiniteLikelihoods) {
   ParticleSet set;
-  set.assign(std::vector<CPose3D>(100));
+  set.assign(std::vector<Pose>(100));
   EXPECT_NEAR(set.effectiveSampleSize(), 100.0, 1e-9);
   std::vector<double> ll(100, -1000.0);
   ll[3] = 0.0;
@@ -66,7 +74,7 @@ TEST(ParticleSet, EffectiveSampleSizeAndNonFiniteLikelihoods) {
   // Two equal halves: N_eff = 2.
   std::vector<double> two(100, -INFINITY);
   ParticleSet pair;
-  pair.assign(std::vector<CPose3D>(100));
+  pair.assign(std::vector<Pose>(100));
   for (int i = 0; i < 100; ++i) two[i] = i < 2 ? -5.0 : -800.0;
   pair.addLogLikelihoods(two);
   EXPECT_NEAR(pair.effectiveSampleSize(), 2.0, 1e-6);
@@ -85,12 +93,12 @@ TEST(ParticleSet, LowVarianceResamplingKeepsEveryCountWithinOneOfItsExpectation)
   mrpt::random::CRandomGenerator rng(3);
   for (int trial = 0; trial < 5; ++trial) {
     ParticleSet set;
-    set.assign(poses);
+    set.assign(posesOf(poses));
     set.addLogLikelihoods(ll);
-    set.resample(ResamplingMethod::LowVariance, rng);
+    set.resample(ResamplingScheme::LowVariance, rng);
     ASSERT_EQ(set.size(), static_cast<size_t>(n));
     std::map<int, int> counts;
-    for (size_t i = 0; i < set.size(); ++i) ++counts[static_cast<int>(set.pose(i).x())];
+    for (size_t i = 0; i < set.size(); ++i) ++counts[static_cast<int>(set.pose(i).position.x())];
     for (int g = 0; g < groups; ++g) EXPECT_NEAR(counts[g], w[g] * n, 1.0) << "group " << g;
     EXPECT_NEAR(set.effectiveSampleSize(), n, 1e-6);  // equal weights afterwards
   }
@@ -107,11 +115,11 @@ TEST(ParticleSet, MultinomialResamplingIsUnbiasedButNoisier) {
   double total = 0;
   for (int trial = 0; trial < 20; ++trial) {
     ParticleSet set;
-    set.assign(poses);
+    set.assign(posesOf(poses));
     set.addLogLikelihoods(ll);
-    set.resample(ResamplingMethod::Multinomial, rng);
+    set.resample(ResamplingScheme::Multinomial, rng);
     int ones = 0;
-    for (size_t i = 0; i < set.size(); ++i) ones += set.pose(i).x() > 0.5;
+    for (size_t i = 0; i < set.size(); ++i) ones += set.pose(i).position.x() > 0.5;
     total += ones;
   }
   EXPECT_NEAR(total / 20.0, 750.0, 10.0);
@@ -119,7 +127,7 @@ TEST(ParticleSet, MultinomialResamplingIsUnbiasedButNoisier) {
 
 TEST(PoseEstimate, WeightedRotationMeanAndCovariance) {
   ParticleSet set;
-  set.assign({CPose3D(1, 2, 0.3, 0.1, 0, 0), CPose3D(3, 2, 0.3, -0.1, 0, 0)});
+  set.assign(posesOf({CPose3D(1, 2, 0.3, 0.1, 0, 0), CPose3D(3, 2, 0.3, -0.1, 0, 0)}));
   set.addLogLikelihoods({std::log(0.75), std::log(0.25)});
   const PoseEstimate e = estimatePose(set);
   EXPECT_NEAR(e.mean.x(), 1.5, 1e-9);
@@ -134,7 +142,7 @@ TEST(PoseEstimate, WeightedRotationMeanAndCovariance) {
 
 TEST(PoseEstimate, RotationMeanAcrossPlusMinusPi) {
   ParticleSet set;
-  set.assign({CPose3D(0, 0, 0, M_PI - 0.05, 0, 0), CPose3D(0, 0, 0, -M_PI + 0.05, 0, 0)});
+  set.assign(posesOf({CPose3D(0, 0, 0, M_PI - 0.05, 0, 0), CPose3D(0, 0, 0, -M_PI + 0.05, 0, 0)}));
   const PoseEstimate e = estimatePose(set);
   EXPECT_NEAR(std::abs(e.mean.yaw()), M_PI, 1e-6);  // averaging the angles would give 0
   EXPECT_NEAR(e.covariance(5, 5), 0.05 * 0.05, 1e-6);
@@ -146,7 +154,7 @@ TEST(MeasurementSync, ScanWaitsForLaterOdometryAndInterpolates) {
   sync.addImu(1000, 0.0, 0.0);
   sync.addJoints(1000, {0.0});
   hmcl::observation::Beams beams;
-  sync.addScan(1500, beams);
+  sync.addScan("laser", 1500, beams);
   EXPECT_FALSE(sync.takeReady());  // odometry at 1500 not there yet
   sync.addOdometry(2000, CPose3D(0.1, 0, 0.32, 0.2, 0, 0), 0.32);
   EXPECT_FALSE(sync.takeReady());  // IMU and joints not yet either
@@ -168,17 +176,160 @@ TEST(MeasurementSync, NewerScanSupersedesAndEarlyScanIsCounted) {
   MeasurementSync sync(false, false);
   hmcl::observation::Beams beams;
   sync.addOdometry(1000, CPose3D(), 0.3);
-  sync.addScan(500, beams);  // before any odometry: can never be completed
+  sync.addScan("laser", 500, beams);  // before any odometry: can never be completed
   EXPECT_EQ(sync.stats().scans_before_odometry, 1);
-  sync.addScan(1200, beams);
-  sync.addScan(1300, beams);  // supersedes 1200
-  sync.addScan(1250, beams);  // older than the pending one: dropped
+  sync.addScan("laser", 1200, beams);
+  sync.addScan("laser", 1300, beams);  // supersedes 1200
+  sync.addScan("laser", 1250, beams);  // older than the pending one: dropped
   sync.addOdometry(1400, CPose3D(), 0.3);
   const auto ready = sync.takeReady();
   ASSERT_TRUE(ready);
   EXPECT_EQ(ready->utime, 1300);
   EXPECT_EQ(sync.stats().scans_superseded, 2);
   EXPECT_EQ(sync.stats().scans_in, 4);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace hmcl::localization;
+using mrpt::poses::CPose3D;
+
+TEST(ParticleSet, LogWeightSumNormalizesAndResamplingUsesOnlyTheGivenGenerator) {
+  ParticleSet set;
+  set.assign(std::vector<Pose>(4));
+  set.addLogLikelihoods({std::log(0.1), std::log(0.2), std::log(0.3), std::log(0.4)});
+  EXPECT_DOUBLE_EQ(set.logWeight(3), 0.0);  // shifted: the largest is 0
+  for (size_t i = 0; i < 4; ++i) EXPECT_NEAR(set.logWeight(i) - set.logWeightSum(), std::log(0.1 * (i + 1)), 1e-12);
+  // Two sets resampled with equally seeded generators agree whatever else draws from MRPT's
+  // process-wide generator in between.
+  std::vector<Pose> poses(1000);
+  std::vector<double> ll(1000);
+  for (size_t i = 0; i < poses.size(); ++i) poses[i].position.x() = double(i), ll[i] = -0.01 * double(i);
+  ParticleSet a, b;
+  a.assign(poses), b.assign(poses);
+  a.addLogLikelihoods(ll), b.addLogLikelihoods(ll);
+  mrpt::random::CRandomGenerator ra(9), rb(9);
+  a.resample(ResamplingScheme::Multinomial, ra);
+  mrpt::random::getRandomGenerator().randomize(123);
+  for (int k = 0; k < 100; ++k) mrpt::random::getRandomGenerator().drawUniform32bit();
+  b.resample(ResamplingScheme::Multinomial, rb);
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a.pose(i).position.x(), b.pose(i).position.x()) << i;
+}
+
+TEST(PoseEstimate, ConvertsToMrptParticlesAndGaussian) {
+  ParticleSet set;
+  std::vector<Pose> poses;
+  std::vector<double> ll;
+  mrpt::random::CRandomGenerator rng(4);
+  for (int i = 0; i < 2000; ++i) {
+    poses.push_back(Pose::fromCPose3D(CPose3D(1 + 0.1 * rng.drawGaussian1D_normalized(), 2 + 0.05 * rng.drawGaussian1D_normalized(),
+                                              0.3, 0.7 + 0.05 * rng.drawGaussian1D_normalized(),
+                                              0.02 * rng.drawGaussian1D_normalized(), 0.01 * rng.drawGaussian1D_normalized())));
+    ll.push_back(-0.5 * std::pow(0.001 * i, 2));
+  }
+  set.assign(poses);
+  set.addLogLikelihoods(ll);
+  const PoseEstimate e = estimatePose(set);
+  const mrpt::poses::CPose3DPDFParticles pdf = toMrptParticles(set);
+  ASSERT_EQ(pdf.size(), set.size());
+  double sum = 0;
+  for (const auto& p : pdf.m_particles) sum += std::exp(p.log_w);
+  EXPECT_NEAR(sum, 1.0, 1e-12);  // normalized log weights
+  const auto [mrpt_cov, mrpt_mean] = pdf.getCovarianceAndMean();
+  EXPECT_NEAR(mrpt_mean.x(), e.mean.x(), 1e-9);
+  EXPECT_NEAR(mrpt_mean.y(), e.mean.y(), 1e-9);
+  EXPECT_NEAR(mrpt_mean.yaw(), e.mean.yaw(), 1e-3);  // MRPT averages angles, we rotations
+  const mrpt::poses::CPose3DPDFGaussian g = e.toMrptGaussian();
+  EXPECT_NEAR(g.mean.x(), e.mean.x(), 1e-12);
+  // MRPT's order is x, y, z, yaw, pitch, roll: its yaw variance is ours about z, and it agrees
+  // with MRPT's own covariance of the particles.
+  EXPECT_NEAR(g.cov(0, 0), e.covariance(0, 0), 1e-12);
+  EXPECT_NEAR(g.cov(3, 3), mrpt_cov(3, 3), 0.02 * mrpt_cov(3, 3));
+  EXPECT_NEAR(g.cov(4, 4), mrpt_cov(4, 4), 0.05 * mrpt_cov(4, 4));
+  EXPECT_NEAR(g.cov(5, 5), mrpt_cov(5, 5), 0.05 * mrpt_cov(5, 5));
+  {  // weighted covariance of x and yaw by hand
+    const std::vector<double> w = set.normalizedWeights();
+    double mx = 0, myaw = 0, cxy = 0, cyy = 0;
+    for (size_t i = 0; i < w.size(); ++i) mx += w[i] * set.pose(i).position.x(), myaw += w[i] * set.pose(i).yaw();
+    for (size_t i = 0; i < w.size(); ++i) {
+      cxy += w[i] * (set.pose(i).position.x() - mx) * (set.pose(i).yaw() - myaw);
+      cyy += w[i] * (set.pose(i).yaw() - myaw) * (set.pose(i).yaw() - myaw);
+    }
+    // The x-yaw cross term against the weighted covariance computed here (MRPT's
+    // getCovarianceAndMean gives a different cross term, -2.2e-5 against 1.94e-4 by hand).
+    EXPECT_NEAR(g.cov(0, 3), cxy, 1e-3 * std::sqrt(mrpt_cov(0, 0) * mrpt_cov(3, 3)));
+    EXPECT_NEAR(g.cov(3, 3), cyy, 1e-3 * cyy);
+  }
+}
+
+TEST(Policies, UpdateTriggersAndResampleWhen) {
+  UpdatePolicy u;  // defaults: 5 cm, 0.1 rad, 2 s, every_n off
+  EXPECT_FALSE(u.due(CPose3D(0.04, 0, 0, 0.05, 0, 0), 1.0, 7));
+  EXPECT_TRUE(u.due(CPose3D(0.03, 0.04, 0, 0, 0, 0), 1.0, 1));  // 5 cm
+  EXPECT_TRUE(u.due(CPose3D(0, 0, 0, -0.1, 0, 0), 1.0, 1));
+  EXPECT_TRUE(u.due(CPose3D(), 2.0, 1));
+  u = UpdatePolicy::fromConfig(hmcl::Config::fromString("{min_distance: -1, min_rotation: -1, max_interval: -1, every_n: 3}"));
+  EXPECT_FALSE(u.due(CPose3D(10, 0, 0, 3, 0, 0), 100.0, 2));  // motion and time triggers off
+  EXPECT_TRUE(u.due(CPose3D(), 0.0, 3));
+  ResamplePolicy r;
+  EXPECT_TRUE(r.due(249.0, 500, 1));
+  EXPECT_FALSE(r.due(250.0, 500, 1));
+  r = ResamplePolicy::fromConfig(hmcl::Config::fromString("{when: every_n, every_n: 4, scheme: multinomial}"));
+  EXPECT_EQ(r.scheme, ResamplingScheme::Multinomial);
+  EXPECT_FALSE(r.due(1.0, 500, 3));
+  EXPECT_TRUE(r.due(500.0, 500, 4));
+  r = ResamplePolicy::fromConfig(hmcl::Config::fromString("{when: always}"));
+  EXPECT_TRUE(r.due(500.0, 500, 1));
+  EXPECT_THROW(ResamplePolicy::fromConfig(hmcl::Config::fromString("{when: sometimes}")), hmcl::ConfigError);
+}
+
+TEST(Kld, BoundFormulaExactValues) {
+  EXPECT_NEAR(standardNormalQuantile(0.99), 2.3263478740408408, 1e-12);
+  EXPECT_EQ(kldBound(1, 0.05, 0.01), 0.0);
+  EXPECT_NEAR(kldBound(2, 0.05, 0.01), 65.85773096926759, 1e-9);
+  EXPECT_NEAR(kldBound(10, 0.05, 0.01), 216.96605313273434, 1e-9);
+  EXPECT_NEAR(kldBound(50, 0.05, 0.01), 749.3758749425826, 1e-9);
+}
+
+// `bins` equally weighted groups of particles, each group in its own (x, y, yaw, z) bin.
+ParticleSet groups(int bins, int per_bin, bool stack_in_z = false) {
+  std::vector<Pose> poses;
+  for (int b = 0; b < bins; ++b)
+    for (int k = 0; k < per_bin; ++k) {
+      Pose p;
+      p.position = stack_in_z ? Eigen::Vector3d(0.05, 0.05, 0.3 + 1.0 * b) : Eigen::Vector3d(0.05 + 0.1 * b, 0.05, 0.3);
+      poses.push_back(p);
+    }
+  ParticleSet set;
+  set.assign(poses);
+  return set;
+}
+
+TEST(Kld, ParticleCountFollowsTheBoundForTheOccupiedBins) {
+  KldParams p;
+  p.enabled = true, p.min_particles = 10, p.max_particles = 100000;  // epsilon 0.05, delta 0.01, bins 0.1 m
+  mrpt::random::CRandomGenerator rng(1);
+  for (const auto& [bins, expected] : std::vector<std::pair<int, size_t>>{{1, 10}, {2, 66}, {10, 217}, {50, 750}}) {
+    ParticleSet set = groups(bins, 200);
+    EXPECT_EQ(kldResample(set, p, rng), size_t(bins));
+    EXPECT_EQ(set.size(), expected) << bins << " bins";
+    EXPECT_NEAR(set.effectiveSampleSize(), double(expected), 1e-6);  // equal weights afterwards
+  }
+  // Levels of a multi-level map are bins of their own (bin_z 0.5 m): two levels, same x, y, yaw.
+  ParticleSet levels = groups(2, 200, /*stack_in_z=*/true);
+  EXPECT_EQ(kldResample(levels, p, rng), 2u);
+  EXPECT_EQ(levels.size(), 66u);
+  // min and max bound the count.
+  p.max_particles = 100;
+  ParticleSet many = groups(50, 20);
+  kldResample(many, p, rng);
+  EXPECT_EQ(many.size(), 100u);
+  p.min_particles = 80, p.max_particles = 1000;
+  ParticleSet two = groups(2, 100);
+  kldResample(two, p, rng);
+  EXPECT_EQ(two.size(), 80u);  // the bound (66) is below min_particles
 }
 
 }  // namespace

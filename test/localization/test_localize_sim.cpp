@@ -8,6 +8,7 @@
 #include <hmcl/joint_state_t.hpp>
 #include <hmcl/localization_status_t.hpp>
 #include <hmcl/odometry_t.hpp>
+#include <hmcl/particle_cloud_t.hpp>
 #include <hmcl/planar_lidar_t.hpp>
 #include <hmcl/point_cloud_t.hpp>
 #include <hmcl/pose_cov_t.hpp>
@@ -53,7 +54,7 @@ Cmd run(const std::string& command) {
 
 struct Errors {
   size_t estimates = 0;
-  double max_xy = 0, max_yaw = 0, final_xy = 0, max_z = 0;
+  double max_xy = 0, max_yaw = 0, final_xy = 0, max_z = 0, mean_xy = 0;
   double walked_until_converged = -1;  // first estimate after which xy error stays < 10 cm
 };
 
@@ -83,14 +84,15 @@ Errors evaluate(const std::string& result_log, double skip_until_s = 0) {
     const double yaw_err = std::abs(mrpt::math::wrapToPi(toPose(p.pos, p.orientation).yaw() - yaw));
     if (xy >= 0.10) last_bad_walked = walked[g], ever_bad = true;
     e.final_xy = xy;
+    e.mean_xy += xy / double(est.size());
     if (double(p.utime - gt.front().utime) * 1e-6 < skip_until_s) continue;
     e.max_xy = std::max(e.max_xy, xy);
     e.max_yaw = std::max(e.max_yaw, yaw_err);
     e.max_z = std::max(e.max_z, std::abs(p.pos[2] - z));
   }
   e.walked_until_converged = e.final_xy < 0.10 ? (ever_bad ? last_bad_walked : 0.0) : -1;
-  std::printf("%s: %zu estimates, max xy %.4f m, max yaw %.3f deg, max z %.4f m, final xy %.4f m, converged after %.2f m\n",
-              fs::path(result_log).filename().c_str(), e.estimates, e.max_xy, e.max_yaw * 180 / M_PI, e.max_z,
+  std::printf("%s: %zu estimates, mean xy %.4f m, max xy %.4f m, max yaw %.3f deg, max z %.4f m, final xy %.4f m, converged after %.2f m\n",
+              fs::path(result_log).filename().c_str(), e.estimates, e.mean_xy, e.max_xy, e.max_yaw * 180 / M_PI, e.max_z,
               e.final_xy, e.walked_until_converged);
   return e;
 }
@@ -175,6 +177,15 @@ TEST_F(LocalizeSim, LaserRaycastingTracksThe5mOfficeWalkWithin5cmAnd3deg) {
   EXPECT_EQ(status.back().num_particles, 500);
   EXPECT_EQ(status.back().num_updates, static_cast<int64_t>(est.size()));
   EXPECT_GT(status.back().effective_sample_size, 1.0f);
+  // PARTICLES: every particle (500 <= publish_particles_max), log_weight = log(w / Σw).
+  const auto clouds = hmcl::readChannel<hmcl::particle_cloud_t>(out, "PARTICLES");
+  ASSERT_GT(clouds.size(), 10u);
+  for (const auto& cloud : clouds) {
+    ASSERT_EQ(cloud.num_particles, 500);
+    double sum = 0;
+    for (float l : cloud.log_weight) sum += std::exp(double(l));
+    ASSERT_NEAR(sum, 1.0, 1e-4) << "at utime " << cloud.utime;
+  }
 }
 
 TEST_F(LocalizeSim, LaserEndpointTracksAndBatchRunsAreDeterministic) {
@@ -287,13 +298,70 @@ TEST_F(LocalizeSim, InitialPoseOutsideTheMapIsAClearError) {
   EXPECT_THAT(r.output, ::testing::HasSubstr("hmcl-localize: error: initial pose (50, 50, 0.3) is outside the map's bounds"));
 }
 
-TEST_F(LocalizeSim, UnknownModelNameIsAClearError) {
+TEST_F(LocalizeSim, UnknownTermTypeAndMismatchedMaxRangeAreClearErrors) {
   const std::string cfg = (dir_ / "bad.yaml").string();
-  std::ofstream(cfg) << "include: " << kSource << "/config/localization/nao_laser.yaml\nlocalization:\n  model: raycast\n";
-  const Cmd r = run(std::string(HMCL_LOCALIZE_EXE) + " --config " + cfg + " --map " + map() + " --log " +
-                    odoLog("office_5m") + " --out " + (dir_ / "y.lcmlog").string());
-  EXPECT_EQ(r.rc, 1);
-  EXPECT_THAT(r.output, ::testing::HasSubstr("key 'localization.model': 'raycast' is not one of: endpoint, raycasting"));
+  const auto run_with = [&](const std::string& observation) {
+    std::ofstream(cfg) << "include: " << kSource << "/config/localization/nao_laser.yaml\nobservation:\n" << observation;
+    return run(std::string(HMCL_LOCALIZE_EXE) + " --config " + cfg + " --map " + map() + " --log " +
+               odoLog("office_5m") + " --out " + (dir_ / "y.lcmlog").string());
+  };
+  const Cmd unknown = run_with("  - {type: raycasting, sensor: laser}\n");
+  EXPECT_EQ(unknown.rc, 1);
+  EXPECT_THAT(unknown.output, ::testing::HasSubstr("key 'observation.0.type': unknown observation term type 'raycasting' "
+                                                   "(known: attitude, endpoint, height, raycast)"));
+  const Cmd mismatch = run_with("  - {type: height}\n  - {type: raycast, sensor: laser, max_range: 4.0}\n");
+  EXPECT_EQ(mismatch.rc, 1);
+  EXPECT_THAT(mismatch.output, ::testing::HasSubstr("key 'observation.1.max_range': 4 differs from sensors.laser.max_range 5.6"));
+  const Cmd no_sensor = run_with("  - {type: endpoint, sensor: lidar}\n");
+  EXPECT_EQ(no_sensor.rc, 1);
+  EXPECT_THAT(no_sensor.output, ::testing::HasSubstr("key 'observation.0.sensor': no sensor 'lidar' under sensors:"));
+}
+
+// Mean particle count over the TRACKING updates.
+double meanTrackingParticles(const std::string& log) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& s : hmcl::readChannel<hmcl::localization_status_t>(log, "LOCALIZATION_STATUS"))
+    if (s.mode == hmcl::localization_status_t::TRACKING) sum += s.num_particles, ++n;
+  return n ? sum / n : 0.0;
+}
+
+TEST_F(LocalizeSim, KldSamplingTracksWithFewParticlesAndGlobalStartsAtMax) {
+  const std::string in = odoLog("office_5m"), fixed = (dir_ / "fixed.lcmlog").string(), kld = (dir_ / "kld.lcmlog").string();
+  const std::string init = "--initial-pose " + initialPoseArg(in);
+  ASSERT_EQ(localize("nao_laser.yaml", in, fixed, init).rc, 0);
+  const Cmd r = localize("nao_laser_kld.yaml", in, kld, init);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e_fixed = evaluate(fixed), e_kld = evaluate(kld);
+  const double particles = meanTrackingParticles(kld);
+  std::printf("KLD: mean %.1f particles while tracking (max 20000), mean xy %.4f m vs %.4f m with 500\n", particles,
+              e_kld.mean_xy, e_fixed.mean_xy);
+  EXPECT_GE(particles, 200.0);              // min_particles
+  EXPECT_LE(particles, 0.2 * 20000);
+  EXPECT_LE(e_kld.mean_xy, std::max(1.1 * e_fixed.mean_xy, e_fixed.mean_xy + 0.002));
+  EXPECT_LT(e_kld.max_xy, 0.05);
+
+  const std::string global = (dir_ / "kld_global.lcmlog").string();
+  ASSERT_EQ(localize("nao_laser_kld.yaml", odoLog("office_tour"), global, "--global").rc, 0);
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(global, "LOCALIZATION_STATUS");
+  ASSERT_FALSE(status.empty());
+  std::printf("KLD global: %d particles after the first update, %d at the end\n", status.front().num_particles,
+              status.back().num_particles);
+  EXPECT_EQ(status.front().mode, hmcl::localization_status_t::GLOBAL);
+  EXPECT_EQ(status.back().mode, hmcl::localization_status_t::TRACKING);
+  EXPECT_LE(status.back().num_particles, 4000);
+  EXPECT_LT(evaluate(global).final_xy, 0.10);
+}
+
+TEST_F(LocalizeSim, LaserAndDepthFusedInOneFilterTrack) {
+  const std::string in = odoLog("office_5m"), out = (dir_ / "fused.lcmlog").string();
+  const Cmd r = localize("nao_laser_depth.yaml", in, out, "--initial-pose " + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const Errors e = evaluate(out);
+  EXPECT_GT(e.estimates, 80u);
+  EXPECT_LT(e.max_xy, 0.05);
+  EXPECT_LT(e.max_yaw, 3.0 * M_PI / 180);
+  EXPECT_THAT(r.output, ::testing::HasSubstr("0 all-unlikely updates"));
 }
 
 // Copies a log, letting `edit` change, drop (return false) or keep each event.

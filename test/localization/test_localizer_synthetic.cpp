@@ -4,6 +4,8 @@
 
 #include "hmcl/localization/localizer.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
+#include "hmcl/localization/terms.hpp"
+#include "hmcl/observation/observation.hpp"
 
 #include <mrpt/math/wrap2pi.h>
 
@@ -30,17 +32,15 @@ class SyntheticWorld : public ::testing::Test {
     map_ = std::make_unique<hmcl::map::OccupancyMap>(
         hmcl::map::OccupancyMap::fromPoints(hmcl::testing::surfaceSamples(world_, 0.025), 0.05));
     const hmcl::Config empty = hmcl::Config::fromString("{}");
-    endpoint_ = std::make_unique<hmcl::observation::EndpointModel>(*map_, hmcl::observation::EndpointParams::fromConfig(empty));
-    raycast_ = std::make_unique<hmcl::observation::RaycastModel>(*map_, hmcl::observation::RaycastParams::fromConfig(empty));
-    height_ = std::make_unique<hmcl::observation::HeightModel>(*map_, hmcl::observation::HeightParams::fromConfig(empty));
-    attitude_ = std::make_unique<hmcl::observation::AttitudeModel>(hmcl::observation::AttitudeParams::fromConfig(
-        hmcl::Config::fromString("sigma_roll: 0.01\nsigma_pitch: 0.01\n")));
+    endpoint_ = std::make_shared<hmcl::observation::EndpointModel>(*map_, hmcl::observation::EndpointParams::fromConfig(empty));
+    raycast_ = std::make_shared<hmcl::observation::RaycastModel>(*map_, hmcl::observation::RaycastParams::fromConfig(empty));
+    height_ = std::make_shared<hmcl::observation::HeightModel>(*map_, hmcl::observation::HeightParams::fromConfig(empty));
+    attitude_ = hmcl::observation::AttitudeParams::fromConfig(hmcl::Config::fromString("sigma_roll: 0.01\nsigma_pitch: 0.01\n"));
   }
   static void TearDownTestSuite() {
     endpoint_.reset();
     raycast_.reset();
     height_.reset();
-    attitude_.reset();
     map_.reset();
   }
 
@@ -90,8 +90,7 @@ class SyntheticWorld : public ::testing::Test {
       Measurement m;
       m.utime = static_cast<int64_t>(i) * 100000;
       m.odometry = odo[i];
-      m.sensor_in_torso = laser_in_torso;
-      m.beams = &beams;
+      m.ranges.push_back({"laser", laser_in_torso, beams});
       m.torso_height = kTorsoHeight + 0.002 * rng.drawGaussian1D_normalized();
       m.roll_pitch = Eigen::Vector2d(0.005 * rng.drawGaussian1D_normalized(), 0.005 * rng.drawGaussian1D_normalized());
       const auto report = localizer.update(m);
@@ -132,10 +131,20 @@ class SyntheticWorld : public ::testing::Test {
 
   static inline std::vector<Box> world_;
   static inline std::unique_ptr<hmcl::map::OccupancyMap> map_;
-  static inline std::unique_ptr<hmcl::observation::EndpointModel> endpoint_;
-  static inline std::unique_ptr<hmcl::observation::RaycastModel> raycast_;
-  static inline std::unique_ptr<hmcl::observation::HeightModel> height_;
-  static inline std::unique_ptr<hmcl::observation::AttitudeModel> attitude_;
+  static inline std::shared_ptr<hmcl::observation::EndpointModel> endpoint_;
+  static inline std::shared_ptr<hmcl::observation::RaycastModel> raycast_;
+  static inline std::shared_ptr<hmcl::observation::HeightModel> height_;
+  static inline hmcl::observation::AttitudeParams attitude_;
+
+  // The range model on the laser, torso height and IMU attitude: the shipped configurations' terms.
+  static std::vector<std::shared_ptr<const ObservationTerm>> terms(std::shared_ptr<const hmcl::observation::RangeModel> range) {
+    const bool raycasting = range == raycast_;
+    return {std::make_shared<RangeTerm>(raycasting ? "raycast" : "endpoint", "laser", range, raycasting),
+            std::make_shared<HeightTerm>(height_), std::make_shared<AttitudeTerm>(attitude_)};
+  }
+  static Localizer makeLocalizer(const LocalizerParams& p, std::shared_ptr<const hmcl::observation::RangeModel> range) {
+    return Localizer(p, MotionModel(), terms(std::move(range)), height_);
+  }
 };
 
 Matrix6d initialCovariance() {
@@ -146,7 +155,7 @@ Matrix6d initialCovariance() {
 
 TEST_F(SyntheticWorld, RaycastingTracksDriftingOdometryWithin5cmAnd3deg) {
   const auto truth = walk();
-  Localizer localizer(params(500), MotionModel(), raycast_.get(), height_.get(), attitude_.get());
+  Localizer localizer = makeLocalizer(params(500), raycast_);
   localizer.initializeGaussian(truth[0], initialCovariance());
   const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(100));
   EXPECT_GT(r.updates, 50);
@@ -159,27 +168,62 @@ TEST_F(SyntheticWorld, RaycastingTracksDriftingOdometryWithin5cmAnd3deg) {
 
 TEST_F(SyntheticWorld, EndpointTracksDriftingOdometryWithin5cmAnd3deg) {
   const auto truth = walk();
-  Localizer localizer(params(500), MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+  Localizer localizer = makeLocalizer(params(500), endpoint_);
   localizer.initializeGaussian(truth[0], initialCovariance());
   const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(100));
   EXPECT_LT(r.max_xy_error, 0.05);
   EXPECT_LT(r.max_yaw_error, 3.0 * M_PI / 180.0);
 }
 
-TEST_F(SyntheticWorld, SameSeedGivesIdenticalResultsForOneAndTwoThreads) {
+TEST_F(SyntheticWorld, SameSeedGivesIdenticalResultsForOneAndTwoThreadsAndTwoThreadsRun) {
+  // 10,000 particles × 60 beams is above the parallel threshold: the second run really uses two
+  // threads (the update report says how many ran), and every particle's weight must not change.
   const auto truth = walk();
   const auto odo = driftingOdometry(truth);
+  hmcl::testing::PlanarLaser laser;
+  Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+  laser_in_torso.translation() = kLaserInTorso;
+  std::vector<std::vector<double>> log_weights(2), log_likelihoods(2);
   std::vector<double> xs;
   for (int threads : {1, 2}) {
-    LocalizerParams p = params(300);
+    LocalizerParams p = params(10000);
     p.threads = threads;
-    Localizer localizer(p, MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+    Localizer localizer = makeLocalizer(p, endpoint_);
     localizer.initializeGaussian(truth[0], initialCovariance());
-    run(localizer, std::vector<CPose3D>(truth.begin(), truth.begin() + 80),
-        std::vector<CPose3D>(odo.begin(), odo.begin() + 80), beamFilter(60));
+    mrpt::random::CRandomGenerator rng(11);
+    int updates = 0;
+    for (size_t i = 0; i < 40; ++i) {
+      const auto ranges = laser.scan(world_, toIsometry(truth[i]) * laser_in_torso, rng);
+      Measurement m;
+      m.utime = static_cast<int64_t>(i) * 100000;
+      m.odometry = odo[i];
+      m.ranges.push_back({"laser", laser_in_torso,
+                          hmcl::observation::beamsFromPlanarScan(ranges, float(laser.rad0()), float(laser.radstep()), beamFilter(60))});
+      m.torso_height = kTorsoHeight;
+      m.roll_pitch = Eigen::Vector2d(0, 0);
+      const auto report = localizer.update(m);
+      if (!report) continue;
+      ++updates;
+      ASSERT_EQ(report->threads_used, threads) << "update " << i;
+      // The reweighting of the updated particles, bit for bit (resampling would hide differences).
+      std::vector<double> values;
+      UpdateReport again;
+      localizer.reweigh(m, values, &again);
+      ASSERT_EQ(again.threads_used, threads);
+      log_likelihoods[size_t(threads - 1)].insert(log_likelihoods[size_t(threads - 1)].end(), values.begin(), values.end());
+      ASSERT_EQ(report->terms.size(), 3u);
+      EXPECT_EQ(report->terms[0].name, "endpoint(laser)");
+      EXPECT_EQ(report->terms[0].readings, 60u);
+    }
+    EXPECT_GE(updates, 14);
+    for (size_t i = 0; i < localizer.particles().size(); ++i) log_weights[size_t(threads - 1)].push_back(localizer.particles().logWeight(i));
     xs.push_back(localizer.estimate().mean.x());
     xs.push_back(localizer.estimate().mean.yaw());
   }
+  ASSERT_EQ(log_weights[0].size(), 10000u);
+  EXPECT_EQ(log_weights[0], log_weights[1]);
+  ASSERT_EQ(log_likelihoods[0].size(), log_likelihoods[1].size());
+  for (size_t k = 0; k < log_likelihoods[0].size(); ++k) ASSERT_EQ(log_likelihoods[0][k], log_likelihoods[1][k]) << k;
   EXPECT_EQ(xs[0], xs[2]);
   EXPECT_EQ(xs[1], xs[3]);
 }
@@ -188,7 +232,7 @@ TEST_F(SyntheticWorld, GlobalLocalizationConvergesWithin3m) {
   const auto truth = walk();
   LocalizerParams p = params(1000);
   p.global_num_particles = 30000;
-  Localizer localizer(p, MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+  Localizer localizer = makeLocalizer(p, endpoint_);
   localizer.initializeGlobal(kTorsoHeight, 0.0, 0.0);
   EXPECT_EQ(localizer.mode(), Mode::Global);
   EXPECT_EQ(localizer.particles().size(), 30000u);
@@ -199,6 +243,22 @@ TEST_F(SyntheticWorld, GlobalLocalizationConvergesWithin3m) {
   EXPECT_EQ(localizer.particles().size(), 1000u);  // reduced once converged
 }
 
+TEST_F(SyntheticWorld, KldGlobalLocalizationStartsAtMaxAndShrinks) {
+  const auto truth = walk();
+  LocalizerParams p = params(1000);
+  p.resample.kld.enabled = true;
+  p.resample.kld.min_particles = 300;
+  p.resample.kld.max_particles = 30000;
+  Localizer localizer = makeLocalizer(p, endpoint_);
+  localizer.initializeGlobal(kTorsoHeight, 0.0, 0.0);
+  EXPECT_EQ(localizer.particles().size(), 30000u);
+  const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(60), truth.size());
+  ASSERT_GE(r.walked_until_converged, 0.0) << "never converged";
+  EXPECT_LT(r.final_xy_error, 0.10);
+  EXPECT_GE(localizer.particles().size(), 300u);
+  EXPECT_LT(localizer.particles().size(), 3000u);
+}
+
 TEST_F(SyntheticWorld, KidnappedRobotIsRecovered) {
   // After 1.6 m the robot is carried 1.2 m sideways and turned; odometry does not see it.
   const auto truth = walk();
@@ -207,7 +267,7 @@ TEST_F(SyntheticWorld, KidnappedRobotIsRecovered) {
   std::vector<CPose3D> kidnapped = truth;
   for (size_t i = kidnap_at; i < truth.size(); ++i) kidnapped[i] = (truth[kidnap_at] + jump) + (truth[i] - truth[kidnap_at]);
   LocalizerParams p = params(2000);
-  Localizer localizer(p, MotionModel(), endpoint_.get(), height_.get(), attitude_.get());
+  Localizer localizer = makeLocalizer(p, endpoint_);
   localizer.initializeGaussian(truth[0], initialCovariance());
   const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(60), truth.size(), &kidnapped);
   EXPECT_LT(r.final_xy_error, 0.10) << "not recovered";
@@ -222,20 +282,20 @@ class HopelessModel : public hmcl::observation::RangeModel {
 };
 
 TEST_F(SyntheticWorld, UpdateThatExplainsNoParticleKeepsParticlesAndReportsIt) {
-  HopelessModel hopeless;
-  Localizer localizer(params(100), MotionModel(), &hopeless, nullptr, nullptr);
+  Localizer localizer(params(100), MotionModel(),
+                      {std::make_shared<RangeTerm>("hopeless", "laser", std::make_shared<HopelessModel>())});
   localizer.initializeGaussian(CPose3D(2, 2, kTorsoHeight, 0, 0, 0), initialCovariance());
   hmcl::observation::Beams beams = hmcl::observation::beamsFromPlanarScan({1.0f, 2.0f}, 0.0f, 0.1f, beamFilter(0));
   Measurement m;
   m.utime = 0;
-  m.beams = &beams;
-  const auto before = localizer.particles().pose(17);
+  m.ranges.push_back({"laser", Eigen::Isometry3d::Identity(), beams});
+  const auto before = localizer.particles().pose(17).position;
   const auto report = localizer.update(m);
   ASSERT_TRUE(report);
   EXPECT_TRUE(report->all_unlikely);
   EXPECT_EQ(localizer.mode(), Mode::Lost);
   EXPECT_EQ(localizer.particles().size(), 100u);
-  EXPECT_EQ(localizer.particles().pose(17).x(), before.x());
+  EXPECT_EQ(localizer.particles().pose(17).position.x(), before.x());
   for (size_t i = 0; i < localizer.particles().size(); ++i) ASSERT_TRUE(std::isfinite(localizer.particles().logWeight(i)));
   EXPECT_NEAR(report->effective_sample_size, 100.0, 1e-9);
 }

@@ -108,13 +108,17 @@ Config::Found Config::find(const std::string& key) const {
   const auto parts = splitKey(fullKey(key));
   for (const Layer& layer : shared_->layers) {
     YAML::Node node = layer.root;  // yaml-cpp nodes are handles; reassigning a copy is safe
-    bool ok = true;
+    bool ok = true, in_list = false;
     for (const auto& part : parts) {
-      if (!node.IsMap()) {
-        ok = false;
-        break;
+      YAML::Node child;
+      if (node.IsSequence() && !part.empty() && part.find_first_not_of("0123456789") == std::string::npos) {
+        // "list.3.key": a list belongs as a whole to the first file that has it (no per-element layering).
+        in_list = true;
+        const size_t index = std::stoul(part);
+        if (index < node.size()) child = node[index];
+      } else if (node.IsMap()) {
+        child = node[part];
       }
-      YAML::Node child = node[part];
       if (!child) {
         ok = false;
         break;
@@ -122,6 +126,7 @@ Config::Found Config::find(const std::string& key) const {
       node.reset(child);
     }
     if (ok) return {&layer, node};
+    if (in_list) return {};
   }
   return {};
 }
@@ -259,6 +264,21 @@ Config Config::section(const std::string& key) const {
   return Config(shared_, fullKey(key) + ".");
 }
 
+std::vector<Config> Config::sectionList(const std::string& key) const {
+  const Found found = require(key);
+  if (!found.node.IsSequence()) throw ConfigError(where(found, key) + ": expected a list, got " + describe(found.node));
+  markKeyUsed(fullKey(key));
+  shared_->item_lists.insert(fullKey(key));
+  std::vector<Config> items;
+  for (size_t i = 0; i < found.node.size(); ++i) {
+    if (!found.node[i].IsMap())
+      throw ConfigError(where(found, key) + ": item " + std::to_string(i) + ": expected a mapping, got " +
+                        describe(found.node[i]));
+    items.push_back(Config(shared_, fullKey(key) + "." + std::to_string(i) + "."));
+  }
+  return items;
+}
+
 Config Config::sectionOrEmpty(const std::string& key) const {
   if (has(key)) return section(key);
   return Config(shared_, fullKey(key) + ".");
@@ -288,11 +308,19 @@ std::vector<std::string> Config::unknownKeys() const {
   // Walks every mapping; a key is unknown when neither it nor any key below it was read.
   std::function<void(const YAML::Node&, const std::string&, const std::string&)> walk =
       [&](const YAML::Node& node, const std::string& path, const std::string& file) {
+        if (node.IsSequence()) {  // a list of mappings read by sectionList: its items' keys count
+          if (!shared_->item_lists.count(path)) return;
+          const Found owner = Config(shared_, "").find(path);
+          if (!owner.layer || owner.layer->file != file) return;  // overridden by another file's list
+          for (size_t i = 0; i < node.size(); ++i)
+            if (node[i].IsMap()) walk(node[i], path + "." + std::to_string(i), file);
+          return;
+        }
         for (const auto& kv : node) {
           const std::string key = path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar();
           if (key.rfind(prefix_, 0) != 0 && prefix_.rfind(key + ".", 0) != 0) continue;  // outside this view
           if (shared_->used.count(key)) {
-            if (kv.second.IsMap()) walk(kv.second, key, file);
+            if (kv.second.IsMap() || kv.second.IsSequence()) walk(kv.second, key, file);
             continue;
           }
           if (kv.second.IsMap() && prefix_.rfind(key + ".", 0) == 0) {

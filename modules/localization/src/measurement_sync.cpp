@@ -4,6 +4,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <limits>
+
 namespace hmcl::localization {
 namespace {
 
@@ -33,10 +36,16 @@ mrpt::poses::CPose3D interpolate(const mrpt::poses::CPose3D& a, const mrpt::pose
 MeasurementSync::MeasurementSync(bool use_joints, bool use_imu, double history_s)
     : use_joints_(use_joints), use_imu_(use_imu), history_us_(static_cast<int64_t>(history_s * 1e6)) {}
 
+int64_t MeasurementSync::oldestPending() const {
+  int64_t oldest = std::numeric_limits<int64_t>::max();
+  for (const auto& [sensor, scan] : pending_) oldest = std::min(oldest, scan.first);
+  return oldest;
+}
+
 template <class T>
 void MeasurementSync::prune(std::map<int64_t, T>& series) {
-  // Keep at least one sample older than the pending scan so it can still be interpolated.
-  const int64_t keep_from = std::min(newest_us_ - history_us_, pending_ ? pending_->first : newest_us_);
+  // Keep at least one sample older than the pending scans so they can still be interpolated.
+  const int64_t keep_from = std::min(newest_us_ - history_us_, pending_.empty() ? newest_us_ : oldestPending());
   while (series.size() > 2 && std::next(series.begin())->first <= keep_from) series.erase(series.begin());
 }
 
@@ -59,58 +68,62 @@ void MeasurementSync::addJoints(int64_t utime, const std::vector<double>& positi
   prune(joints_);
 }
 
-void MeasurementSync::addScan(int64_t utime, observation::Beams beams) {
+void MeasurementSync::addScan(const std::string& sensor, int64_t utime, observation::Beams beams) {
   ++stats_.scans_in;
   if (!odometry_.empty() && utime < odometry_.begin()->first) {
     ++stats_.scans_before_odometry;
     return;
   }
-  if (pending_) {
-    if (utime <= pending_->first) {  // older than the one waiting: out of order, drop it
-      ++stats_.scans_superseded;
-      return;
-    }
+  const auto pending = pending_.find(sensor);
+  if (pending != pending_.end()) {
     ++stats_.scans_superseded;
+    if (utime <= pending->second.first) return;  // older than the one waiting: out of order, drop it
   }
-  pending_ = std::make_pair(utime, std::move(beams));
+  pending_[sensor] = std::make_pair(utime, std::move(beams));
 }
 
 std::optional<SyncedScan> MeasurementSync::takeReady() {
-  if (!pending_) return std::nullopt;
-  const int64_t t = pending_->first;
-  if (!odometry_.empty() && t < odometry_.begin()->first) {
-    ++stats_.scans_before_odometry;
-    pending_.reset();
-    return std::nullopt;
-  }
-  const auto odo = bracket(odometry_, t);
-  if (!odo) return std::nullopt;
-  decltype(bracket(imu_, t)) imu;
-  if (use_imu_ && !(imu = bracket(imu_, t))) return std::nullopt;
-  decltype(bracket(joints_, t)) joints;
-  if (use_joints_ && !(joints = bracket(joints_, t))) return std::nullopt;
+  // Oldest first, so that scans of several sensors reach the filter in time order.
+  std::vector<std::pair<int64_t, std::string>> order;
+  for (const auto& [sensor, scan] : pending_) order.emplace_back(scan.first, sensor);
+  std::sort(order.begin(), order.end());
+  for (const auto& [t, sensor] : order) {
+    if (!odometry_.empty() && t < odometry_.begin()->first) {
+      ++stats_.scans_before_odometry;
+      pending_.erase(sensor);
+      continue;
+    }
+    const auto odo = bracket(odometry_, t);
+    if (!odo) return std::nullopt;  // later scans are not complete either
+    decltype(bracket(imu_, t)) imu;
+    if (use_imu_ && !(imu = bracket(imu_, t))) return std::nullopt;
+    decltype(bracket(joints_, t)) joints;
+    if (use_joints_ && !(joints = bracket(joints_, t))) return std::nullopt;
 
-  SyncedScan out;
-  out.utime = t;
-  out.beams = std::move(pending_->second);
-  pending_.reset();
-  const auto [o0, o1] = *odo;
-  const double s = fraction(o0->first, o1->first, t);
-  out.odometry = interpolate(o0->second.pose, o1->second.pose, s);
-  out.torso_height = o0->second.torso_height + s * (o1->second.torso_height - o0->second.torso_height);
-  last_used_odometry_us_ = o1->first;
-  if (imu) {
-    const auto [i0, i1] = *imu;
-    out.roll_pitch = i0->second + fraction(i0->first, i1->first, t) * (i1->second - i0->second);
+    SyncedScan out;
+    out.utime = t;
+    out.sensor = sensor;
+    out.beams = std::move(pending_[sensor].second);
+    pending_.erase(sensor);
+    const auto [o0, o1] = *odo;
+    const double s = fraction(o0->first, o1->first, t);
+    out.odometry = interpolate(o0->second.pose, o1->second.pose, s);
+    out.torso_height = o0->second.torso_height + s * (o1->second.torso_height - o0->second.torso_height);
+    last_used_odometry_us_ = o1->first;
+    if (imu) {
+      const auto [i0, i1] = *imu;
+      out.roll_pitch = i0->second + fraction(i0->first, i1->first, t) * (i1->second - i0->second);
+    }
+    if (joints) {
+      const auto [j0, j1] = *joints;
+      const double sj = fraction(j0->first, j1->first, t);
+      out.joints = j0->second;
+      for (size_t k = 0; k < out.joints.size() && k < j1->second.size(); ++k)
+        out.joints[k] += sj * (j1->second[k] - j0->second[k]);
+    }
+    return out;
   }
-  if (joints) {
-    const auto [j0, j1] = *joints;
-    const double sj = fraction(j0->first, j1->first, t);
-    out.joints = j0->second;
-    for (size_t k = 0; k < out.joints.size() && k < j1->second.size(); ++k)
-      out.joints[k] += sj * (j1->second[k] - j0->second[k]);
-  }
-  return out;
+  return std::nullopt;
 }
 
 }  // namespace hmcl::localization

@@ -2,10 +2,7 @@
 
 #include "hmcl/localization/pose_conversions.hpp"
 
-#include <mrpt/bayes/CParticleFilterCapable.h>
-
 #include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -13,12 +10,38 @@
 
 namespace hmcl::localization {
 
-void ParticleSet::assign(const std::vector<mrpt::poses::CPose3D>& poses) {
-  m_particles.resize(poses.size());
-  for (size_t i = 0; i < poses.size(); ++i) {
-    m_particles[i].d = poses[i];
-    m_particles[i].log_w = 0.0;
-  }
+Eigen::Isometry3d Pose::isometry() const {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = rotation.toRotationMatrix();
+  t.translation() = position;
+  return t;
+}
+
+Pose Pose::compose(const Pose& increment) const {
+  return {(rotation * increment.rotation).normalized(), position + rotation * increment.position};
+}
+
+mrpt::poses::CPose3D Pose::toCPose3D() const { return toPose(rotation.toRotationMatrix(), position); }
+
+Pose Pose::fromCPose3D(const mrpt::poses::CPose3D& p) {
+  return {Eigen::Quaterniond(p.getRotationMatrix().asEigen()).normalized(), Eigen::Vector3d(p.x(), p.y(), p.z())};
+}
+
+Eigen::Vector2d Pose::rollPitch() const {
+  const Eigen::Quaterniond& q = rotation;
+  const double r20 = 2 * (q.x() * q.z() - q.w() * q.y()), r21 = 2 * (q.y() * q.z() + q.w() * q.x());
+  const double r22 = 1 - 2 * (q.x() * q.x() + q.y() * q.y());
+  return {std::atan2(r21, r22), std::asin(std::clamp(-r20, -1.0, 1.0))};
+}
+
+double Pose::yaw() const {
+  const Eigen::Quaterniond& q = rotation;
+  return std::atan2(2 * (q.w() * q.z() + q.x() * q.y()), 1 - 2 * (q.y() * q.y() + q.z() * q.z()));
+}
+
+void ParticleSet::assign(std::vector<Pose> poses) {
+  poses_ = std::move(poses);
+  log_weights_.assign(poses_.size(), 0.0);
 }
 
 void ParticleSet::addLogLikelihoods(const std::vector<double>& log_likelihoods) {
@@ -27,22 +50,25 @@ void ParticleSet::addLogLikelihoods(const std::vector<double>& log_likelihoods) 
     if (std::isfinite(l)) lowest = std::min(lowest, l);
   if (lowest == std::numeric_limits<double>::max()) lowest = 0.0;  // nothing finite: weights unchanged
   double max_log_w = -std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < m_particles.size(); ++i) {
+  for (size_t i = 0; i < log_weights_.size(); ++i) {
     const double l = log_likelihoods[i];
-    max_log_w = std::max(max_log_w, m_particles[i].log_w += std::isfinite(l) ? l : lowest);
+    max_log_w = std::max(max_log_w, log_weights_[i] += std::isfinite(l) ? l : lowest);
   }
-  // As MRPT's normalizeWeights (shift the largest log weight to 0), without its per-element
-  // dynamic_cast, which costs ~10 ms per 100,000 particles.
-  for (auto& p : m_particles) p.log_w -= max_log_w;
+  for (double& w : log_weights_) w -= max_log_w;
+}
+
+double ParticleSet::logWeightSum() const {
+  if (log_weights_.empty()) return -std::numeric_limits<double>::infinity();
+  const double max_log = *std::max_element(log_weights_.begin(), log_weights_.end());
+  double sum = 0;
+  for (double l : log_weights_) sum += std::exp(l - max_log);
+  return max_log + std::log(sum);
 }
 
 std::vector<double> ParticleSet::normalizedWeights() const {
-  double max_log = -std::numeric_limits<double>::infinity();
-  for (const auto& p : m_particles) max_log = std::max(max_log, p.log_w);
-  std::vector<double> w(m_particles.size());
-  double sum = 0;
-  for (size_t i = 0; i < w.size(); ++i) sum += (w[i] = std::exp(m_particles[i].log_w - max_log));
-  for (double& x : w) x /= sum;
+  const double log_sum = logWeightSum();
+  std::vector<double> w(log_weights_.size());
+  for (size_t i = 0; i < w.size(); ++i) w[i] = std::exp(log_weights_[i] - log_sum);
   return w;
 }
 
@@ -52,32 +78,36 @@ double ParticleSet::effectiveSampleSize() const {
   return sum_sq > 0 ? 1.0 / sum_sq : 0.0;
 }
 
-void ParticleSet::resample(ResamplingMethod method, mrpt::random::CRandomGenerator& rng) {
-  resampleTo(method, m_particles.size(), rng);
+void ParticleSet::resample(ResamplingScheme scheme, mrpt::random::CRandomGenerator& rng, size_t count) {
+  if (count == 0) count = poses_.size();
+  const std::vector<double> w = normalizedWeights();
+  std::vector<size_t> indices(count);
+  if (scheme == ResamplingScheme::LowVariance) {
+    // Thrun et al. Table 4.4: one start r in [0, 1/count), then steps of 1/count along the CDF.
+    const double step = 1.0 / static_cast<double>(count);
+    double target = rng.drawUniform(0.0, step), cumulative = w.empty() ? 0.0 : w[0];
+    size_t i = 0;
+    for (size_t k = 0; k < count; ++k, target += step) {
+      while (target > cumulative && i + 1 < w.size()) cumulative += w[++i];
+      indices[k] = i;
+    }
+  } else {
+    std::vector<double> cdf(w.size());
+    double sum = 0;
+    for (size_t i = 0; i < w.size(); ++i) cdf[i] = sum += w[i];
+    for (size_t k = 0; k < count; ++k) {
+      const double u = rng.drawUniform(0.0, sum);
+      indices[k] = std::min(w.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
+    }
+  }
+  select(indices);
 }
 
-void ParticleSet::reduceTo(size_t count, mrpt::random::CRandomGenerator& rng) {
-  resampleTo(ResamplingMethod::LowVariance, count, rng);
-}
-
-void ParticleSet::resampleTo(ResamplingMethod method, size_t count, mrpt::random::CRandomGenerator& rng) {
-  std::vector<double> log_w(m_particles.size());
-  for (size_t i = 0; i < log_w.size(); ++i) log_w[i] = m_particles[i].log_w;
-  // computeResampling draws from MRPT's global generator: seed it from ours so that the result
-  // depends only on this filter's seed.
-  mrpt::random::getRandomGenerator().randomize(rng.drawUniform32bit());
-  std::vector<size_t> indices;
-  const auto algorithm = method == ResamplingMethod::LowVariance ? mrpt::bayes::CParticleFilter::prSystematic
-                                                                 : mrpt::bayes::CParticleFilter::prMultinomial;
-  mrpt::bayes::CParticleFilterCapable::computeResampling(algorithm, log_w, indices, count);
-  performSubstitution(indices);
-  for (auto& p : m_particles) p.log_w = 0.0;
-}
-
-void ParticleSet::performSubstitution(const std::vector<size_t>& indices) {
-  if (scratch_.size() != indices.size()) scratch_.resize(indices.size());
-  for (size_t i = 0; i < indices.size(); ++i) scratch_[i] = m_particles[indices[i]];
-  m_particles.swap(scratch_);
+void ParticleSet::select(const std::vector<size_t>& indices) {
+  scratch_.resize(indices.size());
+  for (size_t k = 0; k < indices.size(); ++k) scratch_[k] = poses_[indices[k]];
+  poses_.swap(scratch_);
+  log_weights_.assign(poses_.size(), 0.0);
 }
 
 PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
@@ -92,15 +122,12 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   // Pass 1: weighted mean position and Σ w q qᵀ (sign-invariant: q and -q are the same rotation).
   std::vector<Eigen::Vector3d> t_sums(chunks, Eigen::Vector3d::Zero());
   std::vector<Eigen::Matrix4d> q_sums(chunks, Eigen::Matrix4d::Zero());
-  std::vector<Eigen::Quaterniond> quats(n);
 #pragma omp parallel for num_threads(threads) schedule(static) if (chunks > 1)
   for (size_t c = 0; c < chunks; ++c) {
     for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-      const auto& p = particles.pose(i);
-      t_sums[c] += w[i] * Eigen::Vector3d(p.x(), p.y(), p.z());
-      const Eigen::Quaterniond q(p.getRotationMatrix().asEigen());
-      quats[i] = q;
-      const Eigen::Vector4d v(q.w(), q.x(), q.y(), q.z());
+      const Pose& p = particles.pose(i);
+      t_sums[c] += w[i] * p.position;
+      const Eigen::Vector4d v(p.rotation.w(), p.rotation.x(), p.rotation.y(), p.rotation.z());
       q_sums[c].noalias() += w[i] * v * v.transpose();
     }
   }
@@ -110,28 +137,63 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(q_accum);
   const Eigen::Vector4d v = solver.eigenvectors().col(3);
   const Eigen::Quaterniond mean_q = Eigen::Quaterniond(v(0), v(1), v(2), v(3)).normalized();
-  const Eigen::Matrix3d mean_r = mean_q.toRotationMatrix();
   const Eigen::Quaterniond mean_q_inv = mean_q.conjugate();
-  estimate.mean = toPose(mean_r, mean_t);
+  estimate.mean = toPose(mean_q.toRotationMatrix(), mean_t);
 
   // Pass 2: covariance of (translation, rotation vector of R_mean⁻¹ R_i).
   std::vector<Matrix6d> cov_sums(chunks, Matrix6d::Zero());
 #pragma omp parallel for num_threads(threads) schedule(static) if (chunks > 1)
   for (size_t c = 0; c < chunks; ++c) {
     for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
-      const auto& p = particles.pose(i);
-      Eigen::Quaterniond delta = mean_q_inv * quats[i];  // R_mean⁻¹ R_i
+      const Pose& p = particles.pose(i);
+      Eigen::Quaterniond delta = mean_q_inv * p.rotation;  // R_mean⁻¹ R_i
       if (delta.w() < 0) delta.coeffs() = -delta.coeffs();
       const Eigen::Vector3d axis_sin = delta.vec();  // sin(θ/2) · axis
       const double s = axis_sin.norm();
       Vector6d d;
-      d.head<3>() = Eigen::Vector3d(p.x(), p.y(), p.z()) - mean_t;
+      d.head<3>() = p.position - mean_t;
       d.tail<3>() = s > 1e-12 ? (2.0 * std::atan2(s, delta.w()) / s) * axis_sin : Eigen::Vector3d(2.0 * axis_sin);
       cov_sums[c].noalias() += w[i] * d * d.transpose();
     }
   }
   for (size_t c = 0; c < chunks; ++c) estimate.covariance += cov_sums[c];
   return estimate;
+}
+
+mrpt::poses::CPose3DPDFGaussian PoseEstimate::toMrptGaussian() const {
+  // J = ∂(yaw, pitch, roll) / ∂ω of mean ⊕ exp(ω), by central differences (ω in the torso frame).
+  const Eigen::Matrix3d r = mean.getRotationMatrix().asEigen();
+  const Eigen::Vector3d ypr0(mean.yaw(), mean.pitch(), mean.roll());
+  Eigen::Matrix3d jacobian;
+  constexpr double h = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d ypr[2];
+    for (int s = 0; s < 2; ++s) {
+      const Eigen::Vector3d omega = (s ? -h : h) * Eigen::Vector3d::Unit(k);
+      const mrpt::poses::CPose3D p =
+          toPose(r * Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix(), Eigen::Vector3d::Zero());
+      ypr[s] = Eigen::Vector3d(p.yaw(), p.pitch(), p.roll()) - ypr0;
+      for (int a = 0; a < 3; ++a) ypr[s](a) = std::remainder(ypr[s](a), 2 * M_PI);
+    }
+    jacobian.col(k) = (ypr[0] - ypr[1]) / (2 * h);
+  }
+  // Ours: (x, y, z, ω_x, ω_y, ω_z); MRPT's: (x, y, z, yaw, pitch, roll).
+  Matrix6d to_mrpt = Matrix6d::Zero();
+  to_mrpt.topLeftCorner<3, 3>().setIdentity();
+  to_mrpt.bottomRightCorner<3, 3>() = jacobian;
+  mrpt::math::CMatrixDouble66 cov;
+  cov.asEigen() = to_mrpt * covariance * to_mrpt.transpose();
+  return mrpt::poses::CPose3DPDFGaussian(mean, cov);
+}
+
+mrpt::poses::CPose3DPDFParticles toMrptParticles(const ParticleSet& particles) {
+  mrpt::poses::CPose3DPDFParticles pdf(particles.size());
+  const double log_sum = particles.logWeightSum();
+  for (size_t i = 0; i < particles.size(); ++i) {
+    pdf.m_particles[i].d = particles.pose(i).toCPose3D().asTPose();
+    pdf.m_particles[i].log_w = particles.logWeight(i) - log_sum;
+  }
+  return pdf;
 }
 
 }  // namespace hmcl::localization

@@ -58,6 +58,9 @@ class Config {
   // A sub-mapping. `section` requires it; `sectionOrEmpty` gives an empty view when absent.
   Config section(const std::string& key) const;
   Config sectionOrEmpty(const std::string& key) const;
+  // A list of mappings, one view per item (keys "key.0.x", "key.1.x", ...). A list belongs as a
+  // whole to the first file that has it: items are not layered over an included file's list.
+  std::vector<Config> sectionList(const std::string& key) const;
 
   // Keys present in the files (below this view) that were never read, as full dotted paths
   // with file and line, e.g. "nao.yaml:12: filter.num_partciles".
@@ -80,6 +83,7 @@ class Config {
   struct Shared {
     std::vector<Layer> layers;  // main file first, then includes
     std::set<std::string> used;
+    std::set<std::string> item_lists;  // lists read by sectionList: their items' keys are checked too
   };
   struct Found {
     const Layer* layer = nullptr;

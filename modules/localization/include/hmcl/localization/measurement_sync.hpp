@@ -1,4 +1,5 @@
-// Aligns scans with odometry, IMU and head joint angles by message time. A scan is complete once
+// Aligns scans (of any number of sensors, each on its own) with odometry, IMU and joint angles by
+// message time. A scan is complete once
 // odometry (and joints/IMU where they are used) at or after its utime have arrived; the values at
 // the scan's utime are interpolated. So live traffic arriving in any order and a batch replay
 // assemble the same measurements.
@@ -13,22 +14,24 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace hmcl::localization {
 
 struct SyncedScan {
   int64_t utime = 0;
+  std::string sensor;                         // which sensor's scan
   observation::Beams beams;
   mrpt::poses::CPose3D odometry;              // torso in odom at utime
   double torso_height = 0;                    // [m]
   std::optional<Eigen::Vector2d> roll_pitch;  // [rad], when an IMU is used
-  std::vector<double> joints;                 // sensor-chain joint positions at utime (may be empty)
+  std::vector<double> joints;                 // joint positions at utime (as added; may be empty)
 };
 
 struct SyncStats {
   int64_t scans_in = 0;
-  int64_t scans_superseded = 0;     // a newer scan arrived before this one could be completed
+  int64_t scans_superseded = 0;     // a newer scan of its sensor arrived before this one could be completed
   int64_t scans_before_odometry = 0;  // older than the first odometry: can never be completed
   int64_t odometry_backwards = 0;   // odometry older than an already used one (out of order)
 };
@@ -41,9 +44,9 @@ class MeasurementSync {
   void addOdometry(int64_t utime, const mrpt::poses::CPose3D& torso_in_odom, double torso_height);
   void addImu(int64_t utime, double roll, double pitch);
   void addJoints(int64_t utime, const std::vector<double>& positions);
-  void addScan(int64_t utime, observation::Beams beams);
+  void addScan(const std::string& sensor, int64_t utime, observation::Beams beams);
 
-  // The pending scan with its interpolated companions, once complete.
+  // The oldest pending scan with its interpolated companions, once complete.
   std::optional<SyncedScan> takeReady();
   const SyncStats& stats() const { return stats_; }
 
@@ -62,7 +65,8 @@ class MeasurementSync {
   std::map<int64_t, OdometrySample> odometry_;
   std::map<int64_t, Eigen::Vector2d> imu_;
   std::map<int64_t, std::vector<double>> joints_;
-  std::optional<std::pair<int64_t, observation::Beams>> pending_;
+  std::map<std::string, std::pair<int64_t, observation::Beams>> pending_;  // per sensor
+  int64_t oldestPending() const;
   SyncStats stats_;
 };
 

@@ -1,12 +1,13 @@
-// The particle set: 6D torso poses with log weights, on MRPT's particle-filter data machinery.
+// The particle set: compact 6D torso poses (unit quaternion + position, 64 bytes with the log
+// weight in its own array) and the operations on weights the filter's steps need.
 #pragma once
 
-#include <mrpt/bayes/CParticleFilter.h>
-#include <mrpt/bayes/CParticleFilterData.h>
 #include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <mrpt/poses/CPose3DPDFParticles.h>
 #include <mrpt/random/RandomGenerators.h>
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <vector>
 
@@ -15,41 +16,53 @@ namespace hmcl::localization {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-enum class ResamplingMethod { LowVariance, Multinomial };
+// A 6D pose: rotation (unit quaternion) and position, map frame.
+struct Pose {
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
 
-// MRPT's CParticleFilterData<CPose3D> (by value) with CParticleFilterDataImpl: log weights,
-// normalization and substitution come from MRPT; resampling indices from MRPT's
-// CParticleFilterCapable::computeResampling (prSystematic = low variance, O(J), one random start).
-class ParticleSet
-    : public mrpt::bayes::CParticleFilterData<mrpt::poses::CPose3D, mrpt::bayes::particle_storage_mode::VALUE>,
-      public mrpt::bayes::CParticleFilterDataImpl<
-          ParticleSet, mrpt::bayes::CParticleFilterData<mrpt::poses::CPose3D,
-                                                        mrpt::bayes::particle_storage_mode::VALUE>::CParticleList> {
+  Eigen::Isometry3d isometry() const;
+  // This ⊕ increment (increment in this pose's frame).
+  Pose compose(const Pose& increment) const;
+  mrpt::poses::CPose3D toCPose3D() const;
+  static Pose fromCPose3D(const mrpt::poses::CPose3D& p);
+  // Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll), straight from the quaternion.
+  Eigen::Vector2d rollPitch() const;
+  double yaw() const;
+};
+
+enum class ResamplingScheme { LowVariance, Multinomial };
+
+// Poses with log weights. Log weights are kept shifted so that the largest is 0; normalized
+// weights w_i / Σ w are derived on demand. Every random draw takes the caller's generator.
+class ParticleSet {
  public:
-  size_t size() const { return m_particles.size(); }
-  const mrpt::poses::CPose3D& pose(size_t i) const { return m_particles[i].d; }
-  mrpt::poses::CPose3D& pose(size_t i) { return m_particles[i].d; }
-  double logWeight(size_t i) const { return m_particles[i].log_w; }
+  size_t size() const { return poses_.size(); }
+  const Pose& pose(size_t i) const { return poses_[i]; }
+  Pose& pose(size_t i) { return poses_[i]; }
+  double logWeight(size_t i) const { return log_weights_[i]; }  // shifted: the largest is 0
+  const std::vector<Pose>& poses() const { return poses_; }
 
-  void assign(const std::vector<mrpt::poses::CPose3D>& poses);
+  // Particles at `poses` with equal weights.
+  void assign(std::vector<Pose> poses);
   // Adds per-particle log-likelihoods, then shifts so that the largest log weight is 0.
   // Non-finite entries count as the smallest finite one (never NaN weights).
   void addLogLikelihoods(const std::vector<double>& log_likelihoods);
+  // log Σ_i exp(log_weight_i): log(w_i / Σ w) = logWeight(i) - logWeightSum().
+  double logWeightSum() const;
   // Normalized linear weights (sum 1).
   std::vector<double> normalizedWeights() const;
-  // N_eff = 1 / Σ w_i² of the normalized weights, in [1, J]; computed stably in log space.
+  // N_eff = 1 / Σ w_i² of the normalized weights, in [1, J].
   double effectiveSampleSize() const;
-  // Draws J new particles with equal weights. `rng` seeds MRPT's generator for determinism.
-  void resample(ResamplingMethod method, mrpt::random::CRandomGenerator& rng);
-  // Low-variance resampling down to `count` particles (global localization once converged).
-  void reduceTo(size_t count, mrpt::random::CRandomGenerator& rng);
-  // MRPT's substitution default-constructs a new list and sorts the indices; this one copies
-  // into a kept buffer and swaps (the hot path for 100k particles).
-  void performSubstitution(const std::vector<size_t>& indices) override;
+  // Draws `count` particles (0: as many as now) with equal weights: low variance (systematic,
+  // one random start, O(J)) or multinomial (independent draws).
+  void resample(ResamplingScheme scheme, mrpt::random::CRandomGenerator& rng, size_t count = 0);
+  // Replaces the set by the particles at `indices` (equal weights), reusing a kept buffer.
+  void select(const std::vector<size_t>& indices);
 
  private:
-  CParticleList scratch_;
-  void resampleTo(ResamplingMethod method, size_t count, mrpt::random::CRandomGenerator& rng);
+  std::vector<Pose> poses_, scratch_;
+  std::vector<double> log_weights_;
 };
 
 // Weighted mean with a weighted rotation mean (the eigenvector of Σ w q qᵀ, Markley et al.),
@@ -58,8 +71,13 @@ class ParticleSet
 struct PoseEstimate {
   mrpt::poses::CPose3D mean;
   Matrix6d covariance = Matrix6d::Zero();
+  // MRPT's Gaussian: its covariance is over (x, y, z, yaw, pitch, roll); the rotation block is
+  // mapped from the rotation vector by the Jacobian of (yaw, pitch, roll) at the mean.
+  mrpt::poses::CPose3DPDFGaussian toMrptGaussian() const;
 };
 // Deterministic for any `threads` (fixed chunks, summed in order).
 PoseEstimate estimatePose(const ParticleSet& particles, int threads = 1);
+// The weighted particles as MRPT's particle PDF (normalized log weights).
+mrpt::poses::CPose3DPDFParticles toMrptParticles(const ParticleSet& particles);
 
 }  // namespace hmcl::localization

@@ -45,6 +45,7 @@ class EndpointModel : public RangeModel {
   double surfaceOffset() const { return surface_offset_; }
 
   const map::DistanceField& field() const { return *field_; }
+  std::shared_ptr<const map::DistanceField> fieldPointer() const { return field_; }
   const EndpointParams& params() const { return params_; }
 
  private:

@@ -1,0 +1,277 @@
+#include "hmcl/localization/filter_setup.hpp"
+#include "hmcl/localization/measurement_sync.hpp"
+#include "hmcl/localization/node.hpp"
+#include "hmcl/localization/pose_conversions.hpp"
+#include "hmcl/map/occupancy_map.hpp"
+
+#include <hmcl/ins_t.hpp>
+#include <hmcl/joint_state_t.hpp>
+#include <hmcl/localization_status_t.hpp>
+#include <hmcl/odometry_t.hpp>
+#include <hmcl/particle_cloud_t.hpp>
+#include <hmcl/pose_cov_t.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace hmcl::localization {
+namespace {
+
+using mrpt::poses::CPose3D;
+
+// "x,y,z,roll,pitch,yaw" -> 6 numbers.
+std::vector<double> parseSix(const std::string& text, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      v.push_back(std::stod(item));
+    } catch (const std::exception&) {
+      throw std::runtime_error(what + ": '" + text + "' is not six comma-separated numbers x,y,z,roll,pitch,yaw");
+    }
+  }
+  if (v.size() != 6) throw std::runtime_error(what + ": expected x,y,z,roll,pitch,yaw, got '" + text + "'");
+  return v;
+}
+
+class LocalizeModule : public Module {
+ public:
+  static constexpr double kGlobalVariance = 1e4;  // [m²]
+
+  LocalizeModule(const ModuleContext& ctx, const LocalizeOptions& options)
+      : bus_(ctx.bus), channels_(ctx.channels), robot_(kinematics::RobotConfig::fromConfig(ctx.config)) {
+    const Config& config = ctx.config;
+    const Config loc = config.sectionOrEmpty("localization");
+    particles_every_ = loc.getInRange<int>("publish_particles_every", 0, 1000000, 5);
+    particles_max_ = static_cast<size_t>(loc.getInRange<int>("publish_particles_max", 1, 10000000, 1000));
+
+    map_ = std::make_unique<map::OccupancyMap>(map::OccupancyMap::load(options.map_path));
+    setup_ = buildFilter(config, map_.get());
+    if (setup_.terms.empty()) throw ConfigError(config.file() + ": 'observation:' lists no term; the filter would only dead-reckon");
+    localizer_ = setup_.makeLocalizer();
+
+    robot_model_ = std::make_unique<kinematics::RobotModel>(robot_.loadModel());
+    if (!robot_.imu_frame.empty())
+      imu_in_torso_ = robot_model_->chain(robot_.torso_link, robot_.imu_frame).pose(kinematics::JointPositions{});
+    for (const SensorConfig& s : setup_.sensors) addSensor(config, s);
+    sync_ = std::make_unique<MeasurementSync>(!joint_names_.empty(), !robot_.imu_frame.empty());
+
+    // Initial pose: command line, else config, else global if asked, else wait for INITIAL_POSE.
+    std::optional<std::vector<double>> initial;
+    if (!options.initial_pose.empty()) initial = parseSix(options.initial_pose, "--initial-pose");
+    else if (loc.has("initial_pose")) initial = loc.getVector("initial_pose", 6);
+    const std::vector<double> stddev =
+        loc.has("initial_stddev") ? loc.getVector("initial_stddev", 6) : std::vector<double>{0.05, 0.05, 0.02, 0.02, 0.02, 0.05};
+    if (initial) initializeAt(*initial, stddev);
+    global_pending_ = options.global && !initial;
+
+    bus_.subscribe<odometry_t>(channels_.odometry, [this](const odometry_t& m) { onOdometry(m); });
+    if (!joint_names_.empty())
+      bus_.subscribe<joint_state_t>(channels_.joint_state, [this](const joint_state_t& m) { onJoints(m); });
+    if (!robot_.imu_frame.empty()) bus_.subscribe<ins_t>(channels_.imu, [this](const ins_t& m) { onImu(m); });
+    bus_.subscribe<pose_cov_t>(channels_.initial_pose, [this](const pose_cov_t& m) { onInitialPose(m); });
+  }
+
+  std::string summary() const override {
+    const auto& s = sync_->stats();
+    std::ostringstream out;
+    out << localizer_->numUpdates() << " filter updates";
+    if (localizer_->numUpdates() > 0) out << " (mean " << total_update_ms_ / localizer_->numUpdates() << " ms)";
+    out << ", " << s.scans_in << " scans (" << s.scans_superseded << " superseded, " << s.scans_before_odometry
+        << " before odometry), " << unlikely_updates_ << " all-unlikely updates, " << odometry_jumps_
+        << " odometry jumps";
+    return out.str();
+  }
+
+ private:
+  struct Sensor {
+    std::string name;
+    std::unique_ptr<SensorHandler> handler;
+    kinematics::KinematicChain chain;
+    std::vector<size_t> joint_index;  // chain joint j is joint_names_[joint_index[j]]
+  };
+
+  void addSensor(const Config& config, const SensorConfig& s) {
+    const Config section = config.section("sensors." + s.name);
+    Sensor sensor;
+    sensor.name = s.name;
+    try {
+      sensor.handler = makeSensorHandler(section.get<std::string>("handler", s.name));
+    } catch (const ConfigError& e) {
+      throw ConfigError(config.file() + ": sensors." + s.name + ": " + e.what() +
+                        " (set sensors." + s.name + ".handler)");
+    }
+    const std::string frame = section.get<std::string>("frame", sensor.handler->defaultFrame(robot_));
+    if (frame.empty())
+      throw ConfigError(config.file() + ": sensors." + s.name + ": no frame (set robot." + s.name +
+                        "_frame or sensors." + s.name + ".frame)");
+    const std::string channel = section.get<std::string>("channel", sensor.handler->defaultChannel(channels_));
+    sensor.chain = robot_model_->chain(robot_.torso_link, frame);
+    for (const std::string& joint : sensor.chain.jointNames()) {
+      auto it = std::find(joint_names_.begin(), joint_names_.end(), joint);
+      if (it == joint_names_.end()) it = joint_names_.insert(joint_names_.end(), joint);
+      sensor.joint_index.push_back(static_cast<size_t>(it - joint_names_.begin()));
+    }
+    const std::string name = s.name;
+    sensor.handler->subscribe(bus_, channel, s.beams, [this, name](int64_t utime, observation::Beams beams) {
+      sync_->addScan(name, utime, std::move(beams));
+      drain();
+    });
+    sensors_.push_back(std::move(sensor));
+  }
+
+  void initializeAt(const std::vector<double>& p, const std::vector<double>& stddev) {
+    const Eigen::AlignedBox3d bounds = map_->bounds();
+    if (!bounds.contains(Eigen::Vector3d(p[0], p[1], std::clamp(p[2], bounds.min().z(), bounds.max().z())))) {
+      std::ostringstream msg;
+      msg << "initial pose (" << p[0] << ", " << p[1] << ", " << p[2] << ") is outside the map's bounds ["
+          << bounds.min().transpose() << "] .. [" << bounds.max().transpose() << "]";
+      throw std::runtime_error(msg.str());
+    }
+    Matrix6d cov = Matrix6d::Zero();
+    for (int k = 0; k < 6; ++k) cov(k, k) = stddev[k] * stddev[k];
+    localizer_->initializeGaussian(CPose3D(p[0], p[1], p[2], p[5], p[4], p[3]), cov);
+  }
+
+  void onInitialPose(const pose_cov_t& m) {
+    // An x or y variance of 10^4 m² or more means "anywhere": global localization at the next scan.
+    if (m.covariance[0][0] >= kGlobalVariance || m.covariance[1][1] >= kGlobalVariance) {
+      global_pending_ = true;
+      return;
+    }
+    Matrix6d cov;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) cov(r, c) = m.covariance[r][c];
+    localizer_->initializeGaussian(toPose(m.pos, m.orientation), cov);
+  }
+
+  void onOdometry(const odometry_t& m) {
+    sync_->addOdometry(m.utime, toPose(m.pos, m.orientation), m.torso_height);
+    drain();
+  }
+
+  void onImu(const ins_t& m) {
+    const Eigen::Matrix3d world_torso = Eigen::Quaterniond(m.quat[0], m.quat[1], m.quat[2], m.quat[3]).normalized() *
+                                        imu_in_torso_.linear().transpose();
+    const Eigen::Vector2d rp = rollPitch(world_torso);
+    sync_->addImu(m.utime, rp.x(), rp.y());
+    drain();
+  }
+
+  void onJoints(const joint_state_t& m) {
+    std::vector<double> q(joint_names_.size(), NAN);
+    for (int k = 0; k < m.num_joints; ++k)
+      for (size_t j = 0; j < joint_names_.size(); ++j)
+        if (m.joint_name[k] == joint_names_[j]) q[j] = m.joint_position[k];
+    for (double v : q)
+      if (!std::isfinite(v)) return;  // the sensor chains' joints are missing or invalid here
+    sync_->addJoints(m.utime, q);
+    drain();
+  }
+
+  void drain() {
+    while (auto scan = sync_->takeReady()) process(*scan);
+  }
+
+  void process(SyncedScan& scan) {
+    if (global_pending_) {
+      const Eigen::Vector2d rp = scan.roll_pitch.value_or(Eigen::Vector2d::Zero());
+      localizer_->initializeGlobal(scan.torso_height, rp.x(), rp.y());
+      global_pending_ = false;
+      publishParticles(scan.utime);  // the initial spread, before the first update concentrates it
+    }
+    const Sensor& sensor = *std::find_if(sensors_.begin(), sensors_.end(), [&](const Sensor& s) { return s.name == scan.sensor; });
+    std::vector<double> q(sensor.joint_index.size());
+    for (size_t j = 0; j < q.size(); ++j) q[j] = scan.joints.empty() ? 0.0 : scan.joints[sensor.joint_index[j]];
+    Measurement m;
+    m.utime = scan.utime;
+    m.odometry = scan.odometry;
+    m.ranges.push_back({scan.sensor, sensor.chain.pose(q), std::move(scan.beams)});
+    m.torso_height = scan.torso_height;
+    m.roll_pitch = scan.roll_pitch;
+    const auto report = localizer_->update(m);
+    if (!report) return;
+    total_update_ms_ += report->update_ms;
+    unlikely_updates_ += report->all_unlikely;
+    if (report->odometry_jump) {
+      ++odometry_jumps_;
+      odometry_jump_warning_.report("at utime " + std::to_string(scan.utime));
+    }
+    publish(*report);
+  }
+
+  void publish(const UpdateReport& report) {
+    const auto estimate = localizer_->estimate();
+    pose_cov_t pose{};
+    pose.utime = report.utime;
+    toArrays(estimate.mean, pose.pos, pose.orientation);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) pose.covariance[r][c] = estimate.covariance(r, c);
+    bus_.publish(channels_.pose_estimate, pose);
+
+    localization_status_t status{};
+    status.utime = report.utime;
+    status.num_particles = static_cast<int32_t>(localizer_->particles().size());
+    status.effective_sample_size = static_cast<float>(report.effective_sample_size);
+    status.update_ms = static_cast<float>(report.update_ms);
+    status.mode = static_cast<int8_t>(localizer_->mode());
+    status.num_updates = localizer_->numUpdates();
+    bus_.publish(channels_.localization_status, status);
+
+    if (particles_every_ > 0 && localizer_->numUpdates() % particles_every_ == 1 % particles_every_) {
+      publishParticles(report.utime);
+    }
+  }
+
+  void publishParticles(int64_t utime) {
+    const ParticleSet& set = localizer_->particles();
+    const size_t n = set.size(), count = std::min(n, particles_max_);
+    const double log_sum = set.logWeightSum();  // log_weight = log(w / Σw) over the whole set
+    particle_cloud_t cloud;
+    cloud.utime = utime;
+    cloud.num_particles = static_cast<int32_t>(count);
+    cloud.pos.resize(count);
+    cloud.orientation.resize(count);
+    cloud.log_weight.resize(count);
+    for (size_t k = 0; k < count; ++k) {
+      const size_t i = k * n / count;  // evenly spaced subsample
+      const Pose& p = set.pose(i);
+      cloud.pos[k] = {static_cast<float>(p.position.x()), static_cast<float>(p.position.y()),
+                      static_cast<float>(p.position.z())};
+      cloud.orientation[k] = {static_cast<float>(p.rotation.w()), static_cast<float>(p.rotation.x()),
+                              static_cast<float>(p.rotation.y()), static_cast<float>(p.rotation.z())};
+      cloud.log_weight[k] = static_cast<float>(set.logWeight(i) - log_sum);
+    }
+    bus_.publish(channels_.particles, cloud);
+  }
+
+  Bus& bus_;
+  const Channels& channels_;
+  kinematics::RobotConfig robot_;
+  std::unique_ptr<kinematics::RobotModel> robot_model_;
+  Eigen::Isometry3d imu_in_torso_ = Eigen::Isometry3d::Identity();
+  int particles_every_ = 5;
+  size_t particles_max_ = 1000;
+  std::unique_ptr<map::OccupancyMap> map_;
+  FilterSetup setup_;
+  std::unique_ptr<Localizer> localizer_;
+  std::vector<Sensor> sensors_;
+  std::vector<std::string> joint_names_;  // union of the sensor chains' joints
+  std::unique_ptr<MeasurementSync> sync_;
+  bool global_pending_ = false;
+  double total_update_ms_ = 0;
+  int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
+  RateLimitedWarning odometry_jump_warning_{"odometry jump beyond filter.max_odometry_jump"};
+};
+
+}  // namespace
+
+std::unique_ptr<Module> makeLocalizeModule(const ModuleContext& context, const LocalizeOptions& options) {
+  return std::make_unique<LocalizeModule>(context, options);
+}
+
+}  // namespace hmcl::localization
