@@ -1,10 +1,16 @@
+# The motion model alone, for the calibration (which fits its parameters) without the filter.
+add_library(hmcl_motion_model src/motion_model.cpp)
+add_library(hmcl::motion_model ALIAS hmcl_motion_model)
+target_include_directories(hmcl_motion_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hmcl_motion_model PUBLIC hmcl::config mrpt::poses mrpt::random Eigen3::Eigen)
+hmcl_target_warnings(hmcl_motion_model)
+
 # The filter (no LCM): steps, particle set, observation terms and their registry, config setup.
 add_library(hmcl_localization
   src/filter_setup.cpp
   src/kld.cpp
   src/localizer.cpp
   src/measurement_sync.cpp
-  src/motion_model.cpp
   src/observation_term.cpp
   src/particle_set.cpp
   src/terms/height_attitude_terms.cpp
@@ -13,7 +19,7 @@ add_library(hmcl::localization ALIAS hmcl_localization)
 target_include_directories(hmcl_localization PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(hmcl_localization
-  PUBLIC hmcl::core hmcl::observation hmcl::map mrpt::poses mrpt::random Eigen3::Eigen
+  PUBLIC hmcl::config hmcl::motion_model hmcl::geometry hmcl::observation hmcl::map mrpt::poses mrpt::random Eigen3::Eigen
   PRIVATE OpenMP::OpenMP_CXX)
 hmcl_target_warnings(hmcl_localization)
 
