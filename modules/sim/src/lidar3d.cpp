@@ -1,5 +1,7 @@
 #include "hmcl/sim/lidar3d.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 
 namespace hmcl::sim {

@@ -9,7 +9,9 @@
 #include "hmcl/sim/world.hpp"
 
 #include <Eigen/Geometry>
-#include <yaml-cpp/yaml.h>
+namespace YAML {
+class Node;
+}  // namespace YAML (yaml-cpp stays out of public headers: docs/config.md)
 
 #include <cstdint>
 #include <random>
