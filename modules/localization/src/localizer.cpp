@@ -154,7 +154,11 @@ void Localizer::initializeGlobal(double torso_height, double roll, double pitch)
   sources_.clear();
 }
 
-void Localizer::propagate(const mrpt::poses::CPose3D& u) {
+void Localizer::propagate(const mrpt::poses::CPose3D& increment) {
+  // CPose3D computes yaw/pitch/roll lazily in its const accessors (a mutable cache): threads
+  // reading one shared increment race on it. A copy built from its values has them up to date.
+  const mrpt::poses::CPose3D u(increment.x(), increment.y(), increment.z(), increment.yaw(), increment.pitch(),
+                               increment.roll());
   // Fixed-size chunks, each with its own generator seeded from the filter's: the samples depend
   // on the seed and the particle count only, not on the number of threads.
   const size_t n = particles_.size();
