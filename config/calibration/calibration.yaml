@@ -5,7 +5,7 @@ calibration:
   odometry_config: ../robots/nao/odometry.yaml
   segmentation:
     mode: distance          # distance | step (one per support-foot change) | time
-    min_distance: 0.05      # [m] as the localization's filter.update_min_distance: the noise is per update
+    min_distance: 0.05      # [m] as the localization's filter.update.min_distance: the noise is per update
     min_rotation: 0.1       # [rad] as filter.update_min_rotation
     window_s: 0.5           # [s] for mode: time
     max_truth_gap_s: 0.1    # ground truth is interpolated only between samples this close
