@@ -6,7 +6,7 @@ calibration:
   segmentation:
     mode: distance          # distance | step (one per support-foot change) | time
     min_distance: 0.05      # [m] as the localization's filter.update.min_distance: the noise is per update
-    min_rotation: 0.1       # [rad] as filter.update_min_rotation
+    min_rotation: 0.1       # [rad] as filter.update.min_rotation
     window_s: 0.5           # [s] for mode: time
     max_truth_gap_s: 0.1    # ground truth is interpolated only between samples this close
     max_error_translation: 0.1  # [m] an increment whose truth differs more from the odometry is a jump
