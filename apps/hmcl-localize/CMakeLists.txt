@@ -1,3 +1,3 @@
 add_executable(hmcl-localize main.cpp)
-target_link_libraries(hmcl-localize PRIVATE hmcl::localization hmcl::kinematics hmcl::map hmcl::core)
+target_link_libraries(hmcl-localize PRIVATE hmcl::localization_node hmcl::core)
 hmcl_target_warnings(hmcl-localize)
