@@ -51,9 +51,14 @@ install(TARGETS ${hmcl_export_targets} EXPORT hmclTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 foreach(module IN LISTS HMCL_MODULES)
-  if(IS_DIRECTORY "${CMAKE_SOURCE_DIR}/modules/${module}/include")
-    install(DIRECTORY "${CMAKE_SOURCE_DIR}/modules/${module}/include/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  endif()
+  # A module's second library keeps its headers in a subfolder (modules/localization/node/include).
+  file(GLOB include_dirs LIST_DIRECTORIES true "${CMAKE_SOURCE_DIR}/modules/${module}/include"
+       "${CMAKE_SOURCE_DIR}/modules/${module}/*/include")
+  foreach(dir IN LISTS include_dirs)
+    if(IS_DIRECTORY "${dir}")
+      install(DIRECTORY "${dir}/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    endif()
+  endforeach()
 endforeach()
 # The lcm-gen headers (msgs/CMakeLists.txt writes them to BUILD/msgs/cpp/hmcl/).
 install(DIRECTORY "${CMAKE_BINARY_DIR}/msgs/cpp/hmcl" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -105,7 +105,7 @@ TEST_F(OutputFiles, AnOutputThatIsAnInputIsRefusedAlsoThroughSymlinksAndHardLink
   const std::string in = write("in.lcmlog", "data");
   fs::create_symlink(in, dir_ / "link.lcmlog");
   fs::create_hard_link(in, dir_ / "hard.lcmlog");
-  for (const std::string out : {in, (dir_ / "link.lcmlog").string(), (dir_ / "hard.lcmlog").string(),
+  for (const std::string& out : {in, (dir_ / "link.lcmlog").string(), (dir_ / "hard.lcmlog").string(),
                                 (dir_ / "." / "in.lcmlog").string()}) {
     try {
       hmcl::refuseOutputOverInputs(out, {"", in});

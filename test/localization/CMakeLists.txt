@@ -1,6 +1,9 @@
 hmcl_add_test(test_localization_steps
   SOURCES test_filter_steps.cpp
   LIBS hmcl::localization)
+hmcl_add_test(test_localization_custom_term
+  SOURCES test_custom_term.cpp
+  LIBS hmcl::localization)
 hmcl_add_test(test_localizer_synthetic
   SOURCES test_localizer_synthetic.cpp
   LIBS hmcl::localization hmcl::map)
