@@ -221,6 +221,18 @@ void BM_HmclCastRay(benchmark::State& state) {
   state.counters["items"] = double(in.ray_origins.size());
 }
 
+// The same rays through the packet caster (8 rays per AVX2 step, lanes refilled as rays end).
+void BM_HmclCastRays(benchmark::State& state) {
+  Inputs& in = inputs();
+  const map::OccupancyGrid& grid = in.raycast->grid();
+  std::vector<map::RayHit> hits(in.ray_origins.size());
+  for (auto _ : state) {
+    grid.castRays(in.ray_origins.data(), in.ray_directions.data(), in.ray_origins.size(), kMaxRange, hits.data());
+    benchmark::DoNotOptimize(hits.data());
+  }
+  state.counters["items"] = double(in.ray_origins.size());
+}
+
 void BM_HmclRaycastModel(benchmark::State& state) {
   Inputs& in = inputs();
   const auto& ps = poses(in, state.range(0));
@@ -270,6 +282,7 @@ BENCHMARK(BM_HmclEndpoint)
     ->MinTime(0.5);
 BENCHMARK(BM_OctomapCastRay)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 BENCHMARK(BM_HmclCastRay)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
+BENCHMARK(BM_HmclCastRays)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(BM_HmclRaycastModel)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_LargeBuildingField)->Unit(benchmark::kSecond)->Iterations(1);
 

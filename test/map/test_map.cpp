@@ -3,6 +3,8 @@
 #include "hmcl/map/distance_field.hpp"
 #include "hmcl/map/occupancy_grid.hpp"
 #include "hmcl/map/occupancy_map.hpp"
+#include "hmcl/sim/map_export.hpp"
+#include "hmcl/sim/world.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -258,50 +260,92 @@ TEST(DistanceFieldTest, SimdAndPortableSumsAgree) {
 
 class CasterTest : public ::testing::TestWithParam<bool> {};
 
+// Random rays from free cells of `map`: random 3D directions, and as many nearly level ones (a
+// planar laser on a walking robot), cast with OcTree::castRay, castRay and castRays (packets).
+// Both casters must agree with the OctoMap within one voxel on >= 99.9 % of rays.
+void expectAgreementWithOctoMap(const OccupancyMap& map, const octomap::OcTree& tree, const OccupancyGrid& grid,
+                                float max_range, int num_rays) {
+  std::mt19937 rng(3);
+  const Eigen::AlignedBox3d box = map.bounds();
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<float> n(0, 1);
+  std::vector<Eigen::Vector3f> origins, directions;
+  while (int(origins.size()) < num_rays) {
+    const Eigen::Vector3f o =
+        (box.min() + (box.sizes().array() * Eigen::Array3d(u(rng), u(rng), u(rng))).matrix()).cast<float>();
+    if (grid.occupiedAt(o)) continue;
+    const float dz = origins.size() % 2 ? n(rng) : 0.03f * n(rng);
+    origins.push_back(o);
+    directions.push_back(Eigen::Vector3f(n(rng), n(rng), dz).normalized());
+  }
+  std::vector<hmcl::map::RayHit> packets(origins.size());
+  grid.castRays(origins.data(), directions.data(), origins.size(), max_range, packets.data());
+  int agree = 0, agree_packets = 0, hits = 0, same = 0;
+  for (size_t i = 0; i < origins.size(); ++i) {
+    const Eigen::Vector3f& o = origins[i];
+    const Eigen::Vector3f& d = directions[i];
+    octomap::point3d end;
+    const bool ref_hit = tree.castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()),
+                                      end, true, max_range);
+    const Eigen::Vector3i ref_cell = grid.geometry().cellOf(Eigen::Vector3f(end.x(), end.y(), end.z()));
+    // A hit in the last voxel before max range may fall on either side of it.
+    const bool ref_near_max = std::abs((Eigen::Vector3f(end.x(), end.y(), end.z()) - o).norm() - max_range) <
+                              2 * map.resolution();
+    const auto agrees = [&](const hmcl::map::RayHit& hit) {
+      if (ref_hit != hit.hit) return ref_near_max;
+      return !hit.hit || (ref_cell - hit.cell).cwiseAbs().maxCoeff() <= 1;
+    };
+    const hmcl::map::RayHit hit = grid.castRay(o, d, max_range);
+    agree += agrees(hit);
+    agree_packets += agrees(packets[i]);
+    same += hit.hit == packets[i].hit && (!hit.hit || hit.cell == packets[i].cell);
+    if (!packets[i].hit) {
+      EXPECT_EQ(packets[i].range, max_range);
+      continue;
+    }
+    ++hits;
+    EXPECT_TRUE(grid.occupied(packets[i].cell));
+    // The range is where the ray enters the hit cell: that point lies on the cell's box.
+    for (const hmcl::map::RayHit* h : std::initializer_list<const hmcl::map::RayHit*>{&hit, &packets[i]}) {
+      if (!h->hit) continue;
+      const Eigen::Vector3f offset = (o + h->range * d - grid.geometry().centre(h->cell)).cwiseAbs();
+      EXPECT_LE(offset.maxCoeff(), 0.5f * map.resolution() + 1e-4) << i;
+    }
+  }
+  const int rays = int(origins.size());
+  EXPECT_GT(hits, rays / 4);
+  EXPECT_GE(agree, int(0.999 * rays)) << "castRay agrees on " << agree << " of " << rays;
+  EXPECT_GE(agree_packets, int(0.999 * rays)) << "castRays agrees on " << agree_packets << " of " << rays;
+  EXPECT_GE(same, int(0.999 * rays)) << "castRays and castRay give the same cell on " << same << " of " << rays;
+  std::cout << "agreement with castRay within one voxel: castRay " << agree << ", castRays " << agree_packets
+            << " of " << rays << " rays (" << hits << " hits); same cell in both " << same << "\n";
+}
+
 // Per-cell skipping (default) and the 4x4x4-brick skipping used for very large grids.
 TEST_P(CasterTest, AgreesWithOctoMapCastRay) {
   SKIP_WITHOUT_GEB079();
   const OccupancyMap& map = geb079();
   const OccupancyGrid grid(map, 1, GetParam() ? 0 : int64_t(1) << 28);
-  const octomap::OcTree& tree = *map.sourceOcTree();
-  std::mt19937 rng(3);
-  const Eigen::AlignedBox3d box = map.bounds();
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<float> n(0, 1);
-  const float max_range = 5.6f;
-  int rays = 0, agree = 0, hits = 0;
-  while (rays < 20000) {
-    const Eigen::Vector3f o =
-        (box.min() + (box.sizes().array() * Eigen::Array3d(u(rng), u(rng), u(rng))).matrix()).cast<float>();
-    if (grid.occupiedAt(o)) continue;
-    const Eigen::Vector3f d = Eigen::Vector3f(n(rng), n(rng), n(rng)).normalized();
-    ++rays;
-    octomap::point3d end;
-    const bool ref_hit = tree.castRay(octomap::point3d(o.x(), o.y(), o.z()), octomap::point3d(d.x(), d.y(), d.z()), end,
-                                      true, max_range);
-    const hmcl::map::RayHit hit = grid.castRay(o, d, max_range);
-    if (ref_hit != hit.hit) {
-      // A hit in the last voxel before max range may fall on either side of it.
-      agree += std::abs((Eigen::Vector3f(end.x(), end.y(), end.z()) - o).norm() - max_range) < 2 * map.resolution();
-      continue;
-    }
-    if (!hit.hit) {
-      ++agree;
-      continue;
-    }
-    ++hits;
-    const Eigen::Vector3i ref_cell = grid.geometry().cellOf(Eigen::Vector3f(end.x(), end.y(), end.z()));
-    agree += (ref_cell - hit.cell).cwiseAbs().maxCoeff() <= 1;
-    EXPECT_TRUE(grid.occupied(hit.cell));
-    // The range is where the ray enters the hit cell: that point lies on the cell's box.
-    const Eigen::Vector3f entry = o + hit.range * d;
-    const Eigen::Vector3f offset = (entry - grid.geometry().centre(hit.cell)).cwiseAbs();
-    EXPECT_LE(offset.maxCoeff(), 0.5f * map.resolution() + 1e-4) << entry.transpose();
+  expectAgreementWithOctoMap(map, *map.sourceOcTree(), grid, 5.6f, 20000);
+  expectAgreementWithOctoMap(map, *map.sourceOcTree(), grid, 30.f, 4000);  // the real laser's range
+}
+
+// The simulator worlds' maps, as hmcl-sim exports them (5 cm).
+TEST_P(CasterTest, AgreesWithOctoMapCastRayOnSimWorlds) {
+  for (const std::string world_name : {"office", "two_level", "large_floor"}) {
+    SCOPED_TRACE(world_name);
+    const std::string file = std::string(HMCL_SOURCE_DIR) + "/config/worlds/" + world_name + ".yaml";
+    const auto world = hmcl::sim::loadWorld(hmcl::Config::load(file));
+    const auto tree = hmcl::sim::buildOctoMap(*world, 0.05);
+    const std::string bt = (std::filesystem::temp_directory_path() /
+                            ("hmcl_test_map_" + std::to_string(::getpid()) + "_" + world_name + ".bt"))
+                               .string();
+    tree->writeBinary(bt);
+    const OccupancyMap map = OccupancyMap::load(bt);
+    std::filesystem::remove(bt);
+    const OccupancyGrid grid(map, 1, GetParam() ? 0 : int64_t(1) << 28);
+    expectAgreementWithOctoMap(map, *map.sourceOcTree(), grid, 5.6f, 10000);
   }
-  EXPECT_GT(hits, rays / 4);
-  EXPECT_GE(agree, int(0.99 * rays)) << "agree " << agree << " of " << rays;
-  std::cout << "caster agrees with castRay within one voxel on " << agree << " of " << rays << " rays (" << hits
-            << " hits)\n";
 }
 
 TEST_P(CasterTest, AxisAlignedAndDegenerateRays) {
@@ -321,6 +365,27 @@ TEST_P(CasterTest, AxisAlignedAndDegenerateRays) {
   EXPECT_NEAR(outside.range, 4.05f, 1e-4);
   // Starting inside an occupied cell.
   EXPECT_FLOAT_EQ(grid.castRay({1.04f, 0.05f, 0.05f}, {0, 1, 0}, 5.f).range, 0.f);
+
+  // The same rays (and a few more, 11 in all: one packet and a part) in packets.
+  const std::vector<Eigen::Vector3f> origins = {
+      {0.05f, 0.05f, 0.05f}, {0.05f, 0.05f, 0.05f},       {0.05f, 0.05f, 0.05f}, {0.05f, 0.05f, 0.05f},
+      {std::nanf(""), 0.05f, 0.05f}, {-3.05f, 0.05f, 0.05f}, {1.04f, 0.05f, 0.05f}, {0.05f, 0.05f, 0.05f},
+      {0.05f, 0.05f, 0.05f}, {0.55f, 0.05f, 1.05f},       {-0.0f, 0.05f, 0.05f}};
+  const std::vector<Eigen::Vector3f> directions = {
+      {1, 0, 0}, {0, 0, 1}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 1, 0},
+      Eigen::Vector3f(1, 0, 2).normalized(), {-0.f, -0.f, 1}, Eigen::Vector3f(-1, 0, 2).normalized(), {1, -0.f, 0}};
+  std::vector<hmcl::map::RayHit> packets(origins.size());
+  grid.castRays(origins.data(), directions.data(), origins.size(), 5.f, packets.data());
+  for (size_t i = 0; i < origins.size(); ++i) {
+    const auto one = grid.castRay(origins[i], directions[i], 5.f);
+    EXPECT_EQ(packets[i].hit, one.hit) << i;
+    EXPECT_NEAR(packets[i].range, one.range, 1e-5) << i;
+    if (one.hit) {
+      EXPECT_EQ(packets[i].cell, one.cell) << i;
+    }
+  }
+  EXPECT_NEAR(packets[0].range, 0.95f, 1e-5);
+  EXPECT_FALSE(packets[4].hit);
 }
 
 INSTANTIATE_TEST_SUITE_P(SkipLevels, CasterTest, ::testing::Values(false, true),

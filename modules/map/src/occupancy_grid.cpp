@@ -1,5 +1,7 @@
 #include "hmcl/map/occupancy_grid.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <limits>
 
@@ -7,6 +9,7 @@ namespace hmcl::map {
 namespace {
 constexpr int kBrickShift = 2;  // bricks of 4x4x4 cells
 constexpr int kBrick = 1 << kBrickShift;
+constexpr size_t kGatherPadding = 3;  // 32-bit gathers of byte cells read 3 bytes past the last one
 
 // Two-pass chamfer transform over the 26-neighbourhood of a grid of n cells: exact chessboard
 // distances to the cells that are 0 (others start at 255), capped at 255.
@@ -88,6 +91,226 @@ inline bool startRay(const GridGeometry& geometry, const Eigen::Vector3f& origin
   }
   return true;
 }
+// The per-cell caster's state for 8 rays, one per lane (structure of arrays). Cells are kept as
+// floats (exact below 2^24), directions' inverses are +inf along axes the ray does not move on.
+enum LaneField {
+  kGx, kGy, kGz,  // origin, grid units
+  kDx, kDy, kDz,  // unit direction
+  kIx, kIy, kIz,  // 1 / direction
+  kT, kTMax,      // current and last ray parameter, grid units
+  kCx, kCy, kCz,  // current cell
+  kLaneFields
+};
+struct alignas(32) RayLanes {
+  float f[kLaneFields][8];
+  int steps[8];    // iterations so far (a guard against rounding loops)
+  int64_t ray[8];  // index of the lane's ray, -1 when idle
+};
+// Start states of 8 consecutive rays; valid[j] == 0: ray j misses the grid (or is not finite).
+struct alignas(32) RayStarts {
+  float f[kLaneFields][8];
+  int valid[8];
+};
+
+struct PacketGrid {
+  const uint8_t* cells;  // bricked per-cell distances (low nibble 3D, high nibble z layer)
+  int bricks_x, bricks_xy;
+  float nx, ny, nz;
+  float inv_resolution, min_key[3];
+  int max_steps;
+  float resolution, max_range;
+};
+
+// startRay for 8 rays (from[0..8), padded with rays along +x from (0, 0, 0) past `count`).
+__attribute__((target("avx2,fma"))) void startRays(const PacketGrid& grid, const Eigen::Vector3f* origins,
+                                                   const Eigen::Vector3f* directions, size_t count, RayStarts& s) {
+  alignas(32) float o[3][8], d[3][8];
+  for (int j = 0; j < 8; ++j)
+    for (int a = 0; a < 3; ++a) {
+      o[a][j] = size_t(j) < count ? origins[j][a] : 0.f;
+      d[a][j] = size_t(j) < count ? directions[j][a] : float(a == 0);
+    }
+  const __m256 zero = _mm256_setzero_ps(), inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  const __m256 inv_res = _mm256_set1_ps(grid.inv_resolution);
+  const float n[3] = {grid.nx, grid.ny, grid.nz};
+  __m256 valid = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  __m256 t = zero, t_exit = _mm256_set1_ps(grid.max_range * grid.inv_resolution);
+  __m256 g[3], dir[3];
+  for (int a = 0; a < 3; ++a) {
+    const __m256 oa = _mm256_load_ps(o[a]);
+    dir[a] = _mm256_load_ps(d[a]);
+    // x - x is 0 for finite x, NaN for NaN and inf.
+    valid = _mm256_and_ps(valid, _mm256_cmp_ps(_mm256_sub_ps(oa, oa), zero, _CMP_EQ_OQ));
+    valid = _mm256_and_ps(valid, _mm256_cmp_ps(_mm256_sub_ps(dir[a], dir[a]), zero, _CMP_EQ_OQ));
+    g[a] = _mm256_fmsub_ps(oa, inv_res, _mm256_set1_ps(grid.min_key[a]));
+    const __m256 still = _mm256_cmp_ps(dir[a], zero, _CMP_EQ_OQ);
+    const __m256 inv = _mm256_blendv_ps(_mm256_div_ps(_mm256_set1_ps(1.f), dir[a]), inf, still);
+    _mm256_store_ps(s.f[kGx + a], g[a]);
+    _mm256_store_ps(s.f[kDx + a], dir[a]);
+    _mm256_store_ps(s.f[kIx + a], inv);
+    // Clip to the grid box (slab method); a ray not moving along this axis must lie within its slab.
+    const __m256 na = _mm256_set1_ps(n[a]);
+    const __m256 in_slab = _mm256_and_ps(_mm256_cmp_ps(g[a], zero, _CMP_GE_OQ), _mm256_cmp_ps(g[a], na, _CMP_LT_OQ));
+    valid = _mm256_and_ps(valid, _mm256_or_ps(_mm256_cmp_ps(dir[a], zero, _CMP_NEQ_UQ), in_slab));
+    const __m256 t0 = _mm256_mul_ps(_mm256_sub_ps(zero, g[a]), inv), t1 = _mm256_mul_ps(_mm256_sub_ps(na, g[a]), inv);
+    t = _mm256_blendv_ps(_mm256_max_ps(t, _mm256_min_ps(t0, t1)), t, still);
+    t_exit = _mm256_blendv_ps(_mm256_min_ps(t_exit, _mm256_max_ps(t0, t1)), t_exit, still);
+  }
+  valid = _mm256_and_ps(valid, _mm256_cmp_ps(t, t_exit, _CMP_LE_OQ));
+  _mm256_store_ps(s.f[kT], t);
+  _mm256_store_ps(s.f[kTMax], _mm256_set1_ps(grid.max_range * grid.inv_resolution));
+  for (int a = 0; a < 3; ++a) {
+    const __m256 cell = _mm256_floor_ps(_mm256_fmadd_ps(t, dir[a], g[a]));
+    _mm256_store_ps(s.f[kCx + a],
+                    _mm256_min_ps(_mm256_max_ps(cell, zero), _mm256_set1_ps(n[a] - 1)));  // NaN (invalid) -> 0
+  }
+  _mm256_store_si256(reinterpret_cast<__m256i*>(s.valid), _mm256_castps_si256(valid));
+}
+
+inline void idleLane(RayLanes& l, int lane) {
+  for (int f = 0; f < kLaneFields; ++f) l.f[f][lane] = 0;
+  l.f[kGx][lane] = l.f[kGy][lane] = l.f[kGz][lane] = 0.5f;
+  l.f[kDx][lane] = l.f[kIx][lane] = 1;
+  l.f[kIy][lane] = l.f[kIz][lane] = std::numeric_limits<float>::infinity();
+  l.steps[lane] = 0;
+  l.ray[lane] = -1;
+}
+
+// Where the ray leaves the box [c - r, c + r] along one axis, and the cell it enters there.
+struct AxisExit {
+  __m256 t, cell;
+};
+__attribute__((target("avx2,fma"))) inline AxisExit axisExit(__m256 c, __m256 r, __m256 g, __m256 inv, __m256 up) {
+  const __m256 one = _mm256_set1_ps(1.f);
+  // Moving up: the face at c + r + 1, entering cell c + r + 1; down: face c - r, cell c - r - 1.
+  const __m256 face = _mm256_blendv_ps(_mm256_sub_ps(c, r), _mm256_add_ps(_mm256_add_ps(c, r), one), up);
+  return {_mm256_mul_ps(_mm256_sub_ps(face, g), inv), _mm256_blendv_ps(_mm256_sub_ps(face, one), face, up)};
+}
+
+// The cell of the ray at t along one axis, kept inside [c - radius, c + radius]: off the exit axis
+// the ray stays inside the region it leaves (guards against rounding).
+__attribute__((target("avx2,fma"))) inline __m256 cellInside(__m256 t, __m256 g, __m256 d, __m256 c, __m256 radius) {
+  const __m256 cell = _mm256_floor_ps(_mm256_fmadd_ps(t, d, g));
+  return _mm256_min_ps(_mm256_max_ps(cell, _mm256_sub_ps(c, radius)), _mm256_add_ps(c, radius));
+}
+
+// The per-cell caster (castRayCells) for 8 rays at a time with AVX2. Every step leaves the empty
+// cube of radius k - 1 around the current cell, or the empty square of radius k_layer - 1 in its
+// z layer, whichever the ray stays in longer (k = 1: the cell itself, i.e. one DDA step).
+__attribute__((target("avx2,fma"))) void castRaysAvx2(const PacketGrid& grid, const Eigen::Vector3f* origins,
+                                                      const Eigen::Vector3f* directions, size_t count,
+                                                      RayHit* hits) {
+  RayLanes l;
+  RayStarts starts;
+  size_t next = 0, starts_begin = 0;
+  // Starts the next ray that reaches the grid in `lane` (others are answered as misses at once).
+  const auto refill = [&](int lane) {
+    for (; next < count; ++next) {
+      if (next % 8 == 0) {
+        starts_begin = next;
+        startRays(grid, origins + next, directions + next, count - next, starts);
+      }
+      const size_t j = next - starts_begin;
+      if (!starts.valid[j]) {
+        hits[next] = RayHit{grid.max_range, false, Eigen::Vector3i::Zero()};
+        continue;
+      }
+      for (int f = 0; f < kLaneFields; ++f) l.f[f][lane] = starts.f[f][j];
+      l.steps[lane] = 0;
+      l.ray[lane] = int64_t(next++);
+      return true;
+    }
+    idleLane(l, lane);
+    return false;
+  };
+  int active = 0;
+  for (int lane = 0; lane < 8; ++lane) active |= int(refill(lane)) << lane;
+
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 n_x = _mm256_set1_ps(grid.nx), n_y = _mm256_set1_ps(grid.ny), n_z = _mm256_set1_ps(grid.nz);
+  const __m256i three = _mm256_set1_epi32(3), fifteen = _mm256_set1_epi32(15), byte = _mm256_set1_epi32(0xff);
+  const __m256i bricks_x = _mm256_set1_epi32(grid.bricks_x), bricks_xy = _mm256_set1_epi32(grid.bricks_xy);
+  const __m256i max_steps = _mm256_set1_epi32(grid.max_steps), one_i = _mm256_set1_epi32(1);
+  while (active) {
+    const __m256 cx = _mm256_load_ps(l.f[kCx]), cy = _mm256_load_ps(l.f[kCy]), cz = _mm256_load_ps(l.f[kCz]);
+    const __m256i x = _mm256_cvttps_epi32(cx), y = _mm256_cvttps_epi32(cy), z = _mm256_cvttps_epi32(cz);
+    const __m256i brick = _mm256_add_epi32(
+        _mm256_srli_epi32(x, 2), _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(y, 2), bricks_x),
+                                                  _mm256_mullo_epi32(_mm256_srli_epi32(z, 2), bricks_xy)));
+    const __m256i local =
+        _mm256_or_si256(_mm256_and_si256(x, three), _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(y, three), 2),
+                                                                    _mm256_slli_epi32(_mm256_and_si256(z, three), 4)));
+    const __m256i index = _mm256_or_si256(_mm256_slli_epi32(brick, 6), local);
+    const __m256i packed =
+        _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(grid.cells), index, 1), byte);
+    const __m256i k = _mm256_and_si256(packed, fifteen);
+    const __m256 hit = _mm256_castsi256_ps(_mm256_cmpeq_epi32(k, _mm256_setzero_si256()));
+    const __m256 r = _mm256_cvtepi32_ps(_mm256_sub_epi32(k, one_i));
+    const __m256 r_layer = _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_srli_epi32(packed, 4), one_i));
+
+    const __m256 gx = _mm256_load_ps(l.f[kGx]), gy = _mm256_load_ps(l.f[kGy]), gz = _mm256_load_ps(l.f[kGz]);
+    const __m256 ix = _mm256_load_ps(l.f[kIx]), iy = _mm256_load_ps(l.f[kIy]), iz = _mm256_load_ps(l.f[kIz]);
+    const __m256 dx = _mm256_load_ps(l.f[kDx]), dy = _mm256_load_ps(l.f[kDy]), dz = _mm256_load_ps(l.f[kDz]);
+    const __m256 up_x = _mm256_cmp_ps(dx, zero, _CMP_GE_OQ), up_y = _mm256_cmp_ps(dy, zero, _CMP_GE_OQ),
+                 up_z = _mm256_cmp_ps(dz, zero, _CMP_GE_OQ);
+    // The cube of radius r and the layer square of radius r_layer (z radius 0).
+    const AxisExit cube_x = axisExit(cx, r, gx, ix, up_x), cube_y = axisExit(cy, r, gy, iy, up_y),
+                   cube_z = axisExit(cz, r, gz, iz, up_z);
+    const AxisExit square_x = axisExit(cx, r_layer, gx, ix, up_x), square_y = axisExit(cy, r_layer, gy, iy, up_y),
+                   square_z = axisExit(cz, zero, gz, iz, up_z);
+    const __m256 t_cube = _mm256_min_ps(cube_x.t, _mm256_min_ps(cube_y.t, cube_z.t));
+    const __m256 t_square = _mm256_min_ps(square_x.t, _mm256_min_ps(square_y.t, square_z.t));
+    const __m256 use_square = _mm256_cmp_ps(t_square, t_cube, _CMP_GT_OQ);
+    const __m256 leave_x = _mm256_blendv_ps(cube_x.t, square_x.t, use_square);
+    const __m256 leave_y = _mm256_blendv_ps(cube_y.t, square_y.t, use_square);
+    const __m256 leave_z = _mm256_blendv_ps(cube_z.t, square_z.t, use_square);
+    const __m256 t_leave = _mm256_max_ps(t_cube, t_square);
+    const __m256 exit_x = _mm256_and_ps(_mm256_cmp_ps(leave_x, leave_y, _CMP_LE_OQ),
+                                        _mm256_cmp_ps(leave_x, leave_z, _CMP_LE_OQ));
+    const __m256 exit_y = _mm256_andnot_ps(exit_x, _mm256_cmp_ps(leave_y, leave_z, _CMP_LE_OQ));
+    const __m256 exit_z = _mm256_andnot_ps(_mm256_or_ps(exit_x, exit_y), _mm256_castsi256_ps(_mm256_set1_epi32(-1)));
+    const __m256 radius_xy = _mm256_blendv_ps(r, r_layer, use_square);
+    const __m256 radius_z = _mm256_andnot_ps(use_square, r);
+    const __m256 t_old = _mm256_load_ps(l.f[kT]);
+    const __m256 t = _mm256_max_ps(t_old, t_leave);
+    const __m256 next_x = _mm256_blendv_ps(cellInside(t, gx, dx, cx, radius_xy),
+                                           _mm256_blendv_ps(cube_x.cell, square_x.cell, use_square), exit_x);
+    const __m256 next_y = _mm256_blendv_ps(cellInside(t, gy, dy, cy, radius_xy),
+                                           _mm256_blendv_ps(cube_y.cell, square_y.cell, use_square), exit_y);
+    const __m256 next_z = _mm256_blendv_ps(cellInside(t, gz, dz, cz, radius_z),
+                                           _mm256_blendv_ps(cube_z.cell, square_z.cell, use_square), exit_z);
+    const __m256 outside = _mm256_or_ps(
+        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(next_x, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_x, n_x, _CMP_GE_OQ)),
+                     _mm256_or_ps(_mm256_cmp_ps(next_y, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_y, n_y, _CMP_GE_OQ))),
+        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(next_z, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_z, n_z, _CMP_GE_OQ)),
+                     _mm256_cmp_ps(t, _mm256_load_ps(l.f[kTMax]), _CMP_GT_OQ)));
+    const __m256i steps = _mm256_add_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(l.steps)), one_i);
+    const __m256 stuck = _mm256_castsi256_ps(_mm256_cmpgt_epi32(steps, max_steps));
+    const __m256 miss = _mm256_andnot_ps(hit, _mm256_or_ps(outside, stuck));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(l.steps), steps);
+    // A hit lane keeps its cell and parameter: they are the answer.
+    _mm256_store_ps(l.f[kT], _mm256_blendv_ps(t, t_old, hit));
+    _mm256_store_ps(l.f[kCx], _mm256_blendv_ps(next_x, cx, hit));
+    _mm256_store_ps(l.f[kCy], _mm256_blendv_ps(next_y, cy, hit));
+    _mm256_store_ps(l.f[kCz], _mm256_blendv_ps(next_z, cz, hit));
+    const int hit_bits = _mm256_movemask_ps(hit) & active, done = (hit_bits | _mm256_movemask_ps(miss)) & active;
+    for (int lanes = done; lanes;) {
+      const int lane = __builtin_ctz(unsigned(lanes));
+      lanes &= lanes - 1;
+      RayHit& out = hits[size_t(l.ray[lane])];
+      if ((hit_bits >> lane) & 1) {
+        out = RayHit{std::min(l.f[kT][lane] * grid.resolution, grid.max_range), true,
+                     Eigen::Vector3i(int(l.f[kCx][lane]), int(l.f[kCy][lane]), int(l.f[kCz][lane]))};
+      } else {
+        out = RayHit{grid.max_range, false, Eigen::Vector3i::Zero()};
+      }
+      if (!refill(lane)) active &= ~(1 << lane);
+    }
+  }
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+
 }  // namespace
 
 GridGeometry GridGeometry::around(const OccupancyMap& map, int margin_cells) {
@@ -135,6 +358,7 @@ OccupancyGrid::OccupancyGrid(const OccupancyMap& map, int margin_cells, int64_t 
           packed[brickedIndex(x, y, z)] =
               uint8_t(std::min<int>(cell_distance_[i], 15) | (std::min<int>(layer[i], 15) << 4));
         }
+    packed.resize(packed.size() + kGatherPadding, 0x11);
     cell_distance_.swap(packed);
   }
 }
@@ -266,6 +490,30 @@ RayHit OccupancyGrid::castRayCells(const Eigen::Vector3f& origin, const Eigen::V
     if (c[axis] < 0 || c[axis] >= n[axis]) return miss;
     t_next[axis] += t_delta[axis];
   }
+}
+
+void OccupancyGrid::castRaysOneByOne(const Eigen::Vector3f* origins, const Eigen::Vector3f* directions, size_t count,
+                                     float max_range, RayHit* hits) const {
+  for (size_t i = 0; i < count; ++i) hits[i] = castRay(origins[i], directions[i], max_range);
+}
+
+void OccupancyGrid::castRays(const Eigen::Vector3f* origins, const Eigen::Vector3f* directions, size_t count,
+                             float max_range, RayHit* hits) const {
+  // 32-bit gather indices: per-cell distances of grids below 2^28 cells fit.
+  if (!kHaveAvx2 || cell_distance_.empty() || count < 8) {
+    castRaysOneByOne(origins, directions, count, max_range, hits);
+    return;
+  }
+  const Eigen::Vector3i& n = geometry_.size;
+  PacketGrid grid;
+  grid.cells = cell_distance_.data();
+  grid.bricks_x = brick_size_.x(), grid.bricks_xy = brick_size_.x() * brick_size_.y();
+  grid.nx = float(n.x()), grid.ny = float(n.y()), grid.nz = float(n.z());
+  grid.max_steps = 4 * (n.x() + n.y() + n.z()) + 16;
+  grid.inv_resolution = float(1.0 / geometry_.resolution);
+  for (int a = 0; a < 3; ++a) grid.min_key[a] = float(geometry_.min_key[a]);
+  grid.resolution = float(geometry_.resolution), grid.max_range = max_range;
+  castRaysAvx2(grid, origins, directions, count, hits);
 }
 
 }  // namespace hmcl::map

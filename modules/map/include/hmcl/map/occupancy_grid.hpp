@@ -68,6 +68,17 @@ class OccupancyGrid {
   // `direction` must be a unit vector. A ray starting inside an occupied cell hits at range 0.
   RayHit castRay(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const;
 
+  // hits[i] = castRay(origins[i], directions[i], max_range) for i < count, the same traversal
+  // (ranges may differ from castRay's in the last float bits). With AVX2 and per-cell distances,
+  // 8 rays step together, each lane taking the next ray as soon as its own one ends, so the
+  // cells' memory latency and the rays' unequal lengths overlap; else one castRay per ray.
+  // Thread-safe.
+  void castRays(const Eigen::Vector3f* origins, const Eigen::Vector3f* directions, size_t count, float max_range,
+                RayHit* hits) const;
+  // The same with castRay for every ray (the reference the packets are tested against).
+  void castRaysOneByOne(const Eigen::Vector3f* origins, const Eigen::Vector3f* directions, size_t count,
+                        float max_range, RayHit* hits) const;
+
   size_t memoryBytes() const {
     return bits_.size() * sizeof(uint64_t) + brick_distance_.size() + cell_distance_.size();
   }
