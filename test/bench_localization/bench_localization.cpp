@@ -2,8 +2,17 @@
 // the endpoint and ray-casting models on 1 and 2 threads, on ../shared/data/maps/geb079.bt (a
 // real 3D map) or, when absent, a generated room. The scan is a 683-beam URG-04LX-like scan ray
 // cast in that map with liboctomap at a free pose; the filter uses `beams` of its valid beams.
+// Each ray-casting case runs with hmcl's model (packet caster) and, as the anchor, the same model
+// casting one ray at a time with OccupancyGrid::castRay (the exact caster of commit ebe19e2).
+// BM_RealLog replays the real laser recording ../shared/data/real/fr079_first500.lcmlog.
+#include "hmcl/core/lcm_log.hpp"
 #include "hmcl/localization/localizer.hpp"
+#include "hmcl/localization/pose_conversions.hpp"
 #include "hmcl/map/occupancy_map.hpp"
+
+#include <hmcl/odometry_t.hpp>
+#include <hmcl/planar_lidar_t.hpp>
+#include <hmcl/pose_t.hpp>
 
 #include <octomap/OcTree.h>
 
@@ -13,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <memory>
 
 namespace {
@@ -20,10 +30,38 @@ namespace {
 using namespace hmcl::localization;
 using mrpt::poses::CPose3D;
 
+// The ray-casting model as it ran before packets: per particle, per beam, one castRay.
+class OneByOneRaycastModel : public hmcl::observation::RangeModel {
+ public:
+  explicit OneByOneRaycastModel(const hmcl::observation::RaycastModel& model) : model_(model) {}
+  void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles,
+                      const hmcl::observation::Beams& beams, double* out) const override {
+    const float max_range = static_cast<float>(model_.params().max_range);
+    const float offset = static_cast<float>(model_.params().surface_offset >= 0 ? model_.params().surface_offset
+                                                                                : model_.grid().geometry().resolution / 2);
+    for (size_t i = 0; i < num_particles; ++i) {
+      const Eigen::Matrix3f rotation = sensor_in_map[i].linear();
+      const Eigen::Vector3f origin = sensor_in_map[i].translation();
+      double sum = 0;
+      for (size_t k = 0; k < beams.size(); ++k) {
+        const hmcl::map::RayHit hit = model_.grid().castRay(origin, rotation * beams.directions[k], max_range);
+        const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
+        sum += model_.logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+      }
+      out[i] = sum;
+    }
+  }
+  double relativeCostPerBeam() const override { return 100.0; }  // as at ebe19e2
+
+ private:
+  const hmcl::observation::RaycastModel& model_;
+};
+
 struct Setup {
   std::unique_ptr<hmcl::map::OccupancyMap> map;
   std::unique_ptr<hmcl::observation::EndpointModel> endpoint;
   std::unique_ptr<hmcl::observation::RaycastModel> raycast;
+  std::unique_ptr<OneByOneRaycastModel> raycast_one_by_one;
   std::unique_ptr<hmcl::observation::HeightModel> height;
   std::unique_ptr<hmcl::observation::AttitudeModel> attitude;
   std::vector<float> ranges;
@@ -54,6 +92,7 @@ const Setup& setup() {
     const hmcl::Config empty = hmcl::Config::fromString("{}");
     s.endpoint = std::make_unique<hmcl::observation::EndpointModel>(*s.map, hmcl::observation::EndpointParams::fromConfig(empty));
     s.raycast = std::make_unique<hmcl::observation::RaycastModel>(*s.map, hmcl::observation::RaycastParams::fromConfig(empty));
+    s.raycast_one_by_one = std::make_unique<OneByOneRaycastModel>(*s.raycast);
     s.height = std::make_unique<hmcl::observation::HeightModel>(*s.map, hmcl::observation::HeightParams::fromConfig(empty));
     s.attitude = std::make_unique<hmcl::observation::AttitudeModel>(hmcl::observation::AttitudeParams::fromConfig(empty));
     // A standable cell with the most free space around it: the scan pose.
@@ -83,7 +122,18 @@ const Setup& setup() {
   return s;
 }
 
-void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
+enum class Model { Endpoint, Raycasting, RaycastingOneByOne };
+
+const hmcl::observation::RangeModel* rangeModel(const Setup& s, Model model) {
+  switch (model) {
+    case Model::Endpoint: return s.endpoint.get();
+    case Model::Raycasting: return s.raycast.get();
+    case Model::RaycastingOneByOne: return s.raycast_one_by_one.get();
+  }
+  return nullptr;
+}
+
+void BM_FilterUpdate(benchmark::State& state, Model model_kind) {
   const Setup& s = setup();
   const size_t particles = static_cast<size_t>(state.range(0));
   LocalizerParams p;
@@ -91,8 +141,7 @@ void BM_FilterUpdate(benchmark::State& state, bool raycasting) {
   p.threads = static_cast<int>(state.range(1));
   p.update_min_distance = 0.0;
   p.recovery = false;
-  const hmcl::observation::RangeModel* model = raycasting ? static_cast<const hmcl::observation::RangeModel*>(s.raycast.get())
-                                                          : s.endpoint.get();
+  const hmcl::observation::RangeModel* model = rangeModel(s, model_kind);
   Localizer localizer(p, MotionModel(), model, s.height.get(), s.attitude.get());
   Matrix6d cov = Matrix6d::Zero();
   cov.diagonal() << 0.01, 0.01, 1e-4, 1e-4, 1e-4, 0.01;
@@ -136,15 +185,142 @@ void particleCounts(benchmark::internal::Benchmark* b) {
   b->Unit(benchmark::kMillisecond)->MinTime(0.3)->UseRealTime();
 }
 
-BENCHMARK_CAPTURE(BM_FilterUpdate, endpoint, false)->Apply(particleCounts);
-BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting, true)->Apply(particleCounts);
+BENCHMARK_CAPTURE(BM_FilterUpdate, endpoint, Model::Endpoint)->Apply(particleCounts);
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting, Model::Raycasting)->Apply(particleCounts);
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_one_by_one, Model::RaycastingOneByOne)
+    ->Args({500, 1, 100})
+    ->Args({500, 2, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3)
+    ->UseRealTime();
 // The old ROS humanoid_localization's comparison point: ray casting, 500 particles, full 683-beam scans.
-BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_full_scan, true)
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_full_scan, Model::Raycasting)
     ->Args({500, 1, 683})
     ->Args({500, 2, 683})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.3)
     ->UseRealTime();
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_full_scan_one_by_one, Model::RaycastingOneByOne)
+    ->Args({500, 1, 683})
+    ->Args({500, 2, 683})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3)
+    ->UseRealTime();
+
+// The real laser recording: 500 SICK scans in geb079 (laser 0.40 m above the floor, 30 m range,
+// no IMU, no joints), ODOMETRY with drift, GROUND_TRUTH from SLAM. One iteration is the whole log,
+// every scan a full update (no distance gating), recovery off; ms_per_update is the mean update
+// time, xy_median_m / xy_p95_m the estimate's error against GROUND_TRUTH (good to ~0.1 m).
+struct RealLog {
+  std::vector<hmcl::planar_lidar_t> scans;
+  std::vector<CPose3D> odometry, truth;  // at each scan
+  std::unique_ptr<hmcl::observation::RaycastModel> raycast;
+  std::unique_ptr<OneByOneRaycastModel> raycast_one_by_one;
+  std::unique_ptr<hmcl::observation::EndpointModel> endpoint;
+  bool available = false;
+};
+
+const RealLog& realLog() {
+  static RealLog r = [] {
+    RealLog r;
+    const std::string path = std::string(HMCL_SHARED_DATA_DIR) + "/real/fr079_first500.lcmlog";
+    if (!std::filesystem::exists(path) || setup().map_name != "geb079.bt") return r;
+    constexpr double kLaserHeight = 0.40;  // above the floor (README of the data)
+    hmcl::LogReader reader(path);
+    CPose3D odometry, truth;
+    bool have_odometry = false, have_truth = false;
+    while (const lcm::LogEvent* e = reader.next()) {
+      const int size = static_cast<int>(e->datalen);
+      if (e->channel == "ODOMETRY") {
+        hmcl::odometry_t m;
+        if (m.decode(e->data, 0, size) < 0) continue;
+        odometry = toPose(m.pos, m.orientation), have_odometry = true;
+      } else if (e->channel == "GROUND_TRUTH") {
+        hmcl::pose_t m;
+        if (m.decode(e->data, 0, size) < 0) continue;
+        truth = toPose(m.pos, m.orientation), have_truth = true;
+      } else if (e->channel == "SCAN" && have_odometry && have_truth) {
+        hmcl::planar_lidar_t m;
+        if (m.decode(e->data, 0, size) < 0) continue;
+        r.scans.push_back(m);
+        r.odometry.push_back(odometry);
+        r.truth.push_back(CPose3D(truth.x(), truth.y(), kLaserHeight, truth.yaw(), truth.pitch(), truth.roll()));
+      }
+    }
+    const hmcl::Config raycast = hmcl::Config::fromString("{max_range: 30.0}");
+    r.raycast = std::make_unique<hmcl::observation::RaycastModel>(*setup().map,
+                                                                  hmcl::observation::RaycastParams::fromConfig(raycast));
+    r.raycast_one_by_one = std::make_unique<OneByOneRaycastModel>(*r.raycast);
+    r.endpoint = std::make_unique<hmcl::observation::EndpointModel>(
+        *setup().map, hmcl::observation::EndpointParams::fromConfig(hmcl::Config::fromString("{}")));
+    r.available = !r.scans.empty();
+    std::fprintf(stderr, "real log %s: %zu scans\n", path.c_str(), r.scans.size());
+    return r;
+  }();
+  return r;
+}
+
+void BM_RealLog(benchmark::State& state, Model model_kind) {
+  const RealLog& r = realLog();
+  if (!r.available) {
+    state.SkipWithError("../shared/data/real/fr079_first500.lcmlog (or geb079.bt) not found");
+    return;
+  }
+  const hmcl::observation::RangeModel* model = r.endpoint.get();
+  if (model_kind == Model::Raycasting) model = r.raycast.get();
+  if (model_kind == Model::RaycastingOneByOne) model = r.raycast_one_by_one.get();
+  LocalizerParams p;
+  p.num_particles = static_cast<size_t>(state.range(0));
+  p.threads = static_cast<int>(state.range(1));
+  p.update_min_distance = 0.0;
+  p.update_min_rotation = 0.0;
+  p.recovery = false;
+  p.use_height = p.use_attitude = false;
+  hmcl::observation::BeamFilter filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString("{}"));
+  filter.max_range = 30.0f;
+  filter.max_beams = static_cast<int>(state.range(2));
+  std::vector<hmcl::observation::Beams> beams;
+  for (const auto& scan : r.scans) {
+    beams.push_back(hmcl::observation::beamsFromPlanarScan(scan.ranges, scan.rad0, scan.radstep, filter));
+  }
+  std::vector<double> errors;
+  double update_ms = 0;
+  int64_t updates = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Localizer localizer(p, MotionModel(), model, nullptr, nullptr);
+    Matrix6d cov = Matrix6d::Zero();
+    cov.diagonal() << 0.01, 0.01, 1e-6, 1e-6, 1e-6, 0.003;
+    localizer.initializeGaussian(r.truth.front(), cov);
+    errors.clear();
+    state.ResumeTiming();
+    for (size_t k = 0; k < r.scans.size(); ++k) {
+      Measurement m;
+      m.utime = r.scans[k].utime;
+      m.odometry = r.odometry[k];
+      m.beams = &beams[k];
+      const auto t0 = std::chrono::steady_clock::now();
+      localizer.update(m);
+      const PoseEstimate estimate = localizer.estimate();
+      update_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      ++updates;
+      errors.push_back(std::hypot(estimate.mean.x() - r.truth[k].x(), estimate.mean.y() - r.truth[k].y()));
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  state.counters["ms_per_update"] = update_ms / static_cast<double>(std::max<int64_t>(1, updates));
+  state.counters["xy_median_m"] = errors[errors.size() / 2];
+  state.counters["xy_p95_m"] = errors[errors.size() * 95 / 100];
+  state.counters["beams"] = static_cast<double>(filter.max_beams);
+}
+
+void realLogCases(benchmark::internal::Benchmark* b) {
+  for (int threads : {1, 2}) b->Args({500, threads, 100});
+  b->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+}
+BENCHMARK_CAPTURE(BM_RealLog, raycasting, Model::Raycasting)->Apply(realLogCases);
+BENCHMARK_CAPTURE(BM_RealLog, raycasting_one_by_one, Model::RaycastingOneByOne)->Apply(realLogCases);
+BENCHMARK_CAPTURE(BM_RealLog, endpoint, Model::Endpoint)->Apply(realLogCases);
 
 }  // namespace
 

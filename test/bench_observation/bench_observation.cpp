@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <set>
 
 namespace {
 
@@ -286,21 +287,30 @@ BENCHMARK(BM_HmclCastRays)->Unit(benchmark::kMicrosecond)->MinTime(0.5);
 BENCHMARK(BM_HmclRaycastModel)->ArgName("global")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 BENCHMARK(BM_LargeBuildingField)->Unit(benchmark::kSecond)->Iterations(1);
 
-// Collects ns per item for the summary.
+// Collects ns per item for the summary: per benchmark the median over repetitions when there are
+// several (--benchmark_repetitions; with --benchmark_report_aggregates_only only the aggregates
+// arrive), else the single run. Mean, stddev and cv aggregates are not per-item times.
 class SummaryReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const auto& run : runs) {
       const auto it = run.counters.find("items");
-      if (it == run.counters.end() || run.iterations == 0) continue;
-      // CPU time: the machine is shared, and these are single-threaded loops.
-      std::string name = run.benchmark_name();
-      name = name.substr(0, name.find("/min_time"));
-      ns_per_item[name] = 1e9 * run.cpu_accumulated_time / double(run.iterations) / it->second.value;
-      ms_per_iteration[name] = 1e3 * run.cpu_accumulated_time / double(run.iterations);
+      if (it == run.counters.end() || it->second.value <= 0) continue;
+      const bool aggregate = run.run_type == Run::RT_Aggregate;
+      if (aggregate && run.aggregate_name != "median") continue;
+      if (run.iterations == 0) continue;
+      std::string name = run.run_name.function_name + (run.run_name.args.empty() ? "" : "/" + run.run_name.args);
+      if (!aggregate && medians_.count(name)) continue;  // the median of this benchmark came already
+      // CPU time: the machine is shared, and these are single-threaded loops. (An aggregate's
+      // accumulated time is scaled to its `iterations` like a run's.)
+      const double seconds = run.cpu_accumulated_time / double(run.iterations);
+      if (aggregate) medians_.insert(name);
+      ns_per_item[name] = 1e9 * seconds / it->second.value;
+      ms_per_iteration[name] = 1e3 * seconds;
     }
   }
+  std::set<std::string> medians_;
   std::map<std::string, double> ns_per_item, ms_per_iteration;
 };
 
@@ -328,7 +338,7 @@ int main(int argc, char** argv) {
   const double track = ns("BM_HmclEndpoint/global:0/sparse:0"), glob = ns("BM_HmclEndpoint/global:1/sparse:0");
   const double track_sparse = ns("BM_HmclEndpoint/global:0/sparse:1"),
                glob_sparse = ns("BM_HmclEndpoint/global:1/sparse:1");
-  const double octo = ns("BM_OctomapCastRay"), dda = ns("BM_HmclCastRay");
+  const double octo = ns("BM_OctomapCastRay"), dda = ns("BM_HmclCastRay"), packets = ns("BM_HmclCastRays");
   std::printf("\n=== summary (one core) ===\n");
   std::printf("endpoint, ns per particle-beam incl. 6D transform:\n");
   std::printf("  PCL KdTreeFLANN query   %8.1f ns   (issue anchor ~890 ns)\n", pcl);
@@ -347,8 +357,10 @@ int main(int argc, char** argv) {
               reporter.ms_per_iteration["BM_HmclEndpoint/global:1/sparse:0"]);
   std::printf("ray casting, ns per ray (%.1f m max range, mean hit range %.2f m):\n", kMaxRange, in.mean_ray_hit_range);
   std::printf("  octomap OcTree::castRay %8.1f ns   (issue anchor 1800-2400 ns)\n", octo);
-  std::printf("  hmcl DDA                %8.1f ns   target <= 100 ns: %s; %.1fx faster than castRay\n", dda,
-              dda <= 100 ? "MET" : "MISSED", octo / dda);
+  std::printf("  hmcl DDA, one by one    %8.1f ns   (the exact caster of ebe19e2); %.1fx faster than castRay\n", dda,
+              octo / dda);
+  std::printf("  hmcl DDA, packets       %8.1f ns   target <= 100 ns: %s; %.1fx faster than castRay, %.2fx than one by one\n",
+              packets, packets > 0 && packets <= 100 ? "MET" : "MISSED", octo / packets, dda / packets);
   std::printf(
       "  hmcl beam model         %8.1f ns per particle-beam tracking, %.1f global (vs beluga beam model 344 ns: "
       "%.1fx)\n",

@@ -255,6 +255,32 @@ TEST_F(RoomTest, LikelihoodsStayFinite) {
   EXPECT_GT(strict.logLikelihoodOfRange(0.5f, false, 0.5f), strict.logLikelihoodOfRange(0.5f, false, 0.6f));
 }
 
+// The model casts many particles' rays together (packets, chunks of particles): per particle it
+// must equal the plain sum over beams of logLikelihoodOfRange with castRay's expected ranges.
+TEST_F(RoomTest, BatchedRaycastEqualsPerBeamSum) {
+  Beams beams;
+  for (int k = 0; k < 90; ++k) {  // 90 beams: chunks of particles do not end on packet boundaries
+    beams.add(Eigen::Vector3f(std::cos(k * 0.07f), std::sin(k * 0.07f), 0.02f * std::sin(k * 1.3f)).normalized(),
+              0.3f + 0.05f * k, k % 11 == 0);
+  }
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<Eigen::Isometry3f> poses;
+  for (int i = 0; i < 53; ++i) poses.push_back(pose6(2.f + u(rng), 2.f + u(rng), 0.4f + 0.1f * u(rng), 0.05f * u(rng), 0.05f * u(rng), 3.f * u(rng)));
+  std::vector<double> batched(poses.size());
+  raycast_->logLikelihoods(poses.data(), poses.size(), beams, batched.data());
+  const float max_range = float(raycast_->params().max_range), offset = float(map_->resolution() / 2);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    double sum = 0;
+    for (size_t k = 0; k < beams.size(); ++k) {
+      const auto hit = raycast_->grid().castRay(poses[i].translation(), poses[i].linear() * beams.directions[k], max_range);
+      const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
+      sum += raycast_->logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+    }
+    EXPECT_NEAR(batched[i], sum, 1e-3 * std::abs(sum)) << i;
+  }
+}
+
 TEST_F(RoomTest, BeamMixtureMatchesThrun) {
   // Hand-computed mixture for the default parameters.
   const RaycastParams p;

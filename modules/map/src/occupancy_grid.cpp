@@ -197,14 +197,90 @@ __attribute__((target("avx2,fma"))) inline __m256 cellInside(__m256 t, __m256 g,
 // The per-cell caster (castRayCells) for 8 rays at a time with AVX2. Every step leaves the empty
 // cube of radius k - 1 around the current cell, or the empty square of radius k_layer - 1 in its
 // z layer, whichever the ray stays in longer (k = 1: the cell itself, i.e. one DDA step).
+// One step of the 8 rays of a packet; returns the lanes that hit (bits 0-7) and that missed
+// (bits 8-15). A hit lane keeps its cell and parameter: they are the answer.
+__attribute__((target("avx2,fma"))) inline int stepLanes(RayLanes& l, const PacketGrid& grid) {
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 n_x = _mm256_set1_ps(grid.nx), n_y = _mm256_set1_ps(grid.ny), n_z = _mm256_set1_ps(grid.nz);
+  const __m256i three = _mm256_set1_epi32(3), fifteen = _mm256_set1_epi32(15), byte = _mm256_set1_epi32(0xff);
+  const __m256i bricks_x = _mm256_set1_epi32(grid.bricks_x), bricks_xy = _mm256_set1_epi32(grid.bricks_xy);
+  const __m256i max_steps = _mm256_set1_epi32(grid.max_steps), one_i = _mm256_set1_epi32(1);
+  const __m256 cx = _mm256_load_ps(l.f[kCx]), cy = _mm256_load_ps(l.f[kCy]), cz = _mm256_load_ps(l.f[kCz]);
+  const __m256i x = _mm256_cvttps_epi32(cx), y = _mm256_cvttps_epi32(cy), z = _mm256_cvttps_epi32(cz);
+  const __m256i brick = _mm256_add_epi32(
+      _mm256_srli_epi32(x, 2), _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(y, 2), bricks_x),
+                                                _mm256_mullo_epi32(_mm256_srli_epi32(z, 2), bricks_xy)));
+  const __m256i local =
+      _mm256_or_si256(_mm256_and_si256(x, three), _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(y, three), 2),
+                                                                  _mm256_slli_epi32(_mm256_and_si256(z, three), 4)));
+  const __m256i index = _mm256_or_si256(_mm256_slli_epi32(brick, 6), local);
+  const __m256i packed =
+      _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(grid.cells), index, 1), byte);
+  const __m256i k = _mm256_and_si256(packed, fifteen);
+  const __m256 hit = _mm256_castsi256_ps(_mm256_cmpeq_epi32(k, _mm256_setzero_si256()));
+  const __m256 r = _mm256_cvtepi32_ps(_mm256_sub_epi32(k, one_i));
+  const __m256 r_layer = _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_srli_epi32(packed, 4), one_i));
+
+  const __m256 gx = _mm256_load_ps(l.f[kGx]), gy = _mm256_load_ps(l.f[kGy]), gz = _mm256_load_ps(l.f[kGz]);
+  const __m256 ix = _mm256_load_ps(l.f[kIx]), iy = _mm256_load_ps(l.f[kIy]), iz = _mm256_load_ps(l.f[kIz]);
+  const __m256 dx = _mm256_load_ps(l.f[kDx]), dy = _mm256_load_ps(l.f[kDy]), dz = _mm256_load_ps(l.f[kDz]);
+  const __m256 up_x = _mm256_cmp_ps(dx, zero, _CMP_GE_OQ), up_y = _mm256_cmp_ps(dy, zero, _CMP_GE_OQ),
+               up_z = _mm256_cmp_ps(dz, zero, _CMP_GE_OQ);
+  // The cube of radius r and the layer square of radius r_layer (z radius 0).
+  const AxisExit cube_x = axisExit(cx, r, gx, ix, up_x), cube_y = axisExit(cy, r, gy, iy, up_y),
+                 cube_z = axisExit(cz, r, gz, iz, up_z);
+  const AxisExit square_x = axisExit(cx, r_layer, gx, ix, up_x), square_y = axisExit(cy, r_layer, gy, iy, up_y),
+                 square_z = axisExit(cz, zero, gz, iz, up_z);
+  const __m256 t_cube = _mm256_min_ps(cube_x.t, _mm256_min_ps(cube_y.t, cube_z.t));
+  const __m256 t_square = _mm256_min_ps(square_x.t, _mm256_min_ps(square_y.t, square_z.t));
+  const __m256 use_square = _mm256_cmp_ps(t_square, t_cube, _CMP_GT_OQ);
+  const __m256 leave_x = _mm256_blendv_ps(cube_x.t, square_x.t, use_square);
+  const __m256 leave_y = _mm256_blendv_ps(cube_y.t, square_y.t, use_square);
+  const __m256 leave_z = _mm256_blendv_ps(cube_z.t, square_z.t, use_square);
+  const __m256 t_leave = _mm256_max_ps(t_cube, t_square);
+  const __m256 exit_x = _mm256_and_ps(_mm256_cmp_ps(leave_x, leave_y, _CMP_LE_OQ),
+                                      _mm256_cmp_ps(leave_x, leave_z, _CMP_LE_OQ));
+  const __m256 exit_y = _mm256_andnot_ps(exit_x, _mm256_cmp_ps(leave_y, leave_z, _CMP_LE_OQ));
+  const __m256 exit_z = _mm256_andnot_ps(_mm256_or_ps(exit_x, exit_y), _mm256_castsi256_ps(_mm256_set1_epi32(-1)));
+  const __m256 radius_xy = _mm256_blendv_ps(r, r_layer, use_square);
+  const __m256 radius_z = _mm256_andnot_ps(use_square, r);
+  const __m256 t_old = _mm256_load_ps(l.f[kT]);
+  const __m256 t = _mm256_max_ps(t_old, t_leave);
+  const __m256 next_x = _mm256_blendv_ps(cellInside(t, gx, dx, cx, radius_xy),
+                                         _mm256_blendv_ps(cube_x.cell, square_x.cell, use_square), exit_x);
+  const __m256 next_y = _mm256_blendv_ps(cellInside(t, gy, dy, cy, radius_xy),
+                                         _mm256_blendv_ps(cube_y.cell, square_y.cell, use_square), exit_y);
+  const __m256 next_z = _mm256_blendv_ps(cellInside(t, gz, dz, cz, radius_z),
+                                         _mm256_blendv_ps(cube_z.cell, square_z.cell, use_square), exit_z);
+  const __m256 outside = _mm256_or_ps(
+      _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(next_x, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_x, n_x, _CMP_GE_OQ)),
+                   _mm256_or_ps(_mm256_cmp_ps(next_y, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_y, n_y, _CMP_GE_OQ))),
+      _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(next_z, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_z, n_z, _CMP_GE_OQ)),
+                   _mm256_cmp_ps(t, _mm256_load_ps(l.f[kTMax]), _CMP_GT_OQ)));
+  const __m256i steps = _mm256_add_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(l.steps)), one_i);
+  const __m256 stuck = _mm256_castsi256_ps(_mm256_cmpgt_epi32(steps, max_steps));
+  const __m256 miss = _mm256_andnot_ps(hit, _mm256_or_ps(outside, stuck));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(l.steps), steps);
+  // A hit lane keeps its cell and parameter: they are the answer.
+  _mm256_store_ps(l.f[kT], _mm256_blendv_ps(t, t_old, hit));
+  _mm256_store_ps(l.f[kCx], _mm256_blendv_ps(next_x, cx, hit));
+  _mm256_store_ps(l.f[kCy], _mm256_blendv_ps(next_y, cy, hit));
+  _mm256_store_ps(l.f[kCz], _mm256_blendv_ps(next_z, cz, hit));
+  return _mm256_movemask_ps(hit) | (_mm256_movemask_ps(miss) << 8);
+}
+
+// Packets stepped in turn: each step is one long dependency chain (cell -> gather -> jump ->
+// cell), so independent packets keep the core busy while a chain waits.
+constexpr int kPackets = 2;
+
 __attribute__((target("avx2,fma"))) void castRaysAvx2(const PacketGrid& grid, const Eigen::Vector3f* origins,
                                                       const Eigen::Vector3f* directions, size_t count,
                                                       RayHit* hits) {
-  RayLanes l;
+  RayLanes packets[kPackets];
   RayStarts starts;
   size_t next = 0, starts_begin = 0;
-  // Starts the next ray that reaches the grid in `lane` (others are answered as misses at once).
-  const auto refill = [&](int lane) {
+  // Starts the next ray that reaches the grid in a lane (others are answered as misses at once).
+  const auto refill = [&](RayLanes& l, int lane) {
     for (; next < count; ++next) {
       if (next % 8 == 0) {
         starts_begin = next;
@@ -223,89 +299,33 @@ __attribute__((target("avx2,fma"))) void castRaysAvx2(const PacketGrid& grid, co
     idleLane(l, lane);
     return false;
   };
-  int active = 0;
-  for (int lane = 0; lane < 8; ++lane) active |= int(refill(lane)) << lane;
-
-  const __m256 zero = _mm256_setzero_ps();
-  const __m256 n_x = _mm256_set1_ps(grid.nx), n_y = _mm256_set1_ps(grid.ny), n_z = _mm256_set1_ps(grid.nz);
-  const __m256i three = _mm256_set1_epi32(3), fifteen = _mm256_set1_epi32(15), byte = _mm256_set1_epi32(0xff);
-  const __m256i bricks_x = _mm256_set1_epi32(grid.bricks_x), bricks_xy = _mm256_set1_epi32(grid.bricks_xy);
-  const __m256i max_steps = _mm256_set1_epi32(grid.max_steps), one_i = _mm256_set1_epi32(1);
-  while (active) {
-    const __m256 cx = _mm256_load_ps(l.f[kCx]), cy = _mm256_load_ps(l.f[kCy]), cz = _mm256_load_ps(l.f[kCz]);
-    const __m256i x = _mm256_cvttps_epi32(cx), y = _mm256_cvttps_epi32(cy), z = _mm256_cvttps_epi32(cz);
-    const __m256i brick = _mm256_add_epi32(
-        _mm256_srli_epi32(x, 2), _mm256_add_epi32(_mm256_mullo_epi32(_mm256_srli_epi32(y, 2), bricks_x),
-                                                  _mm256_mullo_epi32(_mm256_srli_epi32(z, 2), bricks_xy)));
-    const __m256i local =
-        _mm256_or_si256(_mm256_and_si256(x, three), _mm256_or_si256(_mm256_slli_epi32(_mm256_and_si256(y, three), 2),
-                                                                    _mm256_slli_epi32(_mm256_and_si256(z, three), 4)));
-    const __m256i index = _mm256_or_si256(_mm256_slli_epi32(brick, 6), local);
-    const __m256i packed =
-        _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(grid.cells), index, 1), byte);
-    const __m256i k = _mm256_and_si256(packed, fifteen);
-    const __m256 hit = _mm256_castsi256_ps(_mm256_cmpeq_epi32(k, _mm256_setzero_si256()));
-    const __m256 r = _mm256_cvtepi32_ps(_mm256_sub_epi32(k, one_i));
-    const __m256 r_layer = _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_srli_epi32(packed, 4), one_i));
-
-    const __m256 gx = _mm256_load_ps(l.f[kGx]), gy = _mm256_load_ps(l.f[kGy]), gz = _mm256_load_ps(l.f[kGz]);
-    const __m256 ix = _mm256_load_ps(l.f[kIx]), iy = _mm256_load_ps(l.f[kIy]), iz = _mm256_load_ps(l.f[kIz]);
-    const __m256 dx = _mm256_load_ps(l.f[kDx]), dy = _mm256_load_ps(l.f[kDy]), dz = _mm256_load_ps(l.f[kDz]);
-    const __m256 up_x = _mm256_cmp_ps(dx, zero, _CMP_GE_OQ), up_y = _mm256_cmp_ps(dy, zero, _CMP_GE_OQ),
-                 up_z = _mm256_cmp_ps(dz, zero, _CMP_GE_OQ);
-    // The cube of radius r and the layer square of radius r_layer (z radius 0).
-    const AxisExit cube_x = axisExit(cx, r, gx, ix, up_x), cube_y = axisExit(cy, r, gy, iy, up_y),
-                   cube_z = axisExit(cz, r, gz, iz, up_z);
-    const AxisExit square_x = axisExit(cx, r_layer, gx, ix, up_x), square_y = axisExit(cy, r_layer, gy, iy, up_y),
-                   square_z = axisExit(cz, zero, gz, iz, up_z);
-    const __m256 t_cube = _mm256_min_ps(cube_x.t, _mm256_min_ps(cube_y.t, cube_z.t));
-    const __m256 t_square = _mm256_min_ps(square_x.t, _mm256_min_ps(square_y.t, square_z.t));
-    const __m256 use_square = _mm256_cmp_ps(t_square, t_cube, _CMP_GT_OQ);
-    const __m256 leave_x = _mm256_blendv_ps(cube_x.t, square_x.t, use_square);
-    const __m256 leave_y = _mm256_blendv_ps(cube_y.t, square_y.t, use_square);
-    const __m256 leave_z = _mm256_blendv_ps(cube_z.t, square_z.t, use_square);
-    const __m256 t_leave = _mm256_max_ps(t_cube, t_square);
-    const __m256 exit_x = _mm256_and_ps(_mm256_cmp_ps(leave_x, leave_y, _CMP_LE_OQ),
-                                        _mm256_cmp_ps(leave_x, leave_z, _CMP_LE_OQ));
-    const __m256 exit_y = _mm256_andnot_ps(exit_x, _mm256_cmp_ps(leave_y, leave_z, _CMP_LE_OQ));
-    const __m256 exit_z = _mm256_andnot_ps(_mm256_or_ps(exit_x, exit_y), _mm256_castsi256_ps(_mm256_set1_epi32(-1)));
-    const __m256 radius_xy = _mm256_blendv_ps(r, r_layer, use_square);
-    const __m256 radius_z = _mm256_andnot_ps(use_square, r);
-    const __m256 t_old = _mm256_load_ps(l.f[kT]);
-    const __m256 t = _mm256_max_ps(t_old, t_leave);
-    const __m256 next_x = _mm256_blendv_ps(cellInside(t, gx, dx, cx, radius_xy),
-                                           _mm256_blendv_ps(cube_x.cell, square_x.cell, use_square), exit_x);
-    const __m256 next_y = _mm256_blendv_ps(cellInside(t, gy, dy, cy, radius_xy),
-                                           _mm256_blendv_ps(cube_y.cell, square_y.cell, use_square), exit_y);
-    const __m256 next_z = _mm256_blendv_ps(cellInside(t, gz, dz, cz, radius_z),
-                                           _mm256_blendv_ps(cube_z.cell, square_z.cell, use_square), exit_z);
-    const __m256 outside = _mm256_or_ps(
-        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(next_x, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_x, n_x, _CMP_GE_OQ)),
-                     _mm256_or_ps(_mm256_cmp_ps(next_y, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_y, n_y, _CMP_GE_OQ))),
-        _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(next_z, zero, _CMP_LT_OQ), _mm256_cmp_ps(next_z, n_z, _CMP_GE_OQ)),
-                     _mm256_cmp_ps(t, _mm256_load_ps(l.f[kTMax]), _CMP_GT_OQ)));
-    const __m256i steps = _mm256_add_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(l.steps)), one_i);
-    const __m256 stuck = _mm256_castsi256_ps(_mm256_cmpgt_epi32(steps, max_steps));
-    const __m256 miss = _mm256_andnot_ps(hit, _mm256_or_ps(outside, stuck));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(l.steps), steps);
-    // A hit lane keeps its cell and parameter: they are the answer.
-    _mm256_store_ps(l.f[kT], _mm256_blendv_ps(t, t_old, hit));
-    _mm256_store_ps(l.f[kCx], _mm256_blendv_ps(next_x, cx, hit));
-    _mm256_store_ps(l.f[kCy], _mm256_blendv_ps(next_y, cy, hit));
-    _mm256_store_ps(l.f[kCz], _mm256_blendv_ps(next_z, cz, hit));
-    const int hit_bits = _mm256_movemask_ps(hit) & active, done = (hit_bits | _mm256_movemask_ps(miss)) & active;
-    for (int lanes = done; lanes;) {
-      const int lane = __builtin_ctz(unsigned(lanes));
-      lanes &= lanes - 1;
-      RayHit& out = hits[size_t(l.ray[lane])];
-      if ((hit_bits >> lane) & 1) {
-        out = RayHit{std::min(l.f[kT][lane] * grid.resolution, grid.max_range), true,
-                     Eigen::Vector3i(int(l.f[kCx][lane]), int(l.f[kCy][lane]), int(l.f[kCz][lane]))};
-      } else {
-        out = RayHit{grid.max_range, false, Eigen::Vector3i::Zero()};
+  int active[kPackets] = {};
+  for (int p = 0; p < kPackets; ++p)
+    for (int lane = 0; lane < 8; ++lane) active[p] |= int(refill(packets[p], lane)) << lane;
+  while (true) {
+    // All steps first (idle packets too: their lanes are harmless), then the lanes that ended,
+    // so that the steps' chains overlap and the branchy part does not sit between them.
+    int results[kPackets];
+    for (int p = 0; p < kPackets; ++p) results[p] = stepLanes(packets[p], grid);
+    int any = 0;
+    for (int p = 0; p < kPackets; ++p) {
+      RayLanes& l = packets[p];
+      const int hit_bits = results[p] & active[p], done = (hit_bits | (results[p] >> 8)) & active[p];
+      for (int lanes = done; lanes;) {
+        const int lane = __builtin_ctz(unsigned(lanes));
+        lanes &= lanes - 1;
+        RayHit& out = hits[size_t(l.ray[lane])];
+        if ((hit_bits >> lane) & 1) {
+          out = RayHit{std::min(l.f[kT][lane] * grid.resolution, grid.max_range), true,
+                       Eigen::Vector3i(int(l.f[kCx][lane]), int(l.f[kCy][lane]), int(l.f[kCz][lane]))};
+        } else {
+          out = RayHit{grid.max_range, false, Eigen::Vector3i::Zero()};
+        }
+        if (!refill(l, lane)) active[p] &= ~(1 << lane);
       }
-      if (!refill(lane)) active &= ~(1 << lane);
+      any |= active[p];
     }
+    if (!any) return;
   }
 }
 

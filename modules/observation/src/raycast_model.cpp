@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace hmcl::observation {
+namespace {
+constexpr size_t kRaysPerChunk = 1024;
+}  // namespace
 
 RaycastModel::RaycastModel(const map::OccupancyMap& map, const RaycastParams& params)
     : params_(params), grid_(std::make_shared<const map::OccupancyGrid>(map)) {
@@ -30,16 +34,36 @@ double RaycastModel::logLikelihoodOfRange(float measured, bool is_max_range, flo
 void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                                   double* out) const {
   const float max_range = float(params_.max_range);
-  for (size_t i = 0; i < num_particles; ++i) {
-    const Eigen::Matrix3f rotation = sensor_in_map[i].linear();
-    const Eigen::Vector3f origin = sensor_in_map[i].translation();
-    double sum = 0;
-    for (size_t k = 0; k < beams.size(); ++k) {
-      const map::RayHit hit = grid_->castRay(origin, rotation * beams.directions[k], max_range);
-      const float expected = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
-      sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+  const size_t num_beams = beams.size();
+  if (num_beams == 0) {
+    std::fill(out, out + num_particles, 0.0);
+    return;
+  }
+  // The rays of several particles go to the caster together (it steps 8 at a time, so long and
+  // short rays overlap); a chunk's rays stay in L1/L2.
+  const size_t chunk = std::max<size_t>(1, kRaysPerChunk / num_beams);
+  std::vector<Eigen::Vector3f> origins(std::min(chunk, num_particles) * num_beams), directions(origins.size());
+  std::vector<map::RayHit> hits(origins.size());
+  for (size_t first = 0; first < num_particles; first += chunk) {
+    const size_t count = std::min(chunk, num_particles - first);
+    for (size_t j = 0; j < count; ++j) {
+      const Eigen::Matrix3f rotation = sensor_in_map[first + j].linear();
+      const Eigen::Vector3f origin = sensor_in_map[first + j].translation();
+      for (size_t k = 0; k < num_beams; ++k) {
+        origins[j * num_beams + k] = origin;
+        directions[j * num_beams + k] = rotation * beams.directions[k];
+      }
     }
-    out[i] = sum;
+    grid_->castRays(origins.data(), directions.data(), count * num_beams, max_range, hits.data());
+    for (size_t j = 0; j < count; ++j) {
+      double sum = 0;
+      for (size_t k = 0; k < num_beams; ++k) {
+        const map::RayHit& hit = hits[j * num_beams + k];
+        const float expected = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
+        sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+      }
+      out[first + j] = sum;
+    }
   }
 }
 

@@ -32,7 +32,7 @@ class RaycastModel : public RangeModel {
 
   void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                       double* out) const override;
-  double relativeCostPerBeam() const override { return 100.0; }  // a cast is ~100x a field lookup
+  double relativeCostPerBeam() const override { return 50.0; }  // a packet cast is ~50x a field lookup
   // log p(z | z*) for one beam.
   double logLikelihoodOfRange(float measured, bool is_max_range, float expected) const;
 
