@@ -210,7 +210,8 @@ BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_full_scan_one_by_one, Model::Rayca
 // The real laser recording: 500 SICK scans in geb079 (laser 0.40 m above the floor, 30 m range,
 // no IMU, no joints), ODOMETRY with drift, GROUND_TRUTH from SLAM. One iteration is the whole log,
 // every scan a full update (no distance gating), recovery off; ms_per_update is the mean update
-// time, xy_median_m / xy_p95_m the estimate's error against GROUND_TRUTH (good to ~0.1 m).
+// time, xy_median_m / xy_p95_m the estimate's error against GROUND_TRUTH (good to ~0.1 m) over
+// the last pass, within_0.3m the fraction of scans whose estimate is within 0.3 m.
 struct RealLog {
   std::vector<hmcl::planar_lidar_t> scans;
   std::vector<CPose3D> odometry, truth;  // at each scan
@@ -276,6 +277,7 @@ void BM_RealLog(benchmark::State& state, Model model_kind) {
   p.update_min_rotation = 0.0;
   p.recovery = false;
   p.use_height = p.use_attitude = false;
+  p.seed = static_cast<uint32_t>(state.range(3));
   hmcl::observation::BeamFilter filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString("{}"));
   filter.max_range = 30.0f;
   filter.max_beams = static_cast<int>(state.range(2));
@@ -311,11 +313,17 @@ void BM_RealLog(benchmark::State& state, Model model_kind) {
   state.counters["ms_per_update"] = update_ms / static_cast<double>(std::max<int64_t>(1, updates));
   state.counters["xy_median_m"] = errors[errors.size() / 2];
   state.counters["xy_p95_m"] = errors[errors.size() * 95 / 100];
+  state.counters["within_0.3m"] = static_cast<double>(std::lower_bound(errors.begin(), errors.end(), 0.3) - errors.begin()) /
+                                  static_cast<double>(errors.size());
   state.counters["beams"] = static_cast<double>(filter.max_beams);
 }
 
+// Args: particles, threads, beams, filter seed. Seeds 2-10 (one thread) show how much of an
+// accuracy difference is the seed's: the filter is chaotic, float-level differences in the
+// expected ranges lead to other resampling draws.
 void realLogCases(benchmark::internal::Benchmark* b) {
-  for (int threads : {1, 2}) b->Args({500, threads, 100});
+  for (int threads : {1, 2}) b->Args({500, threads, 100, 1});
+  for (int seed = 2; seed <= 10; ++seed) b->Args({500, 1, 100, seed});
   b->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 }
 BENCHMARK_CAPTURE(BM_RealLog, raycasting, Model::Raycasting)->Apply(realLogCases);
