@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 
 namespace {
@@ -330,19 +331,27 @@ TEST_P(CasterTest, AgreesWithOctoMapCastRay) {
   expectAgreementWithOctoMap(map, *map.sourceOcTree(), grid, 30.f, 4000);  // the real laser's range
 }
 
-// The simulator worlds' maps, as hmcl-sim exports them (5 cm).
+// The simulator worlds' maps, as hmcl-sim exports them (5 cm); built once for both parameters.
+const OccupancyMap& simWorldMap(const std::string& world_name) {
+  static std::map<std::string, OccupancyMap> maps;
+  const auto it = maps.find(world_name);
+  if (it != maps.end()) return it->second;
+  const std::string file = std::string(HMCL_SOURCE_DIR) + "/config/worlds/" + world_name + ".yaml";
+  const auto world = hmcl::sim::loadWorld(hmcl::Config::load(file));
+  const auto tree = hmcl::sim::buildOctoMap(*world, 0.05);
+  const std::string bt = (std::filesystem::temp_directory_path() /
+                          ("hmcl_test_map_" + std::to_string(::getpid()) + "_" + world_name + ".bt"))
+                             .string();
+  tree->writeBinary(bt);
+  OccupancyMap map = OccupancyMap::load(bt);
+  std::filesystem::remove(bt);
+  return maps.emplace(world_name, std::move(map)).first->second;
+}
+
 TEST_P(CasterTest, AgreesWithOctoMapCastRayOnSimWorlds) {
   for (const std::string world_name : {"office", "two_level", "large_floor"}) {
     SCOPED_TRACE(world_name);
-    const std::string file = std::string(HMCL_SOURCE_DIR) + "/config/worlds/" + world_name + ".yaml";
-    const auto world = hmcl::sim::loadWorld(hmcl::Config::load(file));
-    const auto tree = hmcl::sim::buildOctoMap(*world, 0.05);
-    const std::string bt = (std::filesystem::temp_directory_path() /
-                            ("hmcl_test_map_" + std::to_string(::getpid()) + "_" + world_name + ".bt"))
-                               .string();
-    tree->writeBinary(bt);
-    const OccupancyMap map = OccupancyMap::load(bt);
-    std::filesystem::remove(bt);
+    const OccupancyMap& map = simWorldMap(world_name);
     const OccupancyGrid grid(map, 1, GetParam() ? 0 : int64_t(1) << 28);
     expectAgreementWithOctoMap(map, *map.sourceOcTree(), grid, 5.6f, 10000);
   }
