@@ -91,6 +91,7 @@ inline bool startRay(const GridGeometry& geometry, const Eigen::Vector3f& origin
   }
   return true;
 }
+
 // The per-cell caster's state for 8 rays, one per lane (structure of arrays). Cells are kept as
 // floats (exact below 2^24), directions' inverses are +inf along axes the ray does not move on.
 enum LaneField {
@@ -121,7 +122,7 @@ struct PacketGrid {
   float resolution, max_range;
 };
 
-// startRay for 8 rays (from[0..8), padded with rays along +x from (0, 0, 0) past `count`).
+// startRay for the first min(8, count) rays; lanes past `count` get a ray along +x from (0, 0, 0).
 __attribute__((target("avx2,fma"))) void startRays(const PacketGrid& grid, const Eigen::Vector3f* origins,
                                                    const Eigen::Vector3f* directions, size_t count, RayStarts& s) {
   alignas(32) float o[3][8], d[3][8];
@@ -194,11 +195,10 @@ __attribute__((target("avx2,fma"))) inline __m256 cellInside(__m256 t, __m256 g,
   return _mm256_min_ps(_mm256_max_ps(cell, _mm256_sub_ps(c, radius)), _mm256_add_ps(c, radius));
 }
 
-// The per-cell caster (castRayCells) for 8 rays at a time with AVX2. Every step leaves the empty
-// cube of radius k - 1 around the current cell, or the empty square of radius k_layer - 1 in its
-// z layer, whichever the ray stays in longer (k = 1: the cell itself, i.e. one DDA step).
-// One step of the 8 rays of a packet; returns the lanes that hit (bits 0-7) and that missed
-// (bits 8-15). A hit lane keeps its cell and parameter: they are the answer.
+// One step of castRayCells for the 8 rays of a packet with AVX2: leave the empty cube of radius
+// k - 1 around the current cell, or the empty square of radius k_layer - 1 in its z layer,
+// whichever the ray stays in longer (k = 1: the cell itself, i.e. one DDA step). Returns the
+// lanes that hit (bits 0-7) and that missed (bits 8-15); a hit lane keeps its cell and parameter.
 __attribute__((target("avx2,fma"))) inline int stepLanes(RayLanes& l, const PacketGrid& grid) {
   const __m256 zero = _mm256_setzero_ps();
   const __m256 n_x = _mm256_set1_ps(grid.nx), n_y = _mm256_set1_ps(grid.ny), n_z = _mm256_set1_ps(grid.nz);
@@ -519,8 +519,8 @@ void OccupancyGrid::castRaysOneByOne(const Eigen::Vector3f* origins, const Eigen
 
 void OccupancyGrid::castRays(const Eigen::Vector3f* origins, const Eigen::Vector3f* directions, size_t count,
                              float max_range, RayHit* hits) const {
-  // 32-bit gather indices: per-cell distances of grids below 2^28 cells fit.
-  if (!kHaveAvx2 || cell_distance_.empty() || count < 8) {
+  // 32-bit gather indices: per-cell distances (grids below 2^28 cells by default) must fit.
+  if (!kHaveAvx2 || cell_distance_.empty() || cell_distance_.size() >= (size_t(1) << 31) || count < 8) {
     castRaysOneByOne(origins, directions, count, max_range, hits);
     return;
   }
