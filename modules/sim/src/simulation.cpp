@@ -1,5 +1,7 @@
 #include "hmcl/sim/simulation.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -84,7 +86,7 @@ SimParams SimParams::fromConfig(const Config& config) {
   return p;
 }
 
-YAML::Node SimParams::toYaml() const {
+std::string SimParams::toYamlText() const {
   YAML::Node n;
   n["rate_hz"] = rate_hz;
   n["start_utime"] = start_utime;
@@ -162,7 +164,18 @@ YAML::Node SimParams::toYaml() const {
   d["max_depth"] = depth.max_depth;
   d["depth_sigma_per_m2"] = depth.depth_sigma_per_m2;
   d["dropout_probability"] = depth.dropout_probability;
-  n["lidar"] = lidar.toYaml();
+  YAML::Node li = n["lidar"];
+  li["enabled"] = lidar.enabled;
+  li["rate_hz"] = lidar.rate_hz;
+  li["points_per_second"] = lidar.points_per_second;
+  li["decimation"] = lidar.decimation;
+  li["min_elevation_deg"] = lidar.min_elevation_deg;
+  li["max_elevation_deg"] = lidar.max_elevation_deg;
+  li["min_range"] = lidar.min_range;
+  li["max_range"] = lidar.max_range;
+  li["range_sigma"] = lidar.range_sigma;
+  li["range_sigma_per_m"] = lidar.range_sigma_per_m;
+  li["dropout_probability"] = lidar.dropout_probability;
   YAML::Node i = n["imu"];
   i["roll_pitch_sigma_deg"] = imu.roll_pitch_sigma_deg;
   i["roll_pitch_bias_sigma_deg"] = imu.roll_pitch_bias_sigma_deg;
@@ -181,7 +194,9 @@ YAML::Node SimParams::toYaml() const {
   YAML::Node m = n["mocap"];
   m["position_sigma"] = mocap.position_sigma;
   m["rotation_sigma_deg"] = mocap.rotation_sigma_deg;
-  return n;
+  YAML::Emitter text;
+  text << n;
+  return text.c_str();
 }
 
 Simulation::Simulation(const World& world, const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,

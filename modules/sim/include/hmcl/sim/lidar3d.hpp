@@ -9,7 +9,6 @@
 #include "hmcl/sim/world.hpp"
 
 #include <Eigen/Geometry>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdint>
 #include <random>
@@ -28,7 +27,6 @@ struct LidarParams {
   double range_sigma_per_m = 0.0;        // ... plus this per metre [m/m]
   double dropout_probability = 0.01;     // no return, left out
   void read(const Config& c);
-  YAML::Node toYaml() const;
   int pointsPerFrame() const;  // published
 };
 
