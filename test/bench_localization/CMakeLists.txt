@@ -1,1 +1,1 @@
-hmcl_add_benchmark(bench_localization SOURCES bench_localization.cpp LIBS hmcl::localization hmcl::map hmcl::sim ${OCTOMAP_LIBRARIES})
+hmcl_add_benchmark(bench_localization SOURCES bench_localization.cpp LIBS hmcl::localization hmcl::map hmcl::sim hmcl::core ${OCTOMAP_LIBRARIES})
