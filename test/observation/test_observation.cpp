@@ -284,6 +284,7 @@ TEST_F(RoomTest, BatchedRaycastEqualsPerBeamSum) {
       const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
       sum += raycast_->logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
     }
+    sum *= beamTempering(raycast_->params().effective_beams, beams.size());  // the scan's correlated-beam factor
     EXPECT_NEAR(batched[i], sum, 1e-3 * std::abs(sum)) << i;
   }
 }
