@@ -5,6 +5,9 @@
 add_library(hmcl_config
   src/channels.cpp
   src/config.cpp
+  src/data_paths.cpp
+  src/log_sniff.cpp
+  src/output_file.cpp
   src/diagnostics.cpp
   src/gaps.cpp)
 add_library(hmcl::config ALIAS hmcl_config)
@@ -14,9 +17,12 @@ hmcl_target_warnings(hmcl_config)
 
 add_library(hmcl_core
   src/bus.cpp
+  src/config_overrides.cpp
   src/lcm_log.cpp
+  src/lcm_url.cpp
   src/process.cpp)
 add_library(hmcl::core ALIAS hmcl_core)
 target_include_directories(hmcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hmcl_core PUBLIC hmcl::config hmcl::msgs PkgConfig::LCM Eigen3::Eigen CLI11::CLI11)
+target_link_libraries(hmcl_core PUBLIC hmcl::config hmcl::msgs PkgConfig::LCM Eigen3::Eigen CLI11::CLI11
+  PRIVATE yaml-cpp)  # config_overrides.cpp builds the --set layer as YAML
 hmcl_target_warnings(hmcl_core)

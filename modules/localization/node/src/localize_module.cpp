@@ -1,3 +1,4 @@
+#include "hmcl/core/exit_codes.hpp"
 #include "hmcl/localization/filter_setup.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/node.hpp"
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace hmcl::localization {
@@ -22,20 +24,40 @@ namespace {
 
 using mrpt::poses::CPose3D;
 
-// "x,y,z,roll,pitch,yaw" -> 6 numbers.
+// "x,y,z,roll,pitch,yaw" -> 6 numbers (m, rad); an angle may say "deg" ("0,0,90deg").
 std::vector<double> parseSix(const std::string& text, const std::string& what) {
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
+    const bool degrees = v.size() >= 3 && item.size() > 3 && item.compare(item.size() - 3, 3, "deg") == 0;
+    if (degrees) item.resize(item.size() - 3);
+    size_t used = 0;
     try {
-      v.push_back(std::stod(item));
+      v.push_back(std::stod(item, &used));
     } catch (const std::exception&) {
-      throw std::runtime_error(what + ": '" + text + "' is not six comma-separated numbers x,y,z,roll,pitch,yaw");
+      used = 0;
+    }
+    if (used == 0 || used != item.size())
+      throw UsageError(what + ": '" + text + "' is not six comma-separated numbers x,y,z,roll,pitch,yaw");
+    if (degrees) v.back() *= M_PI / 180.0;
+  }
+  if (v.size() != 6) throw UsageError(what + ": expected x,y,z,roll,pitch,yaw, got '" + text + "'");
+  return v;
+}
+
+// Radians are easily mistaken for degrees: |angle| > 2π is refused with a word on units.
+void requireRadians(const std::vector<double>& pose, const std::string& what) {
+  const char* names[] = {"roll", "pitch", "yaw"};
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(pose[3 + k]) > 2 * M_PI) {
+      std::ostringstream msg;
+      msg << what << ": " << names[k] << " " << pose[3 + k]
+          << " is outside [-2π, 2π]: angles are in radians (for degrees write e.g. " << pose[3 + k]
+          << "deg on the command line, or convert: " << pose[3 + k] << "° = " << pose[3 + k] * M_PI / 180 << " rad)";
+      throw UsageError(msg.str());
     }
   }
-  if (v.size() != 6) throw std::runtime_error(what + ": expected x,y,z,roll,pitch,yaw, got '" + text + "'");
-  return v;
 }
 
 class LocalizeModule : public Module {
@@ -60,14 +82,37 @@ class LocalizeModule : public Module {
     for (const SensorConfig& s : setup_.sensors) addSensor(config, s);
     sync_ = std::make_unique<MeasurementSync>(!joint_names_.empty(), !robot_.imu_frame.empty());
 
-    // Initial pose: command line, else config, else global if asked, else wait for INITIAL_POSE.
+    // Initial pose: a command-line flag wins over the config file (--global included); two
+    // command-line sources for it are an error. Else the config's, else wait for INITIAL_POSE.
+    const bool set_pose = isOverridden(options.overrides, "localization.initial_pose");
+    if (set_pose && (!options.initial_pose.empty() || options.global))
+      throw UsageError(std::string("--set localization.initial_pose and ") +
+                       (options.global ? "--global" : "--initial-pose") + " conflict: give one");
     std::optional<std::vector<double>> initial;
-    if (!options.initial_pose.empty()) initial = parseSix(options.initial_pose, "--initial-pose");
-    else if (loc.has("initial_pose")) initial = loc.getVector("initial_pose", 6);
+    if (!options.initial_pose.empty()) {
+      initial = parseSix(options.initial_pose, "--initial-pose");
+      requireRadians(*initial, "--initial-pose");
+      if (loc.has("initial_pose")) {
+        loc.markUsed("initial_pose");
+        std::fprintf(stderr, "hmcl-localize: --initial-pose: not starting from localization.initial_pose of %s\n",
+                     config.file().c_str());
+      }
+    } else if (loc.has("initial_pose")) {
+      const std::vector<double> from_config = loc.getVector("initial_pose", 6);
+      if (options.global) {
+        std::fprintf(stderr, "hmcl-localize: --global: not starting from localization.initial_pose of %s\n",
+                     config.file().c_str());
+      } else {
+        initial = from_config;
+        requireRadians(*initial, set_pose ? std::string("--set localization.initial_pose")
+                                          : config.file() + ": key 'localization.initial_pose'");
+      }
+    }
     const std::vector<double> stddev =
         loc.has("initial_stddev") ? loc.getVector("initial_stddev", 6) : std::vector<double>{0.05, 0.05, 0.02, 0.02, 0.02, 0.05};
     if (initial) initializeAt(*initial, stddev);
-    global_pending_ = options.global && !initial;
+    global_pending_ = options.global;
+    asked_global_ = options.global;
 
     bus_.subscribe<odometry_t>(channels_.odometry, [this](const odometry_t& m) { onOdometry(m); });
     if (!joint_names_.empty())
@@ -80,16 +125,48 @@ class LocalizeModule : public Module {
     const auto& s = sync_->stats();
     std::ostringstream out;
     out << localizer_->numUpdates() << " filter updates";
-    if (localizer_->numUpdates() > 0) out << " (mean " << total_update_ms_ / localizer_->numUpdates() << " ms)";
+    if (localizer_->numUpdates() > 0) {
+      char mean[32];
+      std::snprintf(mean, sizeof mean, "%.1f", total_update_ms_ / localizer_->numUpdates());
+      out << " (mean " << mean << " ms)";
+    }
     out << ", " << s.scans_in << " scans (" << s.scans_superseded << " superseded, " << s.scans_before_odometry
         << " before odometry), " << unlikely_updates_ << " all-unlikely updates, " << odometry_jumps_
         << " odometry jumps";
     return out.str();
   }
 
+  // What an empty run lacked, and what to run instead.
+  std::vector<Problem> runProblems(const std::string& source) const override {
+    if (localizer_->numUpdates() > 0) return {};
+    const auto& in = bus_.receivedCounts();
+    const auto count = [&](const std::string& c) { return in.count(c) ? in.at(c) : int64_t{0}; };
+    std::vector<Problem> problems;
+    if (count(channels_.odometry) == 0)
+      problems.push_back({true, "no " + channels_.odometry + " in " + source + " — run hmcl-odometry first (hmcl-odometry "
+                                "--config config/robots/nao/odometry.yaml --log IN --out WITH_ODOMETRY.lcmlog)"});
+    std::string ranges;  // the sensors' channels, for the messages below
+    bool any_range = false;
+    for (const Sensor& sensor : sensors_) {
+      ranges += (ranges.empty() ? "" : " or ") + sensor.channel;
+      any_range = any_range || count(sensor.channel) > 0;
+    }
+    if (!any_range)
+      problems.push_back({true, "no " + ranges + " in " + source + " — the filter needs its sensors' messages (config "
+                                "'sensors:' lists which channels it reads)"});
+    if (!localizer_->initialized() && !asked_global_ && count(channels_.initial_pose) == 0)
+      problems.push_back({true, "no initial pose: give --initial-pose x,y,z,roll,pitch,yaw, --global, "
+                                "localization.initial_pose in the config, or an " + channels_.initial_pose + " message"});
+    if (problems.empty())
+      problems.push_back({false, "0 filter updates: no " + ranges + " was matched with " + channels_.odometry +
+                                     " (do their utimes overlap?)"});
+    return problems;
+  }
+
  private:
   struct Sensor {
     std::string name;
+    std::string channel;
     std::unique_ptr<SensorHandler> handler;
     kinematics::KinematicChain chain;
     std::vector<size_t> joint_index;  // chain joint j is joint_names_[joint_index[j]]
@@ -110,6 +187,7 @@ class LocalizeModule : public Module {
       throw ConfigError(config.file() + ": sensors." + s.name + ": no frame (set robot." + s.name +
                         "_frame or sensors." + s.name + ".frame)");
     const std::string channel = section.get<std::string>("channel", sensor.handler->defaultChannel(channels_));
+    sensor.channel = channel;
     sensor.chain = robot_model_->chain(robot_.torso_link, frame);
     for (const std::string& joint : sensor.chain.jointNames()) {
       auto it = std::find(joint_names_.begin(), joint_names_.end(), joint);
@@ -262,7 +340,7 @@ class LocalizeModule : public Module {
   std::vector<Sensor> sensors_;
   std::vector<std::string> joint_names_;  // union of the sensor chains' joints
   std::unique_ptr<MeasurementSync> sync_;
-  bool global_pending_ = false;
+  bool global_pending_ = false, asked_global_ = false;
   double total_update_ms_ = 0;
   int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
   RateLimitedWarning odometry_jump_warning_{"odometry jump beyond filter.max_odometry_jump"};
