@@ -279,7 +279,9 @@ TEST(DistanceFieldTest, KdTreeFieldIsExactOnPointCloud) {
       EXPECT_EQ(code, DistanceField::kFar) << c.transpose();
       continue;
     }
-    if (exact < field.maxDistance() - 1e-6) ASSERT_NE(code, DistanceField::kFar) << c.transpose() << " at " << exact;
+    if (exact < field.maxDistance() - 1e-6) {
+      ASSERT_NE(code, DistanceField::kFar) << c.transpose() << " at " << exact;
+    }
     ++in_band;
     const double steps = exact / field.quantum();
     if (std::abs(steps - std::floor(steps) - 0.5) < 1e-4) {
