@@ -12,6 +12,8 @@ endif()
 
 option(HMCL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HMCL_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# libFuzzer binaries test/fuzz/fuzz_*; needs clang and -fsanitize=fuzzer-no-link everywhere (scripts/fuzz.sh).
+option(HMCL_BUILD_FUZZERS "Build the libFuzzer harnesses (clang only)" OFF)
 
 # Where the shared third-party test data lives (../shared/data beside the project root).
 get_filename_component(HMCL_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
@@ -61,5 +63,7 @@ add_subdirectory(apps)
 
 if(HMCL_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(test)
+  add_subdirectory(test)  # includes test/fuzz
+elseif(HMCL_BUILD_FUZZERS)
+  add_subdirectory(test/fuzz)
 endif()

@@ -16,6 +16,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev
   gnuplot-nox
   iproute2
+  clang-14 libclang-rt-14-dev libomp-14-dev   # scripts/fuzz.sh: libFuzzer with ASan+UBSan
 )
 
 missing=()

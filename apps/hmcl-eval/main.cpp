@@ -8,6 +8,7 @@
 #include "hmcl/eval/evaluation.hpp"
 #include "hmcl/eval/plots.hpp"
 #include "hmcl/eval/report.hpp"
+#include "hmcl/eval/result_log.hpp"
 #include "hmcl/eval/trajectory.hpp"
 #include "hmcl/map/occupancy_map.hpp"
 
@@ -44,14 +45,6 @@ struct Options {
   std::set<std::string> given;  // options set on the command line: they win over the config
 };
 
-StampedPose stamped(int64_t utime, const double pos[3], const double quat_wxyz[4]) {
-  StampedPose p;
-  p.utime = utime;
-  p.position = Eigen::Vector3d(pos[0], pos[1], pos[2]);
-  p.orientation = Eigen::Quaterniond(quat_wxyz[0], quat_wxyz[1], quat_wxyz[2], quat_wxyz[3]);
-  return p;
-}
-
 const char* modeName(int8_t mode) {
   switch (mode) {
     case hmcl::localization_status_t::TRACKING:
@@ -67,66 +60,7 @@ const char* modeName(int8_t mode) {
   }
 }
 
-// Everything hmcl-eval needs from a result log, read in one pass.
-struct ResultLog {
-  std::vector<StampedPose> estimates, truth, odometry;
-  std::vector<double> torso_heights;  // per odometry message
-  std::vector<hmcl::eval::ParticleSnapshot> particles;
-  std::vector<hmcl::localization_status_t> status;
-  std::map<std::string, int64_t> events_per_channel, decode_errors;
-};
-
-ResultLog readResultLog(const std::string& path, const hmcl::Channels& ch, bool show_progress) {
-  ResultLog log;
-  hmcl::LogReader reader(path);
-  std::unique_ptr<hmcl::Progress> progress;
-  if (show_progress) progress = std::make_unique<hmcl::Progress>("hmcl-eval reading " + path, double(reader.size()));
-  int64_t events = 0;
-  auto decode = [&](auto& msg, const lcm::LogEvent& e) {
-    if (msg.decode(e.data, 0, static_cast<int>(e.datalen)) >= 0) return true;
-    ++log.decode_errors[e.channel];
-    return false;
-  };
-  while (const lcm::LogEvent* e = reader.next()) {
-    ++log.events_per_channel[e->channel];
-    if (e->channel == ch.pose_estimate) {
-      hmcl::pose_cov_t m;
-      if (decode(m, *e)) log.estimates.push_back(stamped(m.utime, m.pos, m.orientation));
-    } else if (e->channel == ch.ground_truth) {
-      hmcl::pose_t m;
-      if (decode(m, *e)) log.truth.push_back(stamped(m.utime, m.pos, m.orientation));
-    } else if (e->channel == ch.odometry) {
-      hmcl::odometry_t m;
-      if (decode(m, *e)) {
-        log.odometry.push_back(stamped(m.utime, m.pos, m.orientation));
-        log.torso_heights.push_back(m.torso_height);
-      }
-    } else if (e->channel == ch.particles) {
-      hmcl::particle_cloud_t m;
-      if (decode(m, *e)) {
-        hmcl::eval::ParticleSnapshot s;
-        s.utime = m.utime;
-        for (int i = 0; i < m.num_particles; ++i) {
-          s.positions.emplace_back(m.pos[i][0], m.pos[i][1], m.pos[i][2]);
-          const auto& q = m.orientation[i];
-          s.yaws.push_back(std::atan2(2.f * (q[0] * q[3] + q[1] * q[2]), 1.f - 2.f * (q[2] * q[2] + q[3] * q[3])));
-          s.log_weights.push_back(m.log_weight[i]);
-        }
-        log.particles.push_back(std::move(s));
-      }
-    } else if (e->channel == ch.localization_status) {
-      hmcl::localization_status_t m;
-      if (decode(m, *e)) log.status.push_back(m);
-    }
-    if (progress && ++events % 2000 == 0) progress->update(double(reader.position()));
-  }
-  if (progress) progress->finish();
-  for (const auto& [channel, count] : log.decode_errors)
-    std::cerr << "warning: " << path << ": " << count << " undecodable events on " << channel << "\n";
-  return log;
-}
-
-std::string channelsSeen(const ResultLog& log) {
+std::string channelsSeen(const hmcl::eval::ResultLog& log) {
   std::ostringstream out;
   for (const auto& [channel, count] : log.events_per_channel)
     out << (out.tellp() > 0 ? ", " : "") << channel << " (" << count << ")";
@@ -178,7 +112,7 @@ int run(const Options& opt) {
   if (opt.given.count("--floor-max")) band[1] = opt.floor_max;
   eval_config.requireAllKeysUsed();
 
-  const ResultLog log = readResultLog(opt.log, channels, !opt.quiet);
+  const hmcl::eval::ResultLog log = hmcl::eval::readResultLog(opt.log, channels, !opt.quiet);
   if (log.truth.empty())
     throw std::runtime_error("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) +
                              ")");

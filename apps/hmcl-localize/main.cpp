@@ -2,6 +2,7 @@
 // map and models are built here, the algorithm lives in modules/localization.
 #include "hmcl/core/process.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
+#include "hmcl/localization/input_checks.hpp"
 #include "hmcl/localization/localizer.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
@@ -118,11 +119,15 @@ class LocalizeModule : public hmcl::Module {
     if (localizer_->numUpdates() > 0) out << " (mean " << total_update_ms_ / localizer_->numUpdates() << " ms)";
     out << ", " << s.scans_in << " scans (" << s.scans_superseded << " superseded, " << s.scans_before_odometry
         << " before odometry), " << unlikely_updates_ << " all-unlikely updates, " << odometry_jumps_
-        << " odometry jumps";
+        << " odometry jumps; rejected: " << rejected() << " (" << bus_.decodeErrors() << " undecodable, "
+        << invalid_input_.count() << " invalid values, " << s.non_finite << " NaN/inf, " << s.time_backwards
+        << " time backwards, " << s.time_jumps << " time jumps, " << s.scans_future << " scans from the future)";
     return out.str();
   }
 
  private:
+  int64_t rejected() const { return bus_.decodeErrors() + invalid_input_.count() + sync_->stats().rejected(); }
+
   void initializeAt(const std::vector<double>& p, const std::vector<double>& stddev) {
     const Eigen::AlignedBox3d bounds = map_->bounds();
     if (!bounds.contains(Eigen::Vector3d(p[0], p[1], std::clamp(p[2], bounds.min().z(), bounds.max().z())))) {
@@ -137,53 +142,48 @@ class LocalizeModule : public hmcl::Module {
   }
 
   void onInitialPose(const hmcl::pose_cov_t& m) {
+    const auto pose = hmcl::localization::checkedPose(m.pos, m.orientation);
+    const auto cov = hmcl::localization::checkedCovariance(m.covariance);
+    if (!pose || !cov) return invalid_input_.report("INITIAL_POSE with NaN/inf, a non-unit quaternion or a covariance "
+                                                    "that is not positive definite");
     // An x or y variance of 10^4 m² or more means "anywhere": global localization at the next scan.
     if (m.covariance[0][0] >= kGlobalVariance || m.covariance[1][1] >= kGlobalVariance) {
       global_pending_ = true;
       return;
     }
-    Matrix6d cov;
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) cov(r, c) = m.covariance[r][c];
-    localizer_->initializeGaussian(hmcl::localization::toPose(m.pos, m.orientation), cov);
+    localizer_->initializeGaussian(*pose, *cov);
   }
 
   void onOdometry(const hmcl::odometry_t& m) {
-    sync_->addOdometry(m.utime, hmcl::localization::toPose(m.pos, m.orientation), m.torso_height);
-    drain();
+    const auto pose = hmcl::localization::checkedPose(m.pos, m.orientation);
+    if (!pose) return invalid_input_.report("odometry with NaN/inf or a non-unit quaternion");
+    if (sync_->addOdometry(m.utime, *pose, m.torso_height)) drain();
   }
 
   void onImu(const hmcl::ins_t& m) {
-    const Eigen::Matrix3d world_torso = Eigen::Quaterniond(m.quat[0], m.quat[1], m.quat[2], m.quat[3]).normalized() *
-                                        imu_in_torso_.linear().transpose();
-    const Eigen::Vector2d rp = hmcl::localization::rollPitch(world_torso);
-    sync_->addImu(m.utime, rp.x(), rp.y());
-    drain();
+    const auto rp = hmcl::localization::checkedTorsoRollPitch(m.quat, imu_in_torso_.linear());
+    if (!rp) return invalid_input_.report("IMU with NaN/inf or a non-unit quaternion");
+    if (sync_->addImu(m.utime, rp->x(), rp->y())) drain();
   }
 
   void onJoints(const hmcl::joint_state_t& m) {
     const auto& names = sensor_chain_.jointNames();
     if (names.empty()) return;
-    std::vector<double> q(names.size(), NAN);
-    for (int k = 0; k < m.num_joints; ++k)
-      for (size_t j = 0; j < names.size(); ++j)
-        if (m.joint_name[k] == names[j]) q[j] = m.joint_position[k];
-    for (double v : q)
-      if (!std::isfinite(v)) return;  // the sensor chain's joints are missing or invalid here
-    sync_->addJoints(m.utime, q);
-    drain();
+    const auto q = hmcl::localization::chainJointPositions(names, m.joint_name, m.joint_position);
+    if (!q) return invalid_input_.report("joint state without the sensor chain's joints (or NaN/inf there)");
+    if (sync_->addJoints(m.utime, *q)) drain();
   }
 
   void onScan(const hmcl::planar_lidar_t& m) {
-    sync_->addScan(m.utime, hmcl::observation::beamsFromPlanarScan(m.ranges, m.rad0, m.radstep, beam_filter_));
-    drain();
+    if (!std::isfinite(m.rad0) || !std::isfinite(m.radstep)) return invalid_input_.report("scan with NaN/inf angles");
+    if (sync_->addScan(m.utime, hmcl::observation::beamsFromPlanarScan(m.ranges, m.rad0, m.radstep, beam_filter_)))
+      drain();
   }
 
   void onCloud(const hmcl::point_cloud_t& m) {
     std::vector<Eigen::Vector3f> points(static_cast<size_t>(m.num_points));
     for (size_t k = 0; k < points.size(); ++k) points[k] = Eigen::Vector3f(m.points[k][0], m.points[k][1], m.points[k][2]);
-    sync_->addScan(m.utime, hmcl::observation::beamsFromPoints(points, beam_filter_));
-    drain();
+    if (sync_->addScan(m.utime, hmcl::observation::beamsFromPoints(points, beam_filter_))) drain();
   }
 
   void drain() {
@@ -231,6 +231,7 @@ class LocalizeModule : public hmcl::Module {
     status.update_ms = static_cast<float>(report.update_ms);
     status.mode = static_cast<int8_t>(localizer_->mode());
     status.num_updates = localizer_->numUpdates();
+    status.num_rejected = rejected();
     bus_.publish(channels_.localization_status, status);
 
     if (particles_every_ > 0 && localizer_->numUpdates() % particles_every_ == 1 % particles_every_) {
@@ -279,6 +280,7 @@ class LocalizeModule : public hmcl::Module {
   double total_update_ms_ = 0;
   int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
   hmcl::RateLimitedWarning odometry_jump_warning_{"odometry jump beyond filter.max_odometry_jump"};
+  hmcl::RateLimitedWarning invalid_input_{"input skipped"};
 };
 
 }  // namespace

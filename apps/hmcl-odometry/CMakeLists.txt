@@ -1,3 +1,3 @@
 add_executable(hmcl-odometry main.cpp)
-target_link_libraries(hmcl-odometry PRIVATE hmcl::odometry hmcl::msgs)
+target_link_libraries(hmcl-odometry PRIVATE hmcl::odometry_module)
 hmcl_target_warnings(hmcl-odometry)

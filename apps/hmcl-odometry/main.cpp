@@ -2,109 +2,11 @@
 //
 //   hmcl-odometry --config config/robots/nao/odometry.yaml [--lcm-url URL] [--log IN --out OUT]
 #include "hmcl/core/process.hpp"
-#include "hmcl/kinematics/robot_config.hpp"
-#include "hmcl/odometry/walking_odometry.hpp"
-
-#include <hmcl/foot_contact_t.hpp>
-#include <hmcl/ins_t.hpp>
-#include <hmcl/joint_state_t.hpp>
-#include <hmcl/odometry_t.hpp>
-
-#include <cmath>
-#include <memory>
-
-namespace {
-
-using hmcl::kinematics::RobotConfig;
-using hmcl::kinematics::RobotModel;
-using hmcl::odometry::OdometryConfig;
-using hmcl::odometry::WalkingOdometry;
-
-class OdometryModule : public hmcl::Module {
- public:
-  explicit OdometryModule(const hmcl::ModuleContext& ctx)
-      : bus_(ctx.bus),
-        out_channel_(ctx.channels.odometry),
-        robot_(RobotConfig::fromConfig(ctx.config)),
-        model_(robot_.loadModel()),
-        odometry_(model_, robot_, OdometryConfig::fromConfig(ctx.config)) {
-    if (!robot_.imu_frame.empty()) {
-      const auto imu_chain = model_.chain(robot_.torso_link, robot_.imu_frame);
-      if (!imu_chain.jointNames().empty()) {
-        throw hmcl::kinematics::KinematicsError("robot.imu_frame '" + robot_.imu_frame + "' must be fixed to '" +
-                                                robot_.torso_link + "' in '" + model_.source() + "'");
-      }
-      imu_in_torso_ = imu_chain.pose(nullptr).linear();
-    }
-    ctx.bus.subscribe<hmcl::joint_state_t>(ctx.channels.joint_state,
-                                           [this](const hmcl::joint_state_t& m) { onJointState(m); });
-    ctx.bus.subscribe<hmcl::ins_t>(ctx.channels.imu, [this](const hmcl::ins_t& m) { onImu(m); });
-    ctx.bus.subscribe<hmcl::foot_contact_t>(ctx.channels.foot_contact, [this](const hmcl::foot_contact_t& m) {
-      odometry_.addFootContact(m.utime, m.left_force, m.right_force);
-    });
-  }
-
-  std::string summary() const override {
-    const auto& c = odometry_.counts();
-    return std::to_string(published_) + " odometry, " + std::to_string(step_count_) + " steps; joint states skipped: " +
-           std::to_string(c.unknown_joints) + " unknown joints, " + std::to_string(c.missing_joints) +
-           " missing joints, " + std::to_string(c.non_finite) + " NaN/inf, " + std::to_string(c.time_backwards) +
-           " time backwards; " + std::to_string(bad_imu_.count()) + " bad IMU";
-  }
-
- private:
-  void onImu(const hmcl::ins_t& m) {
-    const Eigen::Quaterniond q(m.quat[0], m.quat[1], m.quat[2], m.quat[3]);
-    const double norm = q.norm();
-    if (!std::isfinite(norm) || std::abs(norm - 1.0) > 0.1) {
-      bad_imu_.report("quaternion norm " + std::to_string(norm) + " at utime " + std::to_string(m.utime));
-      return;
-    }
-    // The IMU reports its own frame's attitude; the odometry wants the torso's.
-    const Eigen::Matrix3d torso_in_world = q.normalized().toRotationMatrix() * imu_in_torso_.transpose();
-    double roll, pitch;
-    hmcl::odometry::rollPitchOf(torso_in_world, roll, pitch);
-    odometry_.addImu(m.utime, roll, pitch);
-  }
-
-  void onJointState(const hmcl::joint_state_t& m) {
-    q_.clear();
-    for (int i = 0; i < m.num_joints; ++i) q_[m.joint_name[i]] = m.joint_position[i];
-    const auto estimate = odometry_.addJointState(m.utime, q_);
-    if (!estimate) return;
-    hmcl::odometry_t out{};
-    out.utime = estimate->utime;
-    const Eigen::Vector3d p = estimate->torso_in_odom.translation();
-    const Eigen::Quaterniond r(estimate->torso_in_odom.linear());
-    for (int k = 0; k < 3; ++k) out.pos[k] = p[k];
-    out.orientation[0] = r.w();
-    out.orientation[1] = r.x();
-    out.orientation[2] = r.y();
-    out.orientation[3] = r.z();
-    out.support = static_cast<int8_t>(estimate->support);
-    out.torso_height = estimate->torso_height;
-    out.step_count = estimate->step_count;
-    step_count_ = estimate->step_count;
-    bus_.publish(out_channel_, out);
-    ++published_;
-  }
-
-  hmcl::Bus& bus_;
-  std::string out_channel_;
-  RobotConfig robot_;
-  RobotModel model_;
-  WalkingOdometry odometry_;
-  Eigen::Matrix3d imu_in_torso_ = Eigen::Matrix3d::Identity();
-  hmcl::kinematics::JointPositions q_;
-  hmcl::RateLimitedWarning bad_imu_{"IMU sample skipped"};
-  int64_t published_ = 0, step_count_ = 0;
-};
-
-}  // namespace
+#include "hmcl/odometry/odometry_module.hpp"
 
 int main(int argc, char** argv) {
   hmcl::ModuleProcess process("hmcl-odometry",
                               "Kinematic walking odometry: JOINT_STATE (+ IMU, FOOT_CONTACT) -> ODOMETRY "
                               "(torso pose in odom, support foot, torso height, step count).");
-  return process.run(argc, argv, [](const hmcl::ModuleContext& ctx) { return std::make_unique<OdometryModule>(ctx); });
+  return process.run(argc, argv, hmcl::odometry::makeOdometryModule);
 }

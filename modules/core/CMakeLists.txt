@@ -5,6 +5,7 @@ add_library(hmcl_core
   src/diagnostics.cpp
   src/gaps.cpp
   src/lcm_log.cpp
+  src/message_checks.cpp
   src/process.cpp)
 add_library(hmcl::core ALIAS hmcl_core)
 target_include_directories(hmcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,7 @@ if(NOT TARGET hmcl_observation)
 endif()
 add_library(hmcl_localization
   src/localizer.cpp
+  src/input_checks.cpp
   src/measurement_sync.cpp
   src/motion_model.cpp
   src/particle_set.cpp)

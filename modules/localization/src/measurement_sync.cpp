@@ -4,6 +4,9 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
+#include <limits>
+
 namespace hmcl::localization {
 namespace {
 
@@ -19,7 +22,9 @@ bracket(const std::map<int64_t, T>& series, int64_t t) {
 }
 
 double fraction(int64_t t0, int64_t t1, int64_t t) {
-  return t1 == t0 ? 0.0 : static_cast<double>(t - t0) / static_cast<double>(t1 - t0);
+  // long double: the differences of arbitrary int64 utimes may overflow int64.
+  return t1 == t0 ? 0.0
+                  : static_cast<double>((static_cast<long double>(t) - t0) / (static_cast<long double>(t1) - t0));
 }
 
 mrpt::poses::CPose3D interpolate(const mrpt::poses::CPose3D& a, const mrpt::poses::CPose3D& b, double s) {
@@ -28,51 +33,139 @@ mrpt::poses::CPose3D interpolate(const mrpt::poses::CPose3D& a, const mrpt::pose
   return toPose(qa.slerp(s, qb).toRotationMatrix(), ta + s * (tb - ta));
 }
 
+bool finitePose(const mrpt::poses::CPose3D& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()) &&
+         p.getRotationMatrix().asEigen().allFinite();
+}
+
 }  // namespace
 
+StreamClock::Verdict StreamClock::check(int64_t utime) {
+  if (!started_) {
+    started_ = true;
+    newest_ = utime;
+    return Verdict::Accept;
+  }
+  // Differences in long double: utimes are arbitrary int64 here, their difference may overflow.
+  const long double ahead = static_cast<long double>(utime) - static_cast<long double>(newest_);
+  if (ahead > 0 && ahead <= max_jump_us_) {
+    newest_ = utime;
+    candidate_count_ = 0;
+    return Verdict::Accept;
+  }
+  if (ahead <= 0 && -ahead <= max_jump_us_) return Verdict::Backwards;
+  const long double from_candidate = static_cast<long double>(utime) - static_cast<long double>(candidate_);
+  if (candidate_count_ > 0 && from_candidate > 0 && from_candidate <= max_jump_us_) {
+    candidate_ = utime;
+    if (++candidate_count_ >= confirm_) {
+      newest_ = utime;
+      candidate_count_ = 0;
+      return Verdict::NewTimeline;
+    }
+    return Verdict::Jump;
+  }
+  candidate_ = utime;
+  candidate_count_ = 1;
+  return Verdict::Jump;
+}
+
 MeasurementSync::MeasurementSync(bool use_joints, bool use_imu, double history_s)
-    : use_joints_(use_joints), use_imu_(use_imu), history_us_(static_cast<int64_t>(history_s * 1e6)) {}
+    : use_joints_(use_joints),
+      use_imu_(use_imu),
+      history_us_(static_cast<int64_t>(history_s * 1e6)),
+      odometry_clock_(history_us_),
+      imu_clock_(history_us_),
+      joints_clock_(history_us_) {}
+
+template <class T>
+bool MeasurementSync::admit(StreamClock& clock, int64_t utime, std::map<int64_t, T>& series) {
+  switch (clock.check(utime)) {
+    case StreamClock::Verdict::Accept:
+      return true;
+    case StreamClock::Verdict::Backwards:
+      ++stats_.time_backwards;
+      return false;
+    case StreamClock::Verdict::Jump:
+      ++stats_.time_jumps;
+      return false;
+    case StreamClock::Verdict::NewTimeline:
+      ++stats_.timeline_changes;
+      series.clear();
+      pending_.reset();
+      newest_us_ = utime;
+      last_used_odometry_us_ = -1;
+      return true;
+  }
+  return false;
+}
 
 template <class T>
 void MeasurementSync::prune(std::map<int64_t, T>& series) {
   // Keep at least one sample older than the pending scan so it can still be interpolated.
-  const int64_t keep_from = std::min(newest_us_ - history_us_, pending_ ? pending_->first : newest_us_);
+  const int64_t horizon = newest_us_ < std::numeric_limits<int64_t>::min() + history_us_ ? newest_us_
+                                                                                          : newest_us_ - history_us_;
+  const int64_t keep_from = std::min(horizon, pending_ ? pending_->first : newest_us_);
   while (series.size() > 2 && std::next(series.begin())->first <= keep_from) series.erase(series.begin());
 }
 
-void MeasurementSync::addOdometry(int64_t utime, const mrpt::poses::CPose3D& pose, double torso_height) {
-  if (utime <= last_used_odometry_us_) ++stats_.odometry_backwards;
+bool MeasurementSync::addOdometry(int64_t utime, const mrpt::poses::CPose3D& pose, double torso_height) {
+  if (!finitePose(pose) || !std::isfinite(torso_height)) {
+    ++stats_.non_finite;
+    return false;
+  }
+  if (!admit(odometry_clock_, utime, odometry_)) return false;
   newest_us_ = std::max(newest_us_, utime);
   odometry_[utime] = {pose, torso_height};
   prune(odometry_);
+  return true;
 }
 
-void MeasurementSync::addImu(int64_t utime, double roll, double pitch) {
+bool MeasurementSync::addImu(int64_t utime, double roll, double pitch) {
+  if (!std::isfinite(roll) || !std::isfinite(pitch)) {
+    ++stats_.non_finite;
+    return false;
+  }
+  if (!admit(imu_clock_, utime, imu_)) return false;
   newest_us_ = std::max(newest_us_, utime);
   imu_[utime] = Eigen::Vector2d(roll, pitch);
   prune(imu_);
+  return true;
 }
 
-void MeasurementSync::addJoints(int64_t utime, const std::vector<double>& positions) {
+bool MeasurementSync::addJoints(int64_t utime, const std::vector<double>& positions) {
+  for (double q : positions)
+    if (!std::isfinite(q)) {
+      ++stats_.non_finite;
+      return false;
+    }
+  if (!admit(joints_clock_, utime, joints_)) return false;
   newest_us_ = std::max(newest_us_, utime);
   joints_[utime] = positions;
   prune(joints_);
+  return true;
 }
 
-void MeasurementSync::addScan(int64_t utime, observation::Beams beams) {
+bool MeasurementSync::addScan(int64_t utime, observation::Beams beams) {
   ++stats_.scans_in;
   if (!odometry_.empty() && utime < odometry_.begin()->first) {
     ++stats_.scans_before_odometry;
-    return;
+    return false;
+  }
+  // A scan far ahead of every other stream would wait forever and make every true scan "older".
+  if (odometry_clock_.started() &&
+      static_cast<long double>(utime) - static_cast<long double>(newest_us_) > static_cast<long double>(history_us_)) {
+    ++stats_.scans_future;
+    return false;
   }
   if (pending_) {
     if (utime <= pending_->first) {  // older than the one waiting: out of order, drop it
       ++stats_.scans_superseded;
-      return;
+      return false;
     }
     ++stats_.scans_superseded;
   }
   pending_ = std::make_pair(utime, std::move(beams));
+  return true;
 }
 
 std::optional<SyncedScan> MeasurementSync::takeReady() {

@@ -3,6 +3,7 @@
 
 #include "hmcl/core/diagnostics.hpp"
 #include "hmcl/core/gaps.hpp"
+#include "hmcl/core/message_checks.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -40,7 +41,7 @@ class Bus {
     GapCounter* gaps = detail::HasUtime<Msg>::value ? newGapCounter(channel) : nullptr;
     subscribeRaw(channel, [this, channel, handler, gaps](const void* data, int size) {
       Msg msg{};
-      if (msg.decode(data, 0, size) < 0) {
+      if (!decodeChecked(msg, data, size)) {
         decodeFailed(channel, Msg::getTypeName());
         return;
       }

@@ -1,6 +1,8 @@
 // Reading and writing LCM log files with typed messages (for batch tools and tests).
 #pragma once
 
+#include "hmcl/core/message_checks.hpp"
+
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
@@ -63,7 +65,7 @@ std::vector<Msg> readChannel(const std::string& path, const std::string& channel
   while (const lcm::LogEvent* event = reader.next()) {
     if (event->channel != channel) continue;
     Msg msg;
-    if (msg.decode(event->data, 0, static_cast<int>(event->datalen)) < 0) {
+    if (!decodeChecked(msg, event->data, static_cast<int>(event->datalen))) {
       if (decode_errors) ++*decode_errors;
       continue;
     }

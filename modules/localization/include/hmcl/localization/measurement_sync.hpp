@@ -30,7 +30,33 @@ struct SyncStats {
   int64_t scans_in = 0;
   int64_t scans_superseded = 0;     // a newer scan arrived before this one could be completed
   int64_t scans_before_odometry = 0;  // older than the first odometry: can never be completed
-  int64_t odometry_backwards = 0;   // odometry older than an already used one (out of order)
+  int64_t scans_future = 0;         // more than the history ahead of every other stream: dropped
+  // Samples dropped, per reason (all streams): NaN/inf values, a utime not after the stream's newest
+  // (duplicate or out of order), a utime jump beyond the history not (yet) confirmed by the samples after it.
+  int64_t non_finite = 0;
+  int64_t time_backwards = 0;
+  int64_t time_jumps = 0;
+  int64_t timeline_changes = 0;     // confirmed jumps: the stream's clock really changed (log restart)
+  int64_t rejected() const { return scans_future + non_finite + time_backwards + time_jumps; }
+};
+
+// Per-stream time check: utimes must increase; a jump of more than `max_jump_us` either way is only
+// believed once `confirm` consecutive samples continue from it, so a single absurd stamp can neither
+// stall a stream nor make it reject all its true samples afterwards.
+class StreamClock {
+ public:
+  enum class Verdict { Accept, Backwards, Jump, NewTimeline };
+  explicit StreamClock(int64_t max_jump_us, int confirm = 3) : max_jump_us_(max_jump_us), confirm_(confirm) {}
+  Verdict check(int64_t utime);
+  bool started() const { return started_; }
+  int64_t newest() const { return newest_; }
+
+ private:
+  int64_t max_jump_us_;
+  int confirm_;
+  bool started_ = false;
+  int64_t newest_ = 0, candidate_ = 0;
+  int candidate_count_ = 0;
 };
 
 class MeasurementSync {
@@ -38,10 +64,11 @@ class MeasurementSync {
   // `use_joints` / `use_imu`: wait for those streams too.
   MeasurementSync(bool use_joints, bool use_imu, double history_s = 5.0);
 
-  void addOdometry(int64_t utime, const mrpt::poses::CPose3D& torso_in_odom, double torso_height);
-  void addImu(int64_t utime, double roll, double pitch);
-  void addJoints(int64_t utime, const std::vector<double>& positions);
-  void addScan(int64_t utime, observation::Beams beams);
+  // Each returns false when the sample is dropped (counted in stats(), by reason).
+  bool addOdometry(int64_t utime, const mrpt::poses::CPose3D& torso_in_odom, double torso_height);
+  bool addImu(int64_t utime, double roll, double pitch);
+  bool addJoints(int64_t utime, const std::vector<double>& positions);
+  bool addScan(int64_t utime, observation::Beams beams);
 
   // The pending scan with its interpolated companions, once complete.
   std::optional<SyncedScan> takeReady();
@@ -54,6 +81,9 @@ class MeasurementSync {
   };
   template <class T>
   void prune(std::map<int64_t, T>& series);
+  // The clock's verdict on `utime`, counted; clears `series` when the stream starts a new timeline.
+  template <class T>
+  bool admit(StreamClock& clock, int64_t utime, std::map<int64_t, T>& series);
 
   bool use_joints_, use_imu_;
   int64_t history_us_;
@@ -63,6 +93,7 @@ class MeasurementSync {
   std::map<int64_t, Eigen::Vector2d> imu_;
   std::map<int64_t, std::vector<double>> joints_;
   std::optional<std::pair<int64_t, observation::Beams>> pending_;
+  StreamClock odometry_clock_, imu_clock_, joints_clock_;
   SyncStats stats_;
 };
 

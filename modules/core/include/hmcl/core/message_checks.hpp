@@ -1,0 +1,48 @@
+// Decoding untrusted LCM bytes without letting them crash or exhaust a process, and plausibility
+// checks shared by the modules that consume the decoded values.
+#pragma once
+
+#include <hmcl/particle_cloud_t.hpp>
+#include <hmcl/planar_lidar_t.hpp>
+#include <hmcl/point_cloud_t.hpp>
+
+#include <cmath>
+#include <exception>
+
+namespace hmcl {
+namespace detail {
+// lcm-gen's decoders resize arrays to the count field before checking that the bytes are there,
+// so a 24-byte packet claiming 10^9 ranges would allocate 4 GB (and a negative count throws).
+// These read the counts of the variable-length types and check them against the buffer size.
+inline bool countsFit(const void*, int, const void*) { return true; }
+bool countsFit(const void* data, int size, const planar_lidar_t*);
+bool countsFit(const void* data, int size, const point_cloud_t*);
+bool countsFit(const void* data, int size, const particle_cloud_t*);
+}  // namespace detail
+
+// Decodes `size` bytes into `msg`; false (never an exception, never an allocation beyond what the
+// bytes can hold) for anything that is not a complete message of type Msg.
+template <class Msg>
+bool decodeChecked(Msg& msg, const void* data, int size) {
+  if (size < 0 || !detail::countsFit(data, size, static_cast<const Msg*>(nullptr))) return false;
+  try {
+    return msg.decode(data, 0, size) >= 0;
+  } catch (const std::exception&) {  // std::length_error from a negative count or string length
+    return false;
+  }
+}
+
+template <class T>
+bool allFinite(const T* values, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(values[i])) return false;
+  return true;
+}
+
+// A quaternion (w, x, y, z) that is finite and of norm within `tolerance` of 1.
+inline bool nearUnitQuaternion(const double q[4], double tolerance = 0.1) {
+  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  return std::isfinite(norm) && std::abs(norm - 1.0) <= tolerance;
+}
+
+}  // namespace hmcl

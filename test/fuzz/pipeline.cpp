@@ -1,0 +1,176 @@
+#include "pipeline.hpp"
+
+#include "hmcl/core/config.hpp"
+#include "hmcl/core/process.hpp"
+#include "hmcl/kinematics/robot_config.hpp"
+#include "hmcl/localization/input_checks.hpp"
+#include "hmcl/localization/localizer.hpp"
+#include "hmcl/localization/measurement_sync.hpp"
+#include "hmcl/map/occupancy_map.hpp"
+#include "hmcl/observation/attitude_model.hpp"
+#include "hmcl/observation/beams.hpp"
+#include "hmcl/observation/height_model.hpp"
+#include "hmcl/observation/raycast_model.hpp"
+#include "hmcl/odometry/odometry_module.hpp"
+
+#include <hmcl/ins_t.hpp>
+#include <hmcl/joint_state_t.hpp>
+#include <hmcl/odometry_t.hpp>
+#include <hmcl/planar_lidar_t.hpp>
+#include <hmcl/point_cloud_t.hpp>
+#include <hmcl/pose_cov_t.hpp>
+
+#include <cmath>
+
+namespace hmcl::fuzz {
+namespace {
+
+// An empty 4 m x 3 m x 2 m room (floor and walls), 10 cm cells: small, so each input is fast.
+std::vector<Eigen::Vector3f> roomPoints() {
+  std::vector<Eigen::Vector3f> points;
+  for (float x = 0; x <= 4.f; x += 0.1f)
+    for (float y = 0; y <= 3.f; y += 0.1f) points.emplace_back(x, y, 0.f);
+  for (float z = 0; z <= 2.f; z += 0.1f) {
+    for (float x = 0; x <= 4.f; x += 0.1f) points.emplace_back(x, 0.f, z), points.emplace_back(x, 3.f, z);
+    for (float y = 0; y <= 3.f; y += 0.1f) points.emplace_back(0.f, y, z), points.emplace_back(4.f, y, z);
+  }
+  return points;
+}
+
+// Built once per process: loading the URDF and the map's distance data is the slow part.
+struct Shared {
+  Config odometry_config = Config::load(HMCL_SOURCE_DIR "/config/robots/nao/odometry.yaml");
+  Config localize_config = Config::load(HMCL_SOURCE_DIR "/config/localization/nao_laser.yaml");
+  Channels channels = Channels::fromConfig(localize_config);
+  kinematics::RobotConfig robot = kinematics::RobotConfig::fromConfig(localize_config);
+  kinematics::RobotModel robot_model = robot.loadModel();
+  kinematics::KinematicChain sensor_chain = robot_model.chain(robot.torso_link, robot.laser_frame);
+  Eigen::Isometry3d imu_in_torso =
+      robot_model.chain(robot.torso_link, robot.imu_frame).pose(kinematics::JointPositions{});
+  map::OccupancyMap map = map::OccupancyMap::fromPoints(roomPoints(), 0.1);
+  observation::BeamFilter beam_filter = observation::BeamFilter::fromConfig(localize_config.sectionOrEmpty("beams"));
+  observation::RaycastModel range_model{map, observation::RaycastParams::fromConfig(localize_config.sectionOrEmpty("raycast"))};
+  observation::HeightModel height_model{map, observation::HeightParams::fromConfig(localize_config.sectionOrEmpty("height"))};
+  observation::AttitudeModel attitude_model{
+      observation::AttitudeParams::fromConfig(localize_config.sectionOrEmpty("attitude"))};
+  localization::LocalizerParams filter = [this] {
+    auto p = localization::LocalizerParams::fromConfig(localize_config.sectionOrEmpty("filter"));
+    p.num_particles = 32;
+    p.global_num_particles = 64;
+    p.threads = 1;
+    return p;
+  }();
+  localization::MotionModelParams motion =
+      localization::MotionModelParams::fromConfig(localize_config.sectionOrEmpty("motion"));
+  std::vector<std::string> channel_list = {channels.joint_state, channels.imu,         channels.foot_contact,
+                                           channels.scan,        channels.depth_points, channels.odometry,
+                                           channels.initial_pose};
+};
+
+Shared& shared() {
+  static Shared s;
+  return s;
+}
+
+}  // namespace
+
+struct Pipeline::Impl {
+  Shared& s = shared();
+  Bus bus;
+  ModuleContext context{s.odometry_config, s.channels, bus};
+  std::unique_ptr<Module> odometry_module = odometry::makeOdometryModule(context);
+  localization::MeasurementSync sync{!s.sensor_chain.jointNames().empty(), true};
+  localization::Localizer localizer{s.filter, localization::MotionModel(s.motion), &s.range_model, &s.height_model,
+                                    &s.attitude_model};
+  int64_t invalid = 0, updates = 0;
+  bool global_pending = false;
+  std::vector<uint8_t> loop_buffer;
+
+  Impl() {
+    localizer.initializeGaussian(mrpt::poses::CPose3D(2.0, 1.5, 0.3, 0, 0, 0),
+                                 localization::Matrix6d::Identity() * 0.01);
+    // Published messages go back onto the bus, as over LCM (ODOMETRY reaches the localizer).
+    bus.setSink([this](const std::string& channel, const void* data, int size) {
+      loop_buffer.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + size);
+      const std::vector<uint8_t> copy = loop_buffer;
+      bus.dispatch(channel, copy.data(), static_cast<int>(copy.size()));
+    });
+    // hmcl-localize's handlers (apps/hmcl-localize/main.cpp), in the same order of checks.
+    bus.subscribe<odometry_t>(s.channels.odometry, [this](const odometry_t& m) {
+      const auto pose = localization::checkedPose(m.pos, m.orientation);
+      if (!pose) return void(++invalid);
+      if (sync.addOdometry(m.utime, *pose, m.torso_height)) drain();
+    });
+    bus.subscribe<joint_state_t>(s.channels.joint_state, [this](const joint_state_t& m) {
+      const auto q = localization::chainJointPositions(s.sensor_chain.jointNames(), m.joint_name, m.joint_position);
+      if (!q) return void(++invalid);
+      if (sync.addJoints(m.utime, *q)) drain();
+    });
+    bus.subscribe<ins_t>(s.channels.imu, [this](const ins_t& m) {
+      const auto rp = localization::checkedTorsoRollPitch(m.quat, s.imu_in_torso.linear());
+      if (!rp) return void(++invalid);
+      if (sync.addImu(m.utime, rp->x(), rp->y())) drain();
+    });
+    bus.subscribe<planar_lidar_t>(s.channels.scan, [this](const planar_lidar_t& m) {
+      if (!std::isfinite(m.rad0) || !std::isfinite(m.radstep)) return void(++invalid);
+      if (sync.addScan(m.utime, observation::beamsFromPlanarScan(m.ranges, m.rad0, m.radstep, s.beam_filter))) drain();
+    });
+    bus.subscribe<point_cloud_t>(s.channels.depth_points, [this](const point_cloud_t& m) {
+      std::vector<Eigen::Vector3f> points(static_cast<size_t>(m.num_points));
+      for (size_t k = 0; k < points.size(); ++k) points[k] = Eigen::Vector3f(m.points[k][0], m.points[k][1], m.points[k][2]);
+      if (sync.addScan(m.utime, observation::beamsFromPoints(points, s.beam_filter))) drain();
+    });
+    bus.subscribe<pose_cov_t>(s.channels.initial_pose, [this](const pose_cov_t& m) {
+      const auto pose = localization::checkedPose(m.pos, m.orientation);
+      const auto cov = localization::checkedCovariance(m.covariance);
+      if (!pose || !cov) return void(++invalid);
+      if ((*cov)(0, 0) >= 1e4 || (*cov)(1, 1) >= 1e4) global_pending = true;
+      else localizer.initializeGaussian(*pose, *cov);
+    });
+  }
+
+  void drain() {
+    while (auto scan = sync.takeReady()) {
+      if (global_pending) {
+        const Eigen::Vector2d rp = scan->roll_pitch.value_or(Eigen::Vector2d::Zero());
+        localizer.initializeGlobal(scan->torso_height, rp.x(), rp.y());
+        global_pending = false;
+      }
+      localization::Measurement m;
+      m.utime = scan->utime;
+      m.odometry = scan->odometry;
+      m.sensor_in_torso = s.sensor_chain.pose(scan->joints);
+      m.beams = &scan->beams;
+      m.torso_height = scan->torso_height;
+      m.roll_pitch = scan->roll_pitch;
+      if (localizer.update(m)) {
+        ++updates;
+        const auto estimate = localizer.estimate();
+        if (!estimate.covariance.allFinite()) __builtin_trap();  // a corrupted filter is a finding
+      }
+    }
+  }
+};
+
+Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) {}
+Pipeline::~Pipeline() = default;
+
+const std::string& Pipeline::channelAt(uint8_t index) const {
+  return impl_->s.channel_list[index % impl_->s.channel_list.size()];
+}
+const Channels& Pipeline::channels() const { return impl_->s.channels; }
+void Pipeline::dispatch(const std::string& channel, Bytes bytes) {
+  impl_->bus.dispatch(channel, bytes.data, static_cast<int>(bytes.size));
+}
+int64_t Pipeline::rejected() const {
+  return impl_->bus.decodeErrors() + impl_->invalid + impl_->sync.stats().rejected();
+}
+int64_t Pipeline::updates() const { return impl_->updates; }
+
+int dispatchRecords(const std::string& channel, const uint8_t* data, size_t size) {
+  Pipeline pipeline;
+  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(channel, record);
+  return 0;
+}
+
+}  // namespace hmcl::fuzz
