@@ -1,4 +1,5 @@
 // The filter's steps on their own: motion sampling, weights, resampling, estimate, time sync.
+#include "hmcl/localization/input_checks.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/motion_model.hpp"
 #include "hmcl/localization/particle_set.hpp"
@@ -179,6 +180,85 @@ TEST(MeasurementSync, NewerScanSupersedesAndEarlyScanIsCounted) {
   EXPECT_EQ(ready->utime, 1300);
   EXPECT_EQ(sync.stats().scans_superseded, 2);
   EXPECT_EQ(sync.stats().scans_in, 4);
+}
+
+}  // namespace
+
+namespace {
+
+
+TEST(StreamClock, OneAbsurdStampNeitherStallsNorPoisonsTheStream) {
+  StreamClock clock(5000000);
+  EXPECT_EQ(clock.check(1000), StreamClock::Verdict::Accept);
+  EXPECT_EQ(clock.check(2000), StreamClock::Verdict::Accept);
+  EXPECT_EQ(clock.check(2000), StreamClock::Verdict::Backwards);
+  EXPECT_EQ(clock.check(1500), StreamClock::Verdict::Backwards);
+  EXPECT_EQ(clock.check(int64_t(1) << 62), StreamClock::Verdict::Jump);
+  EXPECT_EQ(clock.check(3000), StreamClock::Verdict::Accept);  // the true stream goes on
+  EXPECT_EQ(clock.check(-(int64_t(1) << 62)), StreamClock::Verdict::Jump);
+  EXPECT_EQ(clock.check(4000), StreamClock::Verdict::Accept);
+  EXPECT_EQ(clock.newest(), 4000);
+}
+
+TEST(StreamClock, AConfirmedJumpIsANewTimeline) {
+  StreamClock clock(5000000, 3);
+  clock.check(1000000000);
+  EXPECT_EQ(clock.check(10), StreamClock::Verdict::Jump);  // a log restarted from 0
+  EXPECT_EQ(clock.check(20), StreamClock::Verdict::Jump);
+  EXPECT_EQ(clock.check(30), StreamClock::Verdict::NewTimeline);
+  EXPECT_EQ(clock.check(40), StreamClock::Verdict::Accept);
+}
+
+TEST(MeasurementSync, RejectsNonFiniteAndOutOfOrderSamplesAndCountsThem) {
+  MeasurementSync sync(true, true);
+  EXPECT_TRUE(sync.addOdometry(1000, CPose3D(), 0.3));
+  EXPECT_FALSE(sync.addOdometry(2000, CPose3D(NAN, 0, 0, 0, 0, 0), 0.3));
+  EXPECT_FALSE(sync.addOdometry(2000, CPose3D(), INFINITY));
+  EXPECT_FALSE(sync.addOdometry(500, CPose3D(), 0.3));  // time backwards
+  EXPECT_FALSE(sync.addImu(1000, NAN, 0));
+  EXPECT_FALSE(sync.addJoints(1000, {0.1, NAN}));
+  EXPECT_TRUE(sync.addImu(1000, 0, 0));
+  EXPECT_FALSE(sync.addImu(1000, 0, 0));  // duplicate
+  EXPECT_EQ(sync.stats().non_finite, 4);
+  EXPECT_EQ(sync.stats().time_backwards, 2);
+  EXPECT_EQ(sync.stats().rejected(), 6);
+}
+
+TEST(MeasurementSync, AScanFromTheFarFutureDoesNotBlockTheTrueOnes) {
+  MeasurementSync sync(false, false);
+  hmcl::observation::Beams beams;
+  sync.addOdometry(1000000, CPose3D(), 0.3);
+  EXPECT_FALSE(sync.addScan(int64_t(1) << 60, beams));
+  EXPECT_EQ(sync.stats().scans_future, 1);
+  EXPECT_TRUE(sync.addScan(1050000, beams));
+  EXPECT_TRUE(sync.addOdometry(1100000, CPose3D(0.1, 0, 0, 0, 0, 0), 0.3));
+  const auto ready = sync.takeReady();
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->utime, 1050000);
+  EXPECT_NEAR(ready->odometry.x(), 0.05, 1e-9);
+}
+
+TEST(InputChecks, RejectWhatTheFilterMustNotSee) {
+  using namespace hmcl::localization;
+  const double pos[3] = {1, 2, 3}, unit[4] = {1, 0, 0, 0}, zero[4] = {0, 0, 0, 0}, nan_pos[3] = {NAN, 0, 0};
+  EXPECT_TRUE(checkedPose(pos, unit));
+  EXPECT_FALSE(checkedPose(pos, zero));
+  EXPECT_FALSE(checkedPose(nan_pos, unit));
+  double cov[6][6] = {};
+  for (int k = 0; k < 6; ++k) cov[k][k] = 0.01;
+  EXPECT_TRUE(checkedCovariance(cov));
+  cov[2][2] = -1;  // not positive definite
+  EXPECT_FALSE(checkedCovariance(cov));
+  cov[2][2] = 0.01, cov[0][1] = 5;  // not symmetric
+  EXPECT_FALSE(checkedCovariance(cov));
+  cov[0][1] = 0, cov[3][3] = NAN;
+  EXPECT_FALSE(checkedCovariance(cov));
+  const auto q = chainJointPositions({"HeadYaw", "HeadPitch"}, {"HeadPitch", "LKneePitch", "HeadYaw"}, {0.2f, 1.f, 0.1f});
+  ASSERT_TRUE(q);
+  EXPECT_NEAR((*q)[0], 0.1, 1e-6);
+  EXPECT_NEAR((*q)[1], 0.2, 1e-6);
+  EXPECT_FALSE(chainJointPositions({"HeadYaw", "HeadPitch"}, {"HeadYaw"}, {0.1f}));
+  EXPECT_FALSE(chainJointPositions({"HeadYaw"}, {"HeadYaw"}, {NAN}));
 }
 
 }  // namespace
