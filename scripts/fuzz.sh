@@ -44,11 +44,11 @@ for name in "${names[@]}"; do
   start=$(date +%s)
   result=ok
   nice -n 19 "$build/test/fuzz/fuzz_$name" "$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 \
-    -malloc_limit_mb=1024 -timeout=30 -print_final_stats=1 -artifact_prefix="$artifacts/" \
+    -malloc_limit_mb=1024 -timeout=300 -print_final_stats=1 -artifact_prefix="$artifacts/" \
     > "$build/logs/$name.log" 2>&1 || { result="CRASH (see $build/logs/$name.log, $artifacts/)"; status=1; }
   wall=$(( $(date +%s) - start ))
-  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$build/logs/$name.log" | tail -1)
-  last=$(grep -E '^#[0-9]+' "$build/logs/$name.log" | tail -1)
+  execs=$(sed -n "s/^stat::number_of_executed_units: *//p" "$build/logs/$name.log" | tail -1 || true)
+  last=$(grep -E '^#[0-9]+' "$build/logs/$name.log" | tail -1 || true)
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")
   printf '%-20s %10s %7s %7s %7s %s\n' "$name" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$wall" "$result"

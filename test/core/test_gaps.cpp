@@ -114,4 +114,15 @@ TEST(BusGaps, CountsEachSubscribedChannelOnce) {
   EXPECT_EQ(bus.gapCounters().at("IMU").missing(), 0);
 }
 
+TEST(GapCounter, AbsurdStampsAreOutOfOrderNotYearsOfLoss) {
+  hmcl::GapCounter counter;
+  for (int i = 0; i < 50; ++i) counter.add(1'000'000 + i * 10'000);
+  counter.add(INT64_MAX);  // would overflow the interval and stall the counter
+  counter.add(INT64_MIN);
+  for (int i = 50; i < 100; ++i) counter.add(1'000'000 + i * 10'000);
+  EXPECT_EQ(counter.gaps(), 0);
+  EXPECT_EQ(counter.missing(), 0);
+  EXPECT_EQ(counter.outOfOrder(), 2);
+}
+
 }  // namespace

@@ -7,7 +7,7 @@ set(harness_sources)
 foreach(name IN LISTS HMCL_FUZZ_NAMES)
   list(APPEND harness_sources targets/${name}.cpp)
 endforeach()
-add_library(hmcl_fuzz_harnesses STATIC harness.cpp pipeline.cpp eval_log.cpp ${harness_sources})
+add_library(hmcl_fuzz_harnesses STATIC harness.cpp pipeline.cpp eval_log.cpp maps.cpp ${harness_sources})
 target_include_directories(hmcl_fuzz_harnesses PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hmcl_fuzz_harnesses PUBLIC
   hmcl::odometry_module hmcl::localization hmcl::observation hmcl::map hmcl::eval_log hmcl::core hmcl::msgs)

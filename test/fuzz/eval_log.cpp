@@ -12,10 +12,6 @@
 #include <hmcl/pose_t.hpp>
 
 namespace hmcl::fuzz {
-const Channels& defaultChannels() {
-  static const Channels channels = Channels::fromConfig(Config::fromString("{}"));
-  return channels;
-}
 
 void evaluateLog(const std::string& path) {
   const Channels& ch = defaultChannels();

@@ -7,12 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "hmcl/core/channels.hpp"
-
 namespace hmcl::fuzz {
-
-// The default channel names (design.md).
-const Channels& defaultChannels();
 
 int evaluateRecords(const std::string& channel, const uint8_t* data, size_t size);
 // hmcl-eval on an LCM log file as it is.

@@ -1,5 +1,7 @@
 #include "harness.hpp"
 
+#include "hmcl/core/config.hpp"
+
 #include <unistd.h>
 
 #include <cstdlib>
@@ -36,18 +38,28 @@ std::vector<std::pair<uint8_t, Bytes>> splitChannelRecords(const uint8_t* data, 
   return out;
 }
 
+const Channels& defaultChannels() {
+  static const Channels channels = Channels::fromConfig(Config::fromString("{}"));
+  return channels;
+}
+
 const std::string& scratchDir() {
-  static const std::string dir = [] {
+  // Never destroyed: the atexit handler below runs after static destructors would have run.
+  static const std::string& dir = *new std::string([] {
     const char* tmp = std::getenv("TMPDIR");
     const std::filesystem::path path =
         std::filesystem::path(tmp && *tmp ? tmp : "/tmp") / ("hmcl-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(path);
+    return path.string();
+  }());
+  static const bool cleanup_registered = [] {
     std::atexit([] {
       std::error_code ec;
-      std::filesystem::remove_all(scratchDir(), ec);
+      std::filesystem::remove_all(dir, ec);
     });
-    return path.string();
+    return true;
   }();
+  (void)cleanup_registered;
   return dir;
 }
 

@@ -5,6 +5,8 @@
 // hmcl::map::MapError, ...); anything else escaping, a crash or a sanitizer report is a finding.
 #pragma once
 
+#include "hmcl/core/channels.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -49,7 +51,14 @@ std::vector<std::pair<uint8_t, Bytes>> splitChannelRecords(const uint8_t* data, 
 
 // Writes the bytes to a per-process scratch file with the given name (e.g. "map.bt"); returns its path.
 std::string scratchFile(const std::string& name, const uint8_t* data, size_t size);
-// A per-process scratch directory (created once).
+// A per-process scratch directory (created once, removed at exit).
 const std::string& scratchDir();
+
+// Bytes as a map file "map.<extension>" through hmcl::map::OccupancyMap::load, as hmcl-localize and
+// hmcl-eval load --map; hmcl::map::MapError is the only accepted failure.
+int loadMap(const std::string& extension, const uint8_t* data, size_t size);
+
+// The default channel names (design.md).
+const Channels& defaultChannels();
 
 }  // namespace hmcl::fuzz

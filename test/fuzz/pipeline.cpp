@@ -78,7 +78,7 @@ struct Pipeline::Impl {
   Shared& s = shared();
   Bus bus;
   ModuleContext context{s.odometry_config, s.channels, bus};
-  std::unique_ptr<Module> odometry_module = odometry::makeOdometryModule(context);
+  std::unique_ptr<Module> odometry_module = odometry::makeOdometryModuleWithModel(context, s.robot_model);
   localization::MeasurementSync sync{!s.sensor_chain.jointNames().empty(), true};
   localization::Localizer localizer{s.filter, localization::MotionModel(s.motion), &s.range_model, &s.height_model,
                                     &s.attitude_model};
@@ -158,7 +158,6 @@ Pipeline::~Pipeline() = default;
 const std::string& Pipeline::channelAt(uint8_t index) const {
   return impl_->s.channel_list[index % impl_->s.channel_list.size()];
 }
-const Channels& Pipeline::channels() const { return impl_->s.channels; }
 void Pipeline::dispatch(const std::string& channel, Bytes bytes) {
   impl_->bus.dispatch(channel, bytes.data, static_cast<int>(bytes.size));
 }

@@ -23,7 +23,6 @@ class Pipeline {
   ~Pipeline();
   // Channel index (any byte) -> one of the channels below, for mixed-channel inputs.
   const std::string& channelAt(uint8_t index) const;
-  const Channels& channels() const;
   // Delivers raw bytes as if received on `channel`.
   void dispatch(const std::string& channel, Bytes bytes);
   // Messages the localizer rejected (all reasons) and the filter updates it made.

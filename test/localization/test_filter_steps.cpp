@@ -188,25 +188,25 @@ namespace {
 
 
 TEST(StreamClock, OneAbsurdStampNeitherStallsNorPoisonsTheStream) {
-  StreamClock clock(5000000);
-  EXPECT_EQ(clock.check(1000), StreamClock::Verdict::Accept);
-  EXPECT_EQ(clock.check(2000), StreamClock::Verdict::Accept);
-  EXPECT_EQ(clock.check(2000), StreamClock::Verdict::Backwards);
-  EXPECT_EQ(clock.check(1500), StreamClock::Verdict::Backwards);
-  EXPECT_EQ(clock.check(int64_t(1) << 62), StreamClock::Verdict::Jump);
-  EXPECT_EQ(clock.check(3000), StreamClock::Verdict::Accept);  // the true stream goes on
-  EXPECT_EQ(clock.check(-(int64_t(1) << 62)), StreamClock::Verdict::Jump);
-  EXPECT_EQ(clock.check(4000), StreamClock::Verdict::Accept);
+  hmcl::StreamClock clock(5000000);
+  EXPECT_EQ(clock.check(1000), hmcl::StreamClock::Verdict::Accept);
+  EXPECT_EQ(clock.check(2000), hmcl::StreamClock::Verdict::Accept);
+  EXPECT_EQ(clock.check(2000), hmcl::StreamClock::Verdict::Backwards);
+  EXPECT_EQ(clock.check(1500), hmcl::StreamClock::Verdict::Backwards);
+  EXPECT_EQ(clock.check(int64_t(1) << 62), hmcl::StreamClock::Verdict::Jump);
+  EXPECT_EQ(clock.check(3000), hmcl::StreamClock::Verdict::Accept);  // the true stream goes on
+  EXPECT_EQ(clock.check(-(int64_t(1) << 62)), hmcl::StreamClock::Verdict::Jump);
+  EXPECT_EQ(clock.check(4000), hmcl::StreamClock::Verdict::Accept);
   EXPECT_EQ(clock.newest(), 4000);
 }
 
 TEST(StreamClock, AConfirmedJumpIsANewTimeline) {
-  StreamClock clock(5000000, 3);
+  hmcl::StreamClock clock(5000000, 3);
   clock.check(1000000000);
-  EXPECT_EQ(clock.check(10), StreamClock::Verdict::Jump);  // a log restarted from 0
-  EXPECT_EQ(clock.check(20), StreamClock::Verdict::Jump);
-  EXPECT_EQ(clock.check(30), StreamClock::Verdict::NewTimeline);
-  EXPECT_EQ(clock.check(40), StreamClock::Verdict::Accept);
+  EXPECT_EQ(clock.check(10), hmcl::StreamClock::Verdict::Jump);  // a log restarted from 0
+  EXPECT_EQ(clock.check(20), hmcl::StreamClock::Verdict::Jump);
+  EXPECT_EQ(clock.check(30), hmcl::StreamClock::Verdict::NewTimeline);
+  EXPECT_EQ(clock.check(40), hmcl::StreamClock::Verdict::Accept);
 }
 
 TEST(MeasurementSync, RejectsNonFiniteAndOutOfOrderSamplesAndCountsThem) {

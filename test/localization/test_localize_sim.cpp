@@ -26,6 +26,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <random>
 #include <sstream>
 
 namespace {
@@ -445,6 +447,246 @@ TEST_F(LocalizeSim, InitialPoseMessageStartsTrackingAndAHugeOneStartsGlobal) {
   ASSERT_FALSE(status.empty());
   EXPECT_EQ(status.front().mode, hmcl::localization_status_t::GLOBAL);
   EXPECT_LT(evaluate(b).final_xy, 0.10);
+}
+
+// A hostile bus: the raw simulator log with, after every event, one noise packet on a random hmcl
+// input channel: random bytes, a truncated copy of a recent message, or a well-formed message with
+// absurd values (NaN, inf, zero or huge quaternions, negative or huge counts, 1e9 ranges, time going
+// backwards or jumping by days, joints missing or unknown, covariances not positive definite).
+// hmcl-odometry and hmcl-localize run over it (batch replay): they must not crash, must count what
+// they rejected (summary line and LOCALIZATION_STATUS.num_rejected), and must estimate within 5 cm
+// of the same replay without the noise.
+class HostileNoise {
+ public:
+  explicit HostileNoise(uint32_t seed) : rng_(seed) {}
+
+  // Noise packets to write after an event of `channel` (whose bytes are kept as the channel's latest).
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> after(const std::string& channel,
+                                                                  const std::vector<uint8_t>& data, int64_t utime) {
+    latest_[channel] = data;
+    now_ = utime;
+    const std::vector<std::string> channels = {"JOINT_STATE", "IMU",          "FOOT_CONTACT", "SCAN",
+                                               "DEPTH_POINTS", "ODOMETRY",    "INITIAL_POSE"};
+    const std::string target = channels[pick(channels.size())];
+    std::vector<uint8_t> packet;
+    const int kind = static_cast<int>(pick(3));
+    if (kind == 0) {  // random bytes, sometimes with the right type hash in front
+      packet.resize(pick(300));
+      for (auto& b : packet) b = static_cast<uint8_t>(pick(256));
+      if (latest_.count(target) && packet.size() >= 8 && pick(2))
+        std::copy(latest_[target].begin(), latest_[target].begin() + 8, packet.begin());
+    } else if (kind == 1 && latest_.count(target)) {  // truncated
+      packet = latest_[target];
+      packet.resize(pick(packet.size()));
+    } else {
+      packet = absurd(target);
+    }
+    ++counts_[target];
+    return {{target, packet}};
+  }
+  const std::map<std::string, int>& counts() const { return counts_; }
+
+ private:
+  size_t pick(size_t n) { return n == 0 ? 0 : std::uniform_int_distribution<size_t>(0, n - 1)(rng_); }
+  double weird() {
+    const double values[] = {NAN, INFINITY, -INFINITY, 1e9, -1e9, 0.0};
+    return values[pick(6)];
+  }
+  // A utime no module may use: backwards by 0.1 s or 10 s, or days ahead or behind.
+  int64_t badTime() {
+    const int64_t offsets[] = {-100000, -10000000, 86400000000LL * 3, -86400000000LL * 3};
+    return now_ + offsets[pick(4)];
+  }
+  template <class Msg>
+  std::vector<uint8_t> encoded(const Msg& m) {
+    std::vector<uint8_t> out(static_cast<size_t>(m.getEncodedSize()));
+    m.encode(out.data(), 0, static_cast<int>(out.size()));
+    return out;
+  }
+  template <class Msg>
+  Msg latest(const std::string& channel) {
+    Msg m{};
+    if (latest_.count(channel)) m.decode(latest_[channel].data(), 0, static_cast<int>(latest_[channel].size()));
+    return m;
+  }
+  static void putInt32(std::vector<uint8_t>& b, size_t at, int32_t v) {
+    for (int k = 0; k < 4 && at + k < b.size(); ++k) b[at + k] = static_cast<uint8_t>(uint32_t(v) >> (24 - 8 * k));
+  }
+
+  std::vector<uint8_t> absurd(const std::string& channel) {
+    const bool bad_time = pick(2);  // else: values absurd at a plausible time
+    if (channel == "JOINT_STATE") {
+      auto m = latest<hmcl::joint_state_t>(channel);
+      if (m.num_joints == 0) return {};
+      switch (pick(4)) {
+        case 0: m.joint_position[pick(m.joint_position.size())] = NAN; break;
+        case 1: {  // a leg or head joint missing
+          const auto k = static_cast<std::ptrdiff_t>(pick(m.joint_name.size()));
+          m.joint_name.erase(m.joint_name.begin() + k), m.joint_position.erase(m.joint_position.begin() + k);
+          m.joint_velocity.erase(m.joint_velocity.begin() + k), m.joint_effort.erase(m.joint_effort.begin() + k);
+          --m.num_joints;
+          break;
+        }
+        case 2: m.joint_name[pick(m.joint_name.size())] = "NoSuchJoint"; break;
+        default: m.utime = badTime(); break;
+      }
+      if (bad_time) m.utime = badTime();
+      auto b = encoded(m);
+      if (pick(4) == 0) b[16] = 0xff, b[17] = 0x00;  // negative count
+      return b;
+    }
+    if (channel == "IMU") {
+      auto m = latest<hmcl::ins_t>(channel);
+      const double q = weird();
+      for (double& v : m.quat) v = q;
+      if (bad_time) m.utime = badTime(), m.quat[0] = 1, m.quat[1] = m.quat[2] = m.quat[3] = 0;
+      return encoded(m);
+    }
+    if (channel == "FOOT_CONTACT") {
+      auto m = latest<hmcl::foot_contact_t>(channel);
+      m.left_force = NAN, m.right_force = INFINITY;
+      if (bad_time) m = latest<hmcl::foot_contact_t>(channel), m.utime = badTime();
+      return encoded(m);
+    }
+    if (channel == "SCAN") {
+      auto m = latest<hmcl::planar_lidar_t>(channel);
+      if (bad_time) {  // 1e9 ranges from the past or the far future, or NaN angles
+        for (float& r : m.ranges) r = 1e9f;
+        m.utime = badTime();
+        if (pick(2)) m.rad0 = NAN, m.utime = now_ + 1;
+        return encoded(m);
+      }
+      auto b = encoded(m);
+      putInt32(b, 16, pick(2) ? -1000 : 1000000000);  // negative or 10^9 ranges claimed
+      return b;
+    }
+    if (channel == "DEPTH_POINTS") {
+      hmcl::point_cloud_t m{};
+      m.utime = bad_time ? badTime() : now_;
+      m.num_points = 3;
+      m.points = {{NAN, 0, 0}, {1e9f, 1e9f, 1e9f}, {INFINITY, 1, 1}};
+      auto b = encoded(m);
+      if (pick(2)) putInt32(b, 16, -7);
+      return b;
+    }
+    if (channel == "ODOMETRY") {
+      auto m = latest<hmcl::odometry_t>(channel);
+      if (!latest_.count(channel)) m.utime = now_, m.orientation[0] = 1, m.torso_height = 0.3;  // none on the bus yet
+      if (bad_time) {
+        m.utime = badTime();
+        m.pos[0] += 1e9;
+      } else {
+        const double w = weird();
+        switch (pick(3)) {
+          case 0: m.pos[pick(3)] = w; break;
+          case 1: m.torso_height = std::isfinite(w) ? NAN : w; break;
+          default: for (double& v : m.orientation) v = 0; break;  // zero quaternion
+        }
+        if (std::isfinite(m.pos[0]) && std::isfinite(m.pos[1]) && std::isfinite(m.pos[2]) && std::isfinite(m.torso_height))
+          for (double& v : m.orientation) v = 0;
+      }
+      return encoded(m);
+    }
+    // INITIAL_POSE: never valid (a valid one would legitimately move the filter).
+    hmcl::pose_cov_t m{};
+    m.utime = bad_time ? badTime() : now_;
+    m.orientation[0] = 1;
+    for (int k = 0; k < 6; ++k) m.covariance[k][k] = 0.01;
+    switch (pick(3)) {
+      case 0: m.covariance[2][2] = -1; break;
+      case 1: m.covariance[0][0] = NAN; break;
+      default: m.orientation[0] = 0; break;
+    }
+    return encoded(m);
+  }
+
+  std::mt19937 rng_;
+  int64_t now_ = 0;
+  std::map<std::string, std::vector<uint8_t>> latest_;
+  std::map<std::string, int> counts_;
+};
+
+// The integer right before the last occurrence of `label` ("12 undecodable" -> 12), -1 if absent.
+int64_t numberBefore(const std::string& text, const std::string& label) {
+  const size_t at = text.rfind(label);
+  if (at == std::string::npos) return -1;
+  size_t begin = at;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(text[begin - 1]))) --begin;
+  return begin == at ? -1 : std::atoll(text.c_str() + begin);
+}
+
+int64_t numberAfter(const std::string& text, const std::string& label) {
+  const size_t at = text.find(label);
+  if (at == std::string::npos) return -1;
+  return std::atoll(text.c_str() + at + label.size());
+}
+
+TEST_F(LocalizeSim, HostileBusIsCountedAndDoesNotMoveTheEstimate) {
+  const std::string raw = (input_dir_ / "office_5m.lcmlog").string();
+  const std::string noisy = (dir_ / "hostile.lcmlog").string(), noisy_odo = (dir_ / "hostile_odo.lcmlog").string();
+  HostileNoise noise(17);
+  int64_t noise_events = 0;
+  {
+    hmcl::LogReader reader(raw);
+    hmcl::LogWriter writer(noisy);
+    while (const auto* e = reader.next()) {
+      const std::vector<uint8_t> data(static_cast<const uint8_t*>(e->data),
+                                      static_cast<const uint8_t*>(e->data) + e->datalen);
+      writer.writeRaw(e->channel, e->timestamp, data.data(), static_cast<int>(data.size()));
+      if (e->channel == "GROUND_TRUTH") continue;
+      for (const auto& [channel, packet] : noise.after(e->channel, data, e->timestamp)) {
+        writer.writeRaw(channel, e->timestamp, packet.data(), static_cast<int>(packet.size()));
+        ++noise_events;
+      }
+    }
+  }
+  ASSERT_GT(noise_events, 10000);
+  const Cmd odo = run(std::string(HMCL_ODOMETRY_EXE) + " --config " + kSource + "/config/robots/nao/odometry.yaml --log " +
+                      noisy + " --out " + noisy_odo);
+  ASSERT_EQ(odo.rc, 0) << odo.output;
+  std::printf("hmcl-odometry on the hostile log: %s\n", odo.output.substr(odo.output.rfind("hmcl-odometry:")).c_str());
+  EXPECT_GT(numberBefore(odo.output, " undecodable"), 1000);
+  for (const char* reason : {" unknown joints", " missing joints", " NaN/inf", " time backwards", " time jumps",
+                             " bad IMU", " bad foot contact"})
+    EXPECT_GT(numberBefore(odo.output, reason), 0) << reason;
+
+  const std::string init = "--initial-pose " + initialPoseArg(odoLog("office_5m"));
+  const std::string clean_out = (dir_ / "hostile_clean_result.lcmlog").string();
+  const std::string noisy_out = (dir_ / "hostile_result.lcmlog").string();
+  const Cmd clean = localize("nao_laser.yaml", odoLog("office_5m"), clean_out, init);
+  ASSERT_EQ(clean.rc, 0) << clean.output;
+  const Cmd r = localize("nao_laser.yaml", noisy_odo, noisy_out, init);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  std::printf("hmcl-localize on the hostile log: %s\n", r.output.substr(r.output.rfind("hmcl-localize:")).c_str());
+  const int64_t rejected = numberAfter(r.output, "rejected: ");
+  EXPECT_GT(rejected, 1000);
+  for (const char* reason : {" undecodable,", " invalid values", " NaN/inf,", " time backwards,", " time jumps,",
+                             " scans from the future"})
+    EXPECT_GT(numberBefore(r.output, reason), 0) << reason;
+  EXPECT_EQ(numberAfter(clean.output, "rejected: "), 0);
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(noisy_out, "LOCALIZATION_STATUS");
+  ASSERT_FALSE(status.empty());
+  EXPECT_GT(status.back().num_rejected, 1000);
+  EXPECT_LE(status.back().num_rejected, rejected);
+
+  // Same estimate as without the noise: compare at the update times both runs have.
+  const auto a = estimates(clean_out), b = estimates(noisy_out);
+  ASSERT_GT(a.size(), 80u);
+  std::map<int64_t, const hmcl::pose_cov_t*> by_time;
+  for (const auto& p : a) by_time[p.utime] = &p;
+  size_t matched = 0;
+  double max_dxy = 0;
+  for (const auto& p : b) {
+    const auto it = by_time.find(p.utime);
+    if (it == by_time.end()) continue;
+    ++matched;
+    max_dxy = std::max(max_dxy, std::hypot(p.pos[0] - it->second->pos[0], p.pos[1] - it->second->pos[1]));
+  }
+  std::printf("hostile bus: %lld noise packets, %zu/%zu estimates at the clean run's times, max xy difference %.4f m\n",
+              static_cast<long long>(noise_events), matched, a.size(), max_dxy);
+  EXPECT_GT(matched, a.size() * 9 / 10);
+  EXPECT_LT(max_dxy, 0.05);
+  EXPECT_LT(evaluate(noisy_out).max_xy, 0.05 + evaluate(clean_out).max_xy);
 }
 
 }  // namespace

@@ -9,15 +9,22 @@ GapCounter::GapCounter(double gap_factor) : gap_factor_(gap_factor) { intervals_
 
 int64_t GapCounter::add(int64_t utime) {
   ++messages_;
+  switch (clock_.check(utime)) {
+    case StreamClock::Verdict::Backwards:
+    case StreamClock::Verdict::Jump:
+      ++out_of_order_;
+      return 0;
+    case StreamClock::Verdict::NewTimeline:
+      last_utime_ = utime;
+      return 0;
+    case StreamClock::Verdict::Accept:
+      break;
+  }
   if (messages_ == 1) {
     last_utime_ = utime;
     return 0;
   }
-  const int64_t interval = utime - last_utime_;
-  if (interval <= 0) {
-    ++out_of_order_;
-    return 0;
-  }
+  const int64_t interval = utime - last_utime_;  // in (0, 1 h]: the clock bounds it
   last_utime_ = utime;
   if (period_us_ > 0.0 && static_cast<double>(interval) > gap_factor_ * period_us_) {
     const int64_t missing = std::max<int64_t>(1, std::llround(static_cast<double>(interval) / period_us_) - 1);

@@ -1,6 +1,7 @@
 #include "hmcl/odometry/odometry_module.hpp"
 
 #include "hmcl/core/message_checks.hpp"
+#include "hmcl/core/stream_clock.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 
@@ -10,6 +11,7 @@
 #include <hmcl/odometry_t.hpp>
 
 #include <cmath>
+#include <optional>
 #include <memory>
 
 namespace hmcl::odometry {
@@ -20,12 +22,13 @@ using hmcl::kinematics::RobotModel;
 
 class OdometryModule : public hmcl::Module {
  public:
-  explicit OdometryModule(const hmcl::ModuleContext& ctx)
+  OdometryModule(const hmcl::ModuleContext& ctx, const RobotModel* preloaded)
       : bus_(ctx.bus),
         out_channel_(ctx.channels.odometry),
         robot_(RobotConfig::fromConfig(ctx.config)),
-        model_(robot_.loadModel()),
-        odometry_(model_, robot_, OdometryConfig::fromConfig(ctx.config)) {
+        model_(preloaded ? *preloaded : robot_.loadModel()),
+        config_(OdometryConfig::fromConfig(ctx.config)) {
+    odometry_.emplace(model_, robot_, config_);
     if (!robot_.imu_frame.empty()) {
       const auto imu_chain = model_.chain(robot_.torso_link, robot_.imu_frame);
       if (!imu_chain.jointNames().empty()) {
@@ -42,16 +45,20 @@ class OdometryModule : public hmcl::Module {
         bad_contact_.report("NaN/inf force at utime " + std::to_string(m.utime));
         return;
       }
-      odometry_.addFootContact(m.utime, m.left_force, m.right_force);
+      if (!timely(contact_clock_, m.utime, bad_contact_)) return;
+      odometry_->addFootContact(m.utime, m.left_force, m.right_force);
     });
   }
 
   std::string summary() const override {
-    const auto& c = odometry_.counts();
+    const OdometryCounts& now = odometry_->counts();
+    OdometryCounts c = earlier_counts_;
+    c.unknown_joints += now.unknown_joints, c.missing_joints += now.missing_joints;
+    c.non_finite += now.non_finite, c.time_backwards += now.time_backwards;
     return std::to_string(published_) + " odometry, " + std::to_string(step_count_) + " steps; joint states skipped: " +
            std::to_string(c.unknown_joints) + " unknown joints, " + std::to_string(c.missing_joints) +
            " missing joints, " + std::to_string(c.non_finite) + " NaN/inf, " + std::to_string(c.time_backwards) +
-           " time backwards; " + std::to_string(bad_imu_.count()) + " bad IMU, " + std::to_string(bad_contact_.count()) +
+           " time backwards, " + std::to_string(time_jumps_.count()) + " time jumps; " + std::to_string(bad_imu_.count()) + " bad IMU, " + std::to_string(bad_contact_.count()) +
            " bad foot contact";
   }
 
@@ -62,17 +69,46 @@ class OdometryModule : public hmcl::Module {
       bad_imu_.report("quaternion norm " + std::to_string(q.norm()) + " at utime " + std::to_string(m.utime));
       return;
     }
+    if (!timely(imu_clock_, m.utime, bad_imu_)) return;
     // The IMU reports its own frame's attitude; the odometry wants the torso's.
     const Eigen::Matrix3d torso_in_world = q.normalized().toRotationMatrix() * imu_in_torso_.transpose();
     double roll, pitch;
     rollPitchOf(torso_in_world, roll, pitch);
-    odometry_.addImu(m.utime, roll, pitch);
+    odometry_->addImu(m.utime, roll, pitch);
+  }
+
+  // False (counted in `warning`) for a utime not after the stream's newest or an unconfirmed jump.
+  static bool timely(hmcl::StreamClock& clock, int64_t utime, hmcl::RateLimitedWarning& warning) {
+    switch (clock.check(utime)) {
+      case hmcl::StreamClock::Verdict::Backwards:
+        warning.report("utime " + std::to_string(utime) + " not after the previous sample");
+        return false;
+      case hmcl::StreamClock::Verdict::Jump:
+        warning.report("utime " + std::to_string(utime) + " jumps more than 5 s from the stream");
+        return false;
+      default:
+        return true;
+    }
   }
 
   void onJointState(const hmcl::joint_state_t& m) {
+    switch (joint_clock_.check(m.utime)) {
+      case hmcl::StreamClock::Verdict::Jump:
+        time_jumps_.report("utime " + std::to_string(m.utime) + " jumps more than 5 s from the stream");
+        return;
+      case hmcl::StreamClock::Verdict::NewTimeline: {  // the clock really changed (a restarted log): start over
+        const OdometryCounts& c = odometry_->counts();
+        earlier_counts_.unknown_joints += c.unknown_joints, earlier_counts_.missing_joints += c.missing_joints;
+        earlier_counts_.non_finite += c.non_finite, earlier_counts_.time_backwards += c.time_backwards;
+        odometry_.emplace(model_, robot_, config_);
+        break;
+      }
+      default:  // WalkingOdometry counts a utime that is not after the previous one
+        break;
+    }
     q_.clear();
     for (int i = 0; i < m.num_joints; ++i) q_[m.joint_name[i]] = m.joint_position[i];
-    const auto estimate = odometry_.addJointState(m.utime, q_);
+    const auto estimate = odometry_->addJointState(m.utime, q_);
     if (!estimate) return;
     hmcl::odometry_t out{};
     out.utime = estimate->utime;
@@ -95,7 +131,12 @@ class OdometryModule : public hmcl::Module {
   std::string out_channel_;
   RobotConfig robot_;
   RobotModel model_;
-  WalkingOdometry odometry_;
+  OdometryConfig config_;
+  std::optional<WalkingOdometry> odometry_;
+  OdometryCounts earlier_counts_;  // of the odometry before a timeline change
+  static constexpr int64_t kMaxJumpUs = 5000000;
+  hmcl::StreamClock joint_clock_{kMaxJumpUs}, imu_clock_{kMaxJumpUs}, contact_clock_{kMaxJumpUs};
+  hmcl::RateLimitedWarning time_jumps_{"joint_state skipped"};
   Eigen::Matrix3d imu_in_torso_ = Eigen::Matrix3d::Identity();
   hmcl::kinematics::JointPositions q_;
   hmcl::RateLimitedWarning bad_imu_{"IMU sample skipped"};
@@ -106,7 +147,11 @@ class OdometryModule : public hmcl::Module {
 }  // namespace
 
 std::unique_ptr<hmcl::Module> makeOdometryModule(const hmcl::ModuleContext& ctx) {
-  return std::make_unique<OdometryModule>(ctx);
+  return std::make_unique<OdometryModule>(ctx, nullptr);
+}
+
+std::unique_ptr<hmcl::Module> makeOdometryModuleWithModel(const hmcl::ModuleContext& ctx, const kinematics::RobotModel& model) {
+  return std::make_unique<OdometryModule>(ctx, &model);
 }
 
 }  // namespace hmcl::odometry

@@ -3,10 +3,6 @@
 
 namespace hmcl::fuzz {
 
-int foot_contact(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().foot_contact, record);
-  return 0;
-}
+int foot_contact(const uint8_t* data, size_t size) { return dispatchRecords(defaultChannels().foot_contact, data, size); }
 
 }  // namespace hmcl::fuzz

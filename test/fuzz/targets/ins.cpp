@@ -3,10 +3,6 @@
 
 namespace hmcl::fuzz {
 
-int ins(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().imu, record);
-  return 0;
-}
+int ins(const uint8_t* data, size_t size) { return dispatchRecords(defaultChannels().imu, data, size); }
 
 }  // namespace hmcl::fuzz

@@ -3,10 +3,6 @@
 
 namespace hmcl::fuzz {
 
-int joint_state(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().joint_state, record);
-  return 0;
-}
+int joint_state(const uint8_t* data, size_t size) { return dispatchRecords(defaultChannels().joint_state, data, size); }
 
 }  // namespace hmcl::fuzz

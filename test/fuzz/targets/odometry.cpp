@@ -5,9 +5,8 @@
 namespace hmcl::fuzz {
 
 int odometry(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().odometry, record);
-  return evaluateRecords(pipeline.channels().odometry, data, size);
+  dispatchRecords(defaultChannels().odometry, data, size);
+  return evaluateRecords(defaultChannels().odometry, data, size);
 }
 
 }  // namespace hmcl::fuzz

@@ -3,10 +3,6 @@
 
 namespace hmcl::fuzz {
 
-int planar_lidar(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().scan, record);
-  return 0;
-}
+int planar_lidar(const uint8_t* data, size_t size) { return dispatchRecords(defaultChannels().scan, data, size); }
 
 }  // namespace hmcl::fuzz

@@ -3,10 +3,6 @@
 
 namespace hmcl::fuzz {
 
-int point_cloud(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().depth_points, record);
-  return 0;
-}
+int point_cloud(const uint8_t* data, size_t size) { return dispatchRecords(defaultChannels().depth_points, data, size); }
 
 }  // namespace hmcl::fuzz

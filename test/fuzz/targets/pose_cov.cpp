@@ -6,9 +6,8 @@
 namespace hmcl::fuzz {
 
 int pose_cov(const uint8_t* data, size_t size) {
-  Pipeline pipeline;
-  for (const Bytes& record : splitRecords(data, size)) pipeline.dispatch(pipeline.channels().initial_pose, record);
-  return evaluateRecords(pipeline.channels().pose_estimate, data, size);
+  dispatchRecords(defaultChannels().initial_pose, data, size);
+  return evaluateRecords(defaultChannels().pose_estimate, data, size);
 }
 
 }  // namespace hmcl::fuzz

@@ -7,6 +7,8 @@
 // which stays right under moderate loss. Meaningful for periodic (sensor-rate) channels only.
 #pragma once
 
+#include "hmcl/core/stream_clock.hpp"
+
 #include <cstdint>
 #include <map>
 #include <string>
@@ -38,6 +40,9 @@ class GapCounter {
   double gap_factor_;
   int64_t messages_ = 0, gaps_ = 0, missing_ = 0, out_of_order_ = 0;
   int64_t last_utime_ = 0;
+  // Utimes jumping by more than an hour (a corrupt or hostile stamp) count as out of order, not as
+  // hours of loss, and cannot stall the counter; a jump confirmed by the messages after it restarts it.
+  StreamClock clock_{3600LL * 1000000};
   double period_us_ = 0.0;
   std::vector<int64_t> intervals_;  // ring buffer of the last kWindow intervals
   size_t next_ = 0;

@@ -4,6 +4,7 @@
 // assemble the same measurements.
 #pragma once
 
+#include "hmcl/core/stream_clock.hpp"
 #include "hmcl/observation/observation.hpp"
 
 #include <mrpt/poses/CPose3D.h>
@@ -38,25 +39,6 @@ struct SyncStats {
   int64_t time_jumps = 0;
   int64_t timeline_changes = 0;     // confirmed jumps: the stream's clock really changed (log restart)
   int64_t rejected() const { return scans_future + non_finite + time_backwards + time_jumps; }
-};
-
-// Per-stream time check: utimes must increase; a jump of more than `max_jump_us` either way is only
-// believed once `confirm` consecutive samples continue from it, so a single absurd stamp can neither
-// stall a stream nor make it reject all its true samples afterwards.
-class StreamClock {
- public:
-  enum class Verdict { Accept, Backwards, Jump, NewTimeline };
-  explicit StreamClock(int64_t max_jump_us, int confirm = 3) : max_jump_us_(max_jump_us), confirm_(confirm) {}
-  Verdict check(int64_t utime);
-  bool started() const { return started_; }
-  int64_t newest() const { return newest_; }
-
- private:
-  int64_t max_jump_us_;
-  int confirm_;
-  bool started_ = false;
-  int64_t newest_ = 0, candidate_ = 0;
-  int candidate_count_ = 0;
 };
 
 class MeasurementSync {

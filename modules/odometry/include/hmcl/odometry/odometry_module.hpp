@@ -4,6 +4,7 @@
 #pragma once
 
 #include "hmcl/core/process.hpp"
+#include "hmcl/kinematics/robot_model.hpp"
 
 #include <memory>
 
@@ -11,5 +12,8 @@ namespace hmcl::odometry {
 
 // Subscribes on ctx.bus; its summary() counts every skipped sample by reason.
 std::unique_ptr<hmcl::Module> makeOdometryModule(const hmcl::ModuleContext& ctx);
+// The same with the robot model of ctx.config already loaded (the fuzz harnesses build a module per
+// input; parsing the URDF each time would dominate).
+std::unique_ptr<hmcl::Module> makeOdometryModuleWithModel(const hmcl::ModuleContext& ctx, const kinematics::RobotModel& model);
 
 }  // namespace hmcl::odometry
