@@ -46,7 +46,7 @@ class OdometryModule : public hmcl::Module {
         return;
       }
       if (!timely(contact_clock_, m.utime, bad_contact_)) return;
-      odometry_->addFootContact(m.utime, m.left_force, m.right_force);
+      odometry_->addFootContact(m.utime, m.left_force, m.right_force, m.left_contact, m.right_contact);
     });
   }
 
