@@ -79,6 +79,13 @@ TEST(OccupancyMapTest, LoadsRealOctoMap) {
   EXPECT_TRUE(map.bounds().contains(map.occupiedPoints().front().cast<double>()));
 }
 
+// Found by the map_pcd / map_ply fuzzers: a 1e30 coordinate made the cell index cast undefined.
+TEST(OccupancyMapTest, PointsBeyondTheCellIndexRangeAreSkipped) {
+  const auto map = OccupancyMap::fromPoints({{1.f, 1.f, 1.f}, {1e30f, 0.f, 0.f}, {-8.3e35f, 1.f, 1.f}}, 0.05);
+  EXPECT_EQ(map.occupiedPoints().size(), 1u);
+  EXPECT_LT(map.bounds().max().x(), 2.0);
+}
+
 TEST_F(MapFileTest, PointCloudFilesAreVoxelized) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   cloud.push_back(pcl::PointXYZ(0.01f, 0.01f, 0.01f));

@@ -106,6 +106,7 @@ bool parseSeconds(const std::string& text, int64_t& utime) {
   const std::string whole = s.substr(0, dot);
   std::string frac = dot == std::string::npos ? "" : s.substr(dot + 1);
   if (whole.empty() && frac.empty()) return false;
+  if (whole.size() > 12) return false;  // beyond 10^12 s the microseconds overflow int64 (and std::stoll throws)
   for (char c : whole + frac)
     if (c < '0' || c > '9') return false;
   // Round to microseconds on the 7th decimal.

@@ -57,10 +57,22 @@ std::shared_ptr<octomap::OcTree> readOcTree(const std::string& path, const std::
   return std::shared_ptr<octomap::OcTree>(tree);
 }
 
-std::vector<Eigen::Vector3i> occupiedKeys(const octomap::OcTree& tree) {
+// More finest-resolution cells than this (1.2 GB of keys) is a corrupt file, not a map: geb079 has 185,673.
+constexpr int64_t kMaxCells = 100000000;
+
+std::vector<Eigen::Vector3i> occupiedKeys(const octomap::OcTree& tree, const std::string& path) {
   std::vector<Eigen::Vector3i> keys;
   const int max_depth = static_cast<int>(tree.getTreeDepth());
   const int center = static_cast<int>(tree.coordToKey(0.0));  // key of the cell [0, resolution)
+  int64_t cells = 0;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const int64_t span = int64_t(1) << (max_depth - static_cast<int>(it.getDepth()));
+    if ((cells += span * span * span) > kMaxCells)
+      throw MapError(path + ": the octree expands to more than " + std::to_string(kMaxCells) +
+                     " occupied cells at its finest resolution (corrupt file?)");
+  }
+  keys.reserve(static_cast<size_t>(cells));
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     if (!tree.isNodeOccupied(*it)) continue;
     const int span = 1 << (max_depth - static_cast<int>(it.getDepth()));  // pruned leaves cover span^3 cells
@@ -85,7 +97,8 @@ std::vector<Eigen::Vector3i> voxelKeys(const std::vector<Eigen::Vector3f>& point
   std::vector<Eigen::Vector3i> keys;
   keys.reserve(points.size());
   for (const auto& p : points) {
-    if (!p.allFinite()) continue;
+    // Non-finite points, and points so far out that their cell index does not fit an int, are skipped.
+    if (!p.allFinite() || (p.cast<double>().cwiseAbs() / resolution).maxCoeff() >= double(1 << 30)) continue;
     keys.emplace_back(static_cast<int>(std::floor(p.x() / resolution)),
                       static_cast<int>(std::floor(p.y() / resolution)),
                       static_cast<int>(std::floor(p.z() / resolution)));
@@ -129,7 +142,7 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
   const std::string ext = lowerExtension(path);
   if (ext == ".bt" || ext == ".ot") {
     std::shared_ptr<octomap::OcTree> tree = readOcTree(path, ext);
-    OccupancyMap map = fromCellKeys(occupiedKeys(*tree), tree->getResolution(), path);
+    OccupancyMap map = fromCellKeys(occupiedKeys(*tree, path), tree->getResolution(), path);
     map.octree_ = tree;
     return map;
   }

@@ -30,7 +30,7 @@ class OccupancyMap {
   // resolution); .pcd / .ply via PCL, voxelized at `point_cloud_resolution`.
   // Throws MapError for a missing, unreadable, corrupt or empty file or an unknown extension.
   static OccupancyMap load(const std::string& path, double point_cloud_resolution = 0.05);
-  // Voxelizes points (map frame) at `resolution`; non-finite points are skipped.
+  // Voxelizes points (map frame) at `resolution`; non-finite points and points beyond ±2^30 cells are skipped.
   static OccupancyMap fromPoints(const std::vector<Eigen::Vector3f>& points, double resolution);
 
   double resolution() const { return resolution_; }
