@@ -2,6 +2,7 @@
 // the contact forces and which sole the odometry took as its reference, per tick.
 #pragma once
 
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 #include "hmcl/sim/simulation.hpp"
 
@@ -28,8 +29,8 @@ class OdometrySink : public SimSink {
     joints_.push_back(q);
   }
   void imu(int64_t utime, const ImuSample& imu) override {
-    const Eigen::Matrix3d r = imu.orientation.toRotationMatrix();
-    odometry_.addImu(utime, std::atan2(r(2, 1), r(2, 2)), std::asin(-r(2, 0)));
+    const Eigen::Vector2d rp = geometry::rollPitch(imu.orientation.toRotationMatrix());
+    odometry_.addImu(utime, rp.x(), rp.y());
   }
   void footContact(int64_t utime, const ContactSample& c) override {
     odometry_.addFootContact(utime, c.left_force, c.right_force, c.left_contact, c.right_contact);

@@ -1,6 +1,7 @@
 #include "hmcl/localization/input_checks.hpp"
 
-#include "hmcl/core/message_checks.hpp"
+#include "hmcl/core/value_checks.hpp"
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
 
 #include <Eigen/Cholesky>
@@ -28,7 +29,7 @@ std::optional<Eigen::Matrix<double, 6, 6>> checkedCovariance(const double covari
 std::optional<Eigen::Vector2d> checkedTorsoRollPitch(const double imu_quat_wxyz[4], const Eigen::Matrix3d& imu_in_torso) {
   if (!nearUnitQuaternion(imu_quat_wxyz)) return std::nullopt;
   const Eigen::Quaterniond q(imu_quat_wxyz[0], imu_quat_wxyz[1], imu_quat_wxyz[2], imu_quat_wxyz[3]);
-  return rollPitch(Eigen::Matrix3d(q.normalized() * imu_in_torso.transpose()));
+  return geometry::torsoRollPitchFromImu(q, imu_in_torso);
 }
 
 std::optional<std::vector<double>> chainJointPositions(const std::vector<std::string>& chain_joints,

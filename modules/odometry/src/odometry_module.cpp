@@ -2,6 +2,7 @@
 
 #include "hmcl/core/message_checks.hpp"
 #include "hmcl/core/stream_clock.hpp"
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 
@@ -71,10 +72,8 @@ class OdometryModule : public hmcl::Module {
     }
     if (!timely(imu_clock_, m.utime, bad_imu_)) return;
     // The IMU reports its own frame's attitude; the odometry wants the torso's.
-    const Eigen::Matrix3d torso_in_world = q.normalized().toRotationMatrix() * imu_in_torso_.transpose();
-    double roll, pitch;
-    rollPitchOf(torso_in_world, roll, pitch);
-    odometry_->addImu(m.utime, roll, pitch);
+    const Eigen::Vector2d rp = hmcl::geometry::torsoRollPitchFromImu(q, imu_in_torso_);
+    odometry_->addImu(m.utime, rp.x(), rp.y());
   }
 
   // False (counted in `warning`) for a utime not after the stream's newest or an unconfirmed jump.

@@ -29,22 +29,6 @@ void LidarParams::read(const Config& c) {
   }
 }
 
-YAML::Node LidarParams::toYaml() const {
-  YAML::Node n;
-  n["enabled"] = enabled;
-  n["rate_hz"] = rate_hz;
-  n["points_per_second"] = points_per_second;
-  n["decimation"] = decimation;
-  n["min_elevation_deg"] = min_elevation_deg;
-  n["max_elevation_deg"] = max_elevation_deg;
-  n["min_range"] = min_range;
-  n["max_range"] = max_range;
-  n["range_sigma"] = range_sigma;
-  n["range_sigma_per_m"] = range_sigma_per_m;
-  n["dropout_probability"] = dropout_probability;
-  return n;
-}
-
 int LidarParams::pointsPerFrame() const {
   return static_cast<int>(std::floor(points_per_second / rate_hz / decimation));
 }

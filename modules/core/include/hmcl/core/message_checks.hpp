@@ -1,12 +1,13 @@
-// Decoding untrusted LCM bytes without letting them crash or exhaust a process, and plausibility
-// checks shared by the modules that consume the decoded values.
+// Decoding untrusted LCM bytes without letting them crash or exhaust a process (value checks on
+// the decoded fields: value_checks.hpp).
 #pragma once
 
 #include <hmcl/particle_cloud_t.hpp>
 #include <hmcl/planar_lidar_t.hpp>
 #include <hmcl/point_cloud_t.hpp>
 
-#include <cmath>
+#include "hmcl/core/value_checks.hpp"
+
 #include <exception>
 
 namespace hmcl {
@@ -30,19 +31,6 @@ bool decodeChecked(Msg& msg, const void* data, int size) {
   } catch (const std::exception&) {  // std::length_error from a negative count or string length
     return false;
   }
-}
-
-template <class T>
-bool allFinite(const T* values, int n) {
-  for (int i = 0; i < n; ++i)
-    if (!std::isfinite(values[i])) return false;
-  return true;
-}
-
-// A quaternion (w, x, y, z) that is finite and of norm within `tolerance` of 1.
-inline bool nearUnitQuaternion(const double q[4], double tolerance = 0.1) {
-  const double norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  return std::isfinite(norm) && std::abs(norm - 1.0) <= tolerance;
 }
 
 }  // namespace hmcl
