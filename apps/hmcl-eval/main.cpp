@@ -42,7 +42,7 @@ struct Options {
   std::string log, map, report, config, label, append_csv;
   bool quiet = false, no_plots = false;
   int snapshots = 4;
-  double convergence_xy = 0.10, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+  double convergence_xy = 0.10, tracking_xy = 0.30, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
   std::string command;          // argv, shell-quoted where needed
   std::set<std::string> given;  // options set on the command line: they win over the config
 };
@@ -103,6 +103,8 @@ int run(const Options& opt) {
   hmcl::eval::EvaluationParams params;
   params.convergence_xy = choose("--convergence-xy", opt.convergence_xy,
                                  eval_config.getInRange<double>("convergence_xy", 1e-6, 1e6, opt.convergence_xy));
+  params.tracking_xy = choose("--tracking-xy", opt.tracking_xy,
+                              eval_config.getInRange<double>("tracking_xy", 1e-6, 1e6, opt.tracking_xy));
   const double max_gap_s =
       choose("--max-gap", opt.max_gap_s, eval_config.getInRange<double>("max_gap_s", 1e-6, 1e9, opt.max_gap_s));
   params.max_gap_us = static_cast<int64_t>(std::llround(1e6 * max_gap_s));
@@ -114,7 +116,8 @@ int run(const Options& opt) {
   if (opt.given.count("--floor-max")) band[1] = opt.floor_max;
   eval_config.requireAllKeysUsed();
 
-  const hmcl::eval::ResultLog log = hmcl::eval::readResultLog(opt.log, channels, !opt.quiet);
+  hmcl::eval::ResultLog log = hmcl::eval::readResultLog(opt.log, channels, !opt.quiet);
+  for (const auto& s : log.status) log.annotations.mode[s.utime] = modeName(s.mode);
   if (log.truth.empty())
     throw std::runtime_error("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) +
                              ")");
@@ -127,7 +130,9 @@ int run(const Options& opt) {
 
   const hmcl::eval::EvaluationResult result = [&] {
     try {
-      return hmcl::eval::evaluate(estimate, truth, odometry, params);
+      hmcl::eval::EvaluationResult r = hmcl::eval::evaluate(estimate, truth, odometry, params);
+      hmcl::eval::annotate(r, log.annotations);
+      return r;
     } catch (const hmcl::eval::EvalError& e) {
       throw std::runtime_error(opt.log + ": " + channels.pose_estimate + " vs " + channels.ground_truth + ": " +
                                e.what());
@@ -217,10 +222,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--config", opt.config,
                  "YAML with an optional channels: section and eval: section "
-                 "(convergence_xy, max_gap_s, particle_snapshots, floor_band)")
+                 "(convergence_xy, tracking_xy, max_gap_s, particle_snapshots, floor_band)")
       ->check(CLI::ExistingFile);
   app.add_option("--label", opt.label, "Free text shown in plot titles and the summary (e.g. the configuration)");
   app.add_option("--convergence-xy", opt.convergence_xy, "Converged once the xy error stays below this [m]")
+      ->capture_default_str();
+  app.add_option("--tracking-xy", opt.tracking_xy, "An estimate is within (tracking) below this xy error [m]")
       ->capture_default_str();
   app.add_option("--max-gap", opt.max_gap_s, "Do not interpolate across ground-truth gaps longer than this [s]")
       ->capture_default_str();
@@ -243,7 +250,7 @@ int main(int argc, char** argv) {
                                            "0123456789-_=./,:+") == std::string::npos;
     opt.command += (i ? " " : "") + (plain ? arg : "'" + arg + "'");
   }
-  for (const char* name : {"--convergence-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
+  for (const char* name : {"--convergence-xy", "--tracking-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
     if (app.count(name) > 0) opt.given.insert(name);
   try {
     return run(opt);

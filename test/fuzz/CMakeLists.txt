@@ -10,7 +10,7 @@ endforeach()
 add_library(hmcl_fuzz_harnesses STATIC harness.cpp pipeline.cpp eval_log.cpp maps.cpp ${harness_sources})
 target_include_directories(hmcl_fuzz_harnesses PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hmcl_fuzz_harnesses PUBLIC
-  hmcl::odometry_module hmcl::localization hmcl::observation hmcl::map hmcl::eval_log hmcl::core hmcl::msgs)
+  hmcl::odometry_module hmcl::localization_node hmcl::localization hmcl::observation hmcl::map hmcl::eval_log hmcl::core hmcl::msgs)
 target_compile_definitions(hmcl_fuzz_harnesses PRIVATE HMCL_SOURCE_DIR="${HMCL_SOURCE_DIR}")
 hmcl_target_warnings(hmcl_fuzz_harnesses)
 

@@ -3,21 +3,16 @@
 #include "hmcl/core/config.hpp"
 #include "hmcl/core/process.hpp"
 #include "hmcl/kinematics/robot_config.hpp"
+#include "hmcl/localization/filter_setup.hpp"
 #include "hmcl/localization/input_checks.hpp"
-#include "hmcl/localization/localizer.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
+#include "hmcl/localization/node.hpp"
 #include "hmcl/map/occupancy_map.hpp"
-#include "hmcl/observation/attitude_model.hpp"
-#include "hmcl/observation/beams.hpp"
-#include "hmcl/observation/height_model.hpp"
-#include "hmcl/observation/raycast_model.hpp"
 #include "hmcl/odometry/odometry_module.hpp"
 
 #include <hmcl/ins_t.hpp>
 #include <hmcl/joint_state_t.hpp>
 #include <hmcl/odometry_t.hpp>
-#include <hmcl/planar_lidar_t.hpp>
-#include <hmcl/point_cloud_t.hpp>
 #include <hmcl/pose_cov_t.hpp>
 
 #include <cmath>
@@ -48,20 +43,15 @@ struct Shared {
   Eigen::Isometry3d imu_in_torso =
       robot_model.chain(robot.torso_link, robot.imu_frame).pose(kinematics::JointPositions{});
   map::OccupancyMap map = map::OccupancyMap::fromPoints(roomPoints(), 0.1);
-  observation::BeamFilter beam_filter = observation::BeamFilter::fromConfig(localize_config.sectionOrEmpty("beams"));
-  observation::RaycastModel range_model{map, observation::RaycastParams::fromConfig(localize_config.sectionOrEmpty("raycast"))};
-  observation::HeightModel height_model{map, observation::HeightParams::fromConfig(localize_config.sectionOrEmpty("height"))};
-  observation::AttitudeModel attitude_model{
-      observation::AttitudeParams::fromConfig(localize_config.sectionOrEmpty("attitude"))};
-  localization::LocalizerParams filter = [this] {
-    auto p = localization::LocalizerParams::fromConfig(localize_config.sectionOrEmpty("filter"));
-    p.num_particles = 32;
-    p.global_num_particles = 64;
-    p.threads = 1;
-    return p;
+  // The config's filter (its `observation:` terms on `sensors:`), small and single-threaded.
+  localization::FilterSetup filter = [this] {
+    localization::FilterSetup f = localization::buildFilter(localize_config, &map);
+    f.params.num_particles = 32;
+    f.params.global_num_particles = 64;
+    f.params.threads = 1;
+    return f;
   }();
-  localization::MotionModelParams motion =
-      localization::MotionModelParams::fromConfig(localize_config.sectionOrEmpty("motion"));
+  const localization::SensorConfig& laser = *filter.sensor("laser");
   std::vector<std::string> channel_list = {channels.joint_state, channels.imu,         channels.foot_contact,
                                            channels.scan,        channels.depth_points, channels.odometry,
                                            channels.initial_pose};
@@ -80,22 +70,24 @@ struct Pipeline::Impl {
   ModuleContext context{s.odometry_config, s.channels, bus};
   std::unique_ptr<Module> odometry_module = odometry::makeOdometryModuleWithModel(context, s.robot_model);
   localization::MeasurementSync sync{!s.sensor_chain.jointNames().empty(), true};
-  localization::Localizer localizer{s.filter, localization::MotionModel(s.motion), &s.range_model, &s.height_model,
-                                    &s.attitude_model};
+  std::unique_ptr<localization::Localizer> localizer = s.filter.makeLocalizer();
+  // hmcl-localize's own range sensor handlers (hmcl::localization_node), both on the laser's chain.
+  std::unique_ptr<localization::SensorHandler> laser = localization::makeSensorHandler("laser");
+  std::unique_ptr<localization::SensorHandler> depth = localization::makeSensorHandler("depth");
   int64_t invalid = 0, updates = 0;
   bool global_pending = false;
   std::vector<uint8_t> loop_buffer;
 
   Impl() {
-    localizer.initializeGaussian(mrpt::poses::CPose3D(2.0, 1.5, 0.3, 0, 0, 0),
-                                 localization::Matrix6d::Identity() * 0.01);
+    localizer->initializeGaussian(mrpt::poses::CPose3D(2.0, 1.5, 0.3, 0, 0, 0),
+                                  localization::Matrix6d::Identity() * 0.01);
     // Published messages go back onto the bus, as over LCM (ODOMETRY reaches the localizer).
     bus.setSink([this](const std::string& channel, const void* data, int size) {
       loop_buffer.assign(static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + size);
       const std::vector<uint8_t> copy = loop_buffer;
       bus.dispatch(channel, copy.data(), static_cast<int>(copy.size()));
     });
-    // hmcl-localize's handlers (apps/hmcl-localize/main.cpp), in the same order of checks.
+    // The checks of hmcl-localize's module (modules/localization/node), in the same order.
     bus.subscribe<odometry_t>(s.channels.odometry, [this](const odometry_t& m) {
       const auto pose = localization::checkedPose(m.pos, m.orientation);
       if (!pose) return void(++invalid);
@@ -111,21 +103,20 @@ struct Pipeline::Impl {
       if (!rp) return void(++invalid);
       if (sync.addImu(m.utime, rp->x(), rp->y())) drain();
     });
-    bus.subscribe<planar_lidar_t>(s.channels.scan, [this](const planar_lidar_t& m) {
-      if (!std::isfinite(m.rad0) || !std::isfinite(m.radstep)) return void(++invalid);
-      if (sync.addScan(m.utime, observation::beamsFromPlanarScan(m.ranges, m.rad0, m.radstep, s.beam_filter))) drain();
-    });
-    bus.subscribe<point_cloud_t>(s.channels.depth_points, [this](const point_cloud_t& m) {
-      std::vector<Eigen::Vector3f> points(static_cast<size_t>(m.num_points));
-      for (size_t k = 0; k < points.size(); ++k) points[k] = Eigen::Vector3f(m.points[k][0], m.points[k][1], m.points[k][2]);
-      if (sync.addScan(m.utime, observation::beamsFromPoints(points, s.beam_filter))) drain();
-    });
+    const auto reject = [this](const std::string&) { ++invalid; };
+    for (const auto& [handler, channel] : {std::pair{laser.get(), s.channels.scan}, std::pair{depth.get(), s.channels.depth_points}})
+      handler->subscribe(
+          bus, channel, s.laser.beams,
+          [this](int64_t utime, observation::Beams beams) {
+            if (sync.addScan(s.laser.name, utime, std::move(beams))) drain();
+          },
+          reject);
     bus.subscribe<pose_cov_t>(s.channels.initial_pose, [this](const pose_cov_t& m) {
       const auto pose = localization::checkedPose(m.pos, m.orientation);
       const auto cov = localization::checkedCovariance(m.covariance);
       if (!pose || !cov) return void(++invalid);
       if ((*cov)(0, 0) >= 1e4 || (*cov)(1, 1) >= 1e4) global_pending = true;
-      else localizer.initializeGaussian(*pose, *cov);
+      else localizer->initializeGaussian(*pose, *cov);
     });
   }
 
@@ -133,19 +124,18 @@ struct Pipeline::Impl {
     while (auto scan = sync.takeReady()) {
       if (global_pending) {
         const Eigen::Vector2d rp = scan->roll_pitch.value_or(Eigen::Vector2d::Zero());
-        localizer.initializeGlobal(scan->torso_height, rp.x(), rp.y());
+        localizer->initializeGlobal(scan->torso_height, rp.x(), rp.y());
         global_pending = false;
       }
       localization::Measurement m;
       m.utime = scan->utime;
       m.odometry = scan->odometry;
-      m.sensor_in_torso = s.sensor_chain.pose(scan->joints);
-      m.beams = &scan->beams;
+      m.ranges.push_back({scan->sensor, s.sensor_chain.pose(scan->joints), std::move(scan->beams)});
       m.torso_height = scan->torso_height;
       m.roll_pitch = scan->roll_pitch;
-      if (localizer.update(m)) {
+      if (localizer->update(m)) {
         ++updates;
-        const auto estimate = localizer.estimate();
+        const auto estimate = localizer->estimate();
         if (!estimate.covariance.allFinite()) __builtin_trap();  // a corrupted filter is a finding
       }
     }

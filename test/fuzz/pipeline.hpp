@@ -1,7 +1,7 @@
 // What runs behind hmcl's channels, wired as the apps wire it, for the bus harnesses: hmcl-odometry's
 // module (hmcl::odometry::makeOdometryModule, the app's own code) and hmcl-localize's input handling
-// (the library checks of input_checks.hpp, MeasurementSync, Localizer with ray casting on a small
-// synthetic room). ODOMETRY published by the odometry module loops back into the localizer, as it
+// (its sensor handlers from hmcl::localization_node, the checks of input_checks.hpp, MeasurementSync,
+// the config's filter from buildFilter with ray casting on a small synthetic room). ODOMETRY published by the odometry module loops back into the localizer, as it
 // does over LCM. Built fresh per input (only the robot model, map and observation models are shared)
 // so that every input is reproducible on its own.
 #pragma once

@@ -51,7 +51,11 @@ ResultLog readResultLog(const std::string& path, const hmcl::Channels& ch, bool 
     ++log.events_per_channel[e->channel];
     if (e->channel == ch.pose_estimate) {
       hmcl::pose_cov_t m;
-      if (decode(m, *e)) addPose(log.estimates, m.utime, m.pos, m.orientation, e->channel);
+      if (decode(m, *e) && addPose(log.estimates, m.utime, m.pos, m.orientation, e->channel)) {
+        Covariance6& c = log.annotations.covariance[m.utime];
+        for (int r = 0; r < 6; ++r)
+          for (int k = 0; k < 6; ++k) c(r, k) = m.covariance[r][k];
+      }
     } else if (e->channel == ch.ground_truth) {
       hmcl::pose_t m;
       if (decode(m, *e)) addPose(log.truth, m.utime, m.pos, m.orientation, e->channel);

@@ -5,13 +5,8 @@
 
 #include "hmcl/core/channels.hpp"
 #include "hmcl/core/config.hpp"
-#include "hmcl/localization/localizer.hpp"
-#include "hmcl/localization/motion_model.hpp"
-#include "hmcl/observation/attitude_model.hpp"
-#include "hmcl/observation/beams.hpp"
-#include "hmcl/observation/endpoint_model.hpp"
-#include "hmcl/observation/height_model.hpp"
-#include "hmcl/observation/raycast_model.hpp"
+#include "hmcl/localization/filter_setup.hpp"
+#include "hmcl/map/occupancy_map.hpp"
 #include "hmcl/odometry/walking_odometry.hpp"
 
 #include <algorithm>
@@ -31,13 +26,9 @@ int config(const uint8_t* data, size_t size) {
     const Config c = Config::load(scratchDir() + "/a.yaml");
     Channels::fromConfig(c);
     odometry::OdometryConfig::fromConfig(c);
-    localization::LocalizerParams::fromConfig(c.sectionOrEmpty("filter"));
-    localization::MotionModelParams::fromConfig(c.sectionOrEmpty("motion"));
-    observation::BeamFilter::fromConfig(c.sectionOrEmpty("beams"));
-    observation::RaycastParams::fromConfig(c.sectionOrEmpty("raycast"));
-    observation::EndpointParams::fromConfig(c.sectionOrEmpty("endpoint"));
-    observation::HeightParams::fromConfig(c.sectionOrEmpty("height"));
-    observation::AttitudeParams::fromConfig(c.sectionOrEmpty("attitude"));
+    // filter:, motion:, sensors:, observation: as hmcl-localize reads them (terms on a one-cell map).
+    static const map::OccupancyMap map = map::OccupancyMap::fromPoints({Eigen::Vector3f(0.05f, 0.05f, 0.05f)}, 0.1);
+    localization::buildFilter(c, &map);
     if (c.has("localization.initial_pose")) c.getVector("localization.initial_pose", 6);
     if (c.has("robot.urdf")) c.getPath("robot.urdf");
     c.unknownKeys();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "hmcl/core/channels.hpp"
+#include "hmcl/eval/evaluation.hpp"
 #include "hmcl/eval/plots.hpp"
 #include "hmcl/eval/trajectory.hpp"
 
@@ -22,6 +23,7 @@ struct ResultLog {
   std::vector<double> torso_heights;  // per odometry message
   std::vector<ParticleSnapshot> particles;
   std::vector<hmcl::localization_status_t> status;
+  EstimateAnnotations annotations;  // covariances per estimate; the caller names the modes from `status`
   std::map<std::string, int64_t> events_per_channel, decode_errors;
   std::map<std::string, int64_t> invalid;  // decoded, but NaN/inf or a zero quaternion: skipped
 };
