@@ -62,6 +62,7 @@ foreach(module IN LISTS HMCL_MODULES)
 endforeach()
 
 add_subdirectory(apps)
+include(cmake/HmclInstall.cmake)
 
 # Algorithm libraries take plain Eigen/MRPT types and YAML config; LCM, CLI11 (and the hmcl::core
 # runtime that brings them) belong to apps and the LCM-side libraries. Checked here, loudly.

@@ -12,10 +12,14 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingFile);
   auto* initial = process.cli().add_option("--initial-pose", options.initial_pose,
-                                           "start at x,y,z,roll,pitch,yaw (map frame, m and rad)");
-  process.cli().add_flag("--global", options.global, "global localization: particles over all free floor space")
+                                           "start at x,y,z,roll,pitch,yaw (map frame, m and rad; an angle "
+                                           "may end in deg: 0,0,90deg); overrides localization.initial_pose");
+  process.cli().add_flag("--global", options.global,
+                         "global localization: particles over all free floor space (overrides localization.initial_pose)")
       ->excludes(initial);
+  process.protectInput(options.map_path);
   return process.run(argc, argv, [&](const hmcl::ModuleContext& ctx) {
+    options.overrides = process.overrides();
     return hmcl::localization::makeLocalizeModule(ctx, options);
   });
 }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace hmcl::localization {
 
@@ -41,6 +42,7 @@ struct LocalizeOptions {
   std::string map_path;
   std::string initial_pose;  // "x,y,z,roll,pitch,yaw" or empty
   bool global = false;
+  std::vector<ConfigOverride> overrides;  // --set, to find conflicts with the flags
 };
 
 std::unique_ptr<Module> makeLocalizeModule(const ModuleContext& context, const LocalizeOptions& options);
