@@ -9,7 +9,8 @@ add_library(hmcl_config
   src/log_sniff.cpp
   src/output_file.cpp
   src/diagnostics.cpp
-  src/gaps.cpp)
+  src/gaps.cpp
+  src/stream_clock.cpp)
 add_library(hmcl::config ALIAS hmcl_config)
 target_include_directories(hmcl_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hmcl_config PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
@@ -20,6 +21,7 @@ add_library(hmcl_core
   src/config_overrides.cpp
   src/lcm_log.cpp
   src/lcm_url.cpp
+  src/message_checks.cpp
   src/process.cpp)
 add_library(hmcl::core ALIAS hmcl_core)
 target_include_directories(hmcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

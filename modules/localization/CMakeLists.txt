@@ -10,6 +10,7 @@ add_library(hmcl_localization
   src/filter_setup.cpp
   src/kld.cpp
   src/localizer.cpp
+  src/input_checks.cpp
   src/measurement_sync.cpp
   src/observation_term.cpp
   src/particle_set.cpp

@@ -1,5 +1,6 @@
 #include "hmcl/core/exit_codes.hpp"
 #include "hmcl/localization/filter_setup.hpp"
+#include "hmcl/localization/input_checks.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/node.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
@@ -132,7 +133,9 @@ class LocalizeModule : public Module {
     }
     out << ", " << s.scans_in << " scans (" << s.scans_superseded << " superseded, " << s.scans_before_odometry
         << " before odometry), " << unlikely_updates_ << " all-unlikely updates, " << odometry_jumps_
-        << " odometry jumps";
+        << " odometry jumps; rejected: " << rejected() << " (" << bus_.decodeErrors() << " undecodable, "
+        << invalid_input_.count() << " invalid values, " << s.non_finite << " NaN/inf, " << s.time_backwards
+        << " time backwards, " << s.time_jumps << " time jumps, " << s.scans_future << " scans from the future)";
     return out.str();
   }
 
@@ -164,6 +167,9 @@ class LocalizeModule : public Module {
   }
 
  private:
+  // Every input message the filter did not see, all reasons (LOCALIZATION_STATUS.num_rejected).
+  int64_t rejected() const { return bus_.decodeErrors() + invalid_input_.count() + sync_->stats().rejected(); }
+
   struct Sensor {
     std::string name;
     std::string channel;
@@ -195,10 +201,12 @@ class LocalizeModule : public Module {
       sensor.joint_index.push_back(static_cast<size_t>(it - joint_names_.begin()));
     }
     const std::string name = s.name;
-    sensor.handler->subscribe(bus_, channel, s.beams, [this, name](int64_t utime, observation::Beams beams) {
-      sync_->addScan(name, utime, std::move(beams));
-      drain();
-    });
+    sensor.handler->subscribe(
+        bus_, channel, s.beams,
+        [this, name](int64_t utime, observation::Beams beams) {
+          if (sync_->addScan(name, utime, std::move(beams))) drain();
+        },
+        [this](const std::string& why) { invalid_input_.report(why); });
     sensors_.push_back(std::move(sensor));
   }
 
@@ -216,39 +224,35 @@ class LocalizeModule : public Module {
   }
 
   void onInitialPose(const pose_cov_t& m) {
+    const auto pose = checkedPose(m.pos, m.orientation);
+    const auto cov = checkedCovariance(m.covariance);
+    if (!pose || !cov)
+      return invalid_input_.report("INITIAL_POSE with NaN/inf, a non-unit quaternion or a covariance that is not "
+                                   "positive definite");
     // An x or y variance of 10^4 m² or more means "anywhere": global localization at the next scan.
     if (m.covariance[0][0] >= kGlobalVariance || m.covariance[1][1] >= kGlobalVariance) {
       global_pending_ = true;
       return;
     }
-    Matrix6d cov;
-    for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) cov(r, c) = m.covariance[r][c];
-    localizer_->initializeGaussian(toPose(m.pos, m.orientation), cov);
+    localizer_->initializeGaussian(*pose, *cov);
   }
 
   void onOdometry(const odometry_t& m) {
-    sync_->addOdometry(m.utime, toPose(m.pos, m.orientation), m.torso_height);
-    drain();
+    const auto pose = checkedPose(m.pos, m.orientation);
+    if (!pose) return invalid_input_.report("odometry with NaN/inf or a non-unit quaternion");
+    if (sync_->addOdometry(m.utime, *pose, m.torso_height)) drain();
   }
 
   void onImu(const ins_t& m) {
-    const Eigen::Matrix3d world_torso = Eigen::Quaterniond(m.quat[0], m.quat[1], m.quat[2], m.quat[3]).normalized() *
-                                        imu_in_torso_.linear().transpose();
-    const Eigen::Vector2d rp = rollPitch(world_torso);
-    sync_->addImu(m.utime, rp.x(), rp.y());
-    drain();
+    const auto rp = checkedTorsoRollPitch(m.quat, imu_in_torso_.linear());
+    if (!rp) return invalid_input_.report("IMU with NaN/inf or a non-unit quaternion");
+    if (sync_->addImu(m.utime, rp->x(), rp->y())) drain();
   }
 
   void onJoints(const joint_state_t& m) {
-    std::vector<double> q(joint_names_.size(), NAN);
-    for (int k = 0; k < m.num_joints; ++k)
-      for (size_t j = 0; j < joint_names_.size(); ++j)
-        if (m.joint_name[k] == joint_names_[j]) q[j] = m.joint_position[k];
-    for (double v : q)
-      if (!std::isfinite(v)) return;  // the sensor chains' joints are missing or invalid here
-    sync_->addJoints(m.utime, q);
-    drain();
+    const auto q = chainJointPositions(joint_names_, m.joint_name, m.joint_position);
+    if (!q) return invalid_input_.report("joint state without the sensor chains' joints (or NaN/inf there)");
+    if (sync_->addJoints(m.utime, *q)) drain();
   }
 
   void drain() {
@@ -298,6 +302,7 @@ class LocalizeModule : public Module {
     status.update_ms = static_cast<float>(report.update_ms);
     status.mode = static_cast<int8_t>(localizer_->mode());
     status.num_updates = localizer_->numUpdates();
+    status.num_rejected = rejected();
     bus_.publish(channels_.localization_status, status);
 
     if (particles_every_ > 0 && localizer_->numUpdates() % particles_every_ == 1 % particles_every_) {
@@ -344,6 +349,7 @@ class LocalizeModule : public Module {
   double total_update_ms_ = 0;
   int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
   RateLimitedWarning odometry_jump_warning_{"odometry jump beyond filter.max_odometry_jump"};
+  RateLimitedWarning invalid_input_{"input skipped"};
 };
 
 }  // namespace

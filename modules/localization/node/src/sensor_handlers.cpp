@@ -4,6 +4,7 @@
 #include <hmcl/planar_lidar_t.hpp>
 #include <hmcl/point_cloud_t.hpp>
 
+#include <cmath>
 #include <map>
 #include <mutex>
 
@@ -14,8 +15,10 @@ class LaserHandler : public SensorHandler {
  public:
   std::string defaultChannel(const Channels& channels) const override { return channels.scan; }
   std::string defaultFrame(const kinematics::RobotConfig& robot) const override { return robot.laser_frame; }
-  void subscribe(Bus& bus, const std::string& channel, const observation::BeamFilter& filter, Sink sink) override {
-    bus.subscribe<planar_lidar_t>(channel, [filter, sink](const planar_lidar_t& m) {
+  void subscribe(Bus& bus, const std::string& channel, const observation::BeamFilter& filter, Sink sink,
+                 Reject reject) override {
+    bus.subscribe<planar_lidar_t>(channel, [filter, sink, reject](const planar_lidar_t& m) {
+      if (!std::isfinite(m.rad0) || !std::isfinite(m.radstep)) return reject("scan with NaN/inf angles");
       sink(m.utime, observation::beamsFromPlanarScan(m.ranges, m.rad0, m.radstep, filter));
     });
   }
@@ -25,7 +28,9 @@ class DepthHandler : public SensorHandler {
  public:
   std::string defaultChannel(const Channels& channels) const override { return channels.depth_points; }
   std::string defaultFrame(const kinematics::RobotConfig& robot) const override { return robot.depth_frame; }
-  void subscribe(Bus& bus, const std::string& channel, const observation::BeamFilter& filter, Sink sink) override {
+  void subscribe(Bus& bus, const std::string& channel, const observation::BeamFilter& filter, Sink sink,
+                 Reject /*reject*/) override {
+    // Non-finite points are dropped by beamsFromPoints; nothing else in a decoded cloud can hurt.
     bus.subscribe<point_cloud_t>(channel, [filter, sink](const point_cloud_t& m) {
       std::vector<Eigen::Vector3f> points(static_cast<size_t>(m.num_points));
       for (size_t k = 0; k < points.size(); ++k) points[k] = Eigen::Vector3f(m.points[k][0], m.points[k][1], m.points[k][2]);

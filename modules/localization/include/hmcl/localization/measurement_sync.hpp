@@ -5,6 +5,7 @@
 // assemble the same measurements.
 #pragma once
 
+#include "hmcl/core/stream_clock.hpp"
 #include "hmcl/observation/observation.hpp"
 
 #include <mrpt/poses/CPose3D.h>
@@ -33,7 +34,14 @@ struct SyncStats {
   int64_t scans_in = 0;
   int64_t scans_superseded = 0;     // a newer scan of its sensor arrived before this one could be completed
   int64_t scans_before_odometry = 0;  // older than the first odometry: can never be completed
-  int64_t odometry_backwards = 0;   // odometry older than an already used one (out of order)
+  int64_t scans_future = 0;         // more than the history ahead of every other stream: dropped
+  // Samples dropped, per reason (all streams): NaN/inf values, a utime not after the stream's newest
+  // (duplicate or out of order), a utime jump beyond the history not (yet) confirmed by the samples after it.
+  int64_t non_finite = 0;
+  int64_t time_backwards = 0;
+  int64_t time_jumps = 0;
+  int64_t timeline_changes = 0;     // confirmed jumps: the stream's clock really changed (log restart)
+  int64_t rejected() const { return scans_future + non_finite + time_backwards + time_jumps; }
 };
 
 class MeasurementSync {
@@ -41,10 +49,11 @@ class MeasurementSync {
   // `use_joints` / `use_imu`: wait for those streams too.
   MeasurementSync(bool use_joints, bool use_imu, double history_s = 5.0);
 
-  void addOdometry(int64_t utime, const mrpt::poses::CPose3D& torso_in_odom, double torso_height);
-  void addImu(int64_t utime, double roll, double pitch);
-  void addJoints(int64_t utime, const std::vector<double>& positions);
-  void addScan(const std::string& sensor, int64_t utime, observation::Beams beams);
+  // Each returns false when the sample is dropped (counted in stats(), by reason).
+  bool addOdometry(int64_t utime, const mrpt::poses::CPose3D& torso_in_odom, double torso_height);
+  bool addImu(int64_t utime, double roll, double pitch);
+  bool addJoints(int64_t utime, const std::vector<double>& positions);
+  bool addScan(const std::string& sensor, int64_t utime, observation::Beams beams);
 
   // The oldest pending scan with its interpolated companions, once complete.
   std::optional<SyncedScan> takeReady();
@@ -57,6 +66,9 @@ class MeasurementSync {
   };
   template <class T>
   void prune(std::map<int64_t, T>& series);
+  // The clock's verdict on `utime`, counted; clears `series` when the stream starts a new timeline.
+  template <class T>
+  bool admit(StreamClock& clock, int64_t utime, std::map<int64_t, T>& series);
 
   bool use_joints_, use_imu_;
   int64_t history_us_;
@@ -67,6 +79,7 @@ class MeasurementSync {
   std::map<int64_t, std::vector<double>> joints_;
   std::map<std::string, std::pair<int64_t, observation::Beams>> pending_;  // per sensor
   int64_t oldestPending() const;
+  StreamClock odometry_clock_, imu_clock_, joints_clock_;
   SyncStats stats_;
 };
 

@@ -30,8 +30,8 @@ class OccupancyMap {
   // resolution); .pcd / .ply via PCL, as fromPointCloud at `point_cloud_resolution`.
   // Throws MapError for a missing, unreadable, corrupt or empty file or an unknown extension.
   static OccupancyMap load(const std::string& path, double point_cloud_resolution = 0.05);
-  // Voxelizes points (map frame) at `resolution`; non-finite points are skipped. A voxel map:
-  // its surface points are the cell centres.
+  // Voxelizes points (map frame) at `resolution`; non-finite points and points beyond ±2^30 cells are
+  // skipped. A voxel map: its surface points are the cell centres.
   static OccupancyMap fromPoints(const std::vector<Eigen::Vector3f>& points, double resolution);
   // A measured point cloud: voxelized like fromPoints, and the finite points are kept as the
   // surface points, so distance fields measure to them (sub-voxel exact), not to cell centres.

@@ -21,11 +21,15 @@ namespace hmcl::localization {
 class SensorHandler {
  public:
   using Sink = std::function<void(int64_t utime, observation::Beams beams)>;
+  // A message the handler cannot turn into beams (e.g. NaN/inf angles): counted as rejected input.
+  using Reject = std::function<void(const std::string& why)>;
   virtual ~SensorHandler() = default;
   virtual std::string defaultChannel(const Channels& channels) const = 0;
   virtual std::string defaultFrame(const kinematics::RobotConfig& robot) const = 0;
-  // Subscribes to `channel`; every message becomes beams through `filter`, then goes to `sink`.
-  virtual void subscribe(Bus& bus, const std::string& channel, const observation::BeamFilter& filter, Sink sink) = 0;
+  // Subscribes to `channel`; every message becomes beams through `filter`, then goes to `sink`, or
+  // to `reject` when it holds values the filter must not see.
+  virtual void subscribe(Bus& bus, const std::string& channel, const observation::BeamFilter& filter, Sink sink,
+                         Reject reject) = 0;
 };
 
 using SensorHandlerFactory = std::function<std::unique_ptr<SensorHandler>()>;
