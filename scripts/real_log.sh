@@ -58,7 +58,7 @@ run_one() {  # model recovery seed
     --out "$out/$name.lcmlog" --initial-pose "$initial_pose" >"$out/$name.localize.txt" 2>&1
   "$build/apps/hmcl-eval/hmcl-eval" --log "$out/$name.lcmlog" --report "$out/$name" --no-plots -q \
     --label "$model recovery_$rec" --append-csv "$out/runs.csv"
-  rm -f "$out/$name.lcmlog"
+  [ -n "${HMCL_KEEP_LOGS:-}" ] || rm -f "$out/$name.lcmlog"
 }
 
 jobs=${HMCL_JOBS:-2} running=0

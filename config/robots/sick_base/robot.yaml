@@ -13,3 +13,6 @@ robot:
 channels:
   scan: SCAN
   odometry: ODOMETRY
+
+filter:
+  planar: true              # drives on one floor: z, roll and pitch are not sampled

@@ -19,6 +19,8 @@ FilterSetup buildFilter(const Config& config, const map::OccupancyMap* map) {
   FilterSetup setup;
   setup.params = LocalizerParams::fromConfig(config.sectionOrEmpty("filter"));
   setup.motion = MotionModelParams::fromConfig(config.sectionOrEmpty("motion"));
+  if (setup.params.planar)  // one switch: a planar robot's z, roll and pitch are not sampled
+    setup.motion.z_noise_per_m = setup.motion.roll_noise_per_m = setup.motion.pitch_noise_per_m = 0;
   TermBuildContext context(config, map);
   std::vector<std::pair<std::string, bool>> max_range_use;  // (sensor, a term scores max-range readings)
   if (config.has("observation")) {

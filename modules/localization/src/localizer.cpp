@@ -23,10 +23,14 @@ double msSince(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
-bool UpdatePolicy::due(const mrpt::poses::CPose3D& u, double dt, int64_t measurements) const {
+bool UpdatePolicy::movedEnough(const mrpt::poses::CPose3D& u) const {
+  if (min_distance < 0 && min_rotation < 0) return true;  // no motion trigger: every update corrects
   return (min_distance >= 0 && std::hypot(u.x(), u.y()) >= min_distance) ||
-         (min_rotation >= 0 && std::abs(u.yaw()) >= min_rotation) || (max_interval >= 0 && dt >= max_interval) ||
-         (every_n > 0 && measurements >= every_n);
+         (min_rotation >= 0 && std::abs(u.yaw()) >= min_rotation);
+}
+
+bool UpdatePolicy::due(const mrpt::poses::CPose3D& u, double dt, int64_t measurements) const {
+  return movedEnough(u) || (max_interval >= 0 && dt >= max_interval) || (every_n > 0 && measurements >= every_n);
 }
 
 UpdatePolicy UpdatePolicy::fromConfig(const Config& c) {
@@ -63,12 +67,32 @@ ResamplePolicy ResamplePolicy::fromConfig(const Config& c) {
   return p;
 }
 
+LostPolicy LostPolicy::fromConfig(const Config& c) {
+  LostPolicy p;
+  p.min_agreement = c.getInRange<double>("min_agreement", 0.0, 1.0, p.min_agreement);
+  p.after = c.getInRange<double>("after", 0.0, 1e6, p.after);
+  p.track_agreement = c.getInRange<double>("track_agreement", 0.0, 1.0, p.track_agreement);
+  if (p.track_agreement < p.min_agreement)
+    throw ConfigError(c.file() + ": key '" + c.fullKey("track_agreement") + "': must be at least min_agreement");
+  return p;
+}
+
 LocalizerParams LocalizerParams::fromConfig(const Config& c) {
   LocalizerParams p;
   p.num_particles = c.getInRange<size_t>("num_particles", 1, 10000000, p.num_particles);
   p.global_num_particles = c.getInRange<size_t>("global_num_particles", 1, 10000000, p.global_num_particles);
   p.update = UpdatePolicy::fromConfig(c.sectionOrEmpty("update"));
   p.resample = ResamplePolicy::fromConfig(c.sectionOrEmpty("resample"));
+  p.lost = LostPolicy::fromConfig(c.sectionOrEmpty("lost"));
+  const Config cluster = c.sectionOrEmpty("cluster");
+  p.cluster.cell = cluster.getInRange<double>("cell", 0.01, 100.0, p.cluster.cell);
+  p.cluster.yaw_cell = cluster.getInRange<double>("yaw_cell", 0.01, 2 * M_PI, p.cluster.yaw_cell);
+  p.planar = c.get<bool>("planar", p.planar);
+  p.converged_weight = c.getInRange<double>("converged_weight", 0.0, 1.0, p.converged_weight);
+  p.recovery_local_xy = c.getInRange<double>("recovery_local_xy", 0.0, 100.0, p.recovery_local_xy);
+  p.recovery_local_yaw = c.getInRange<double>("recovery_local_yaw", 0.0, 7.0, p.recovery_local_yaw);
+  p.recovery_switch_updates = c.getInRange<int>("recovery_switch_updates", 1, 1000, p.recovery_switch_updates);
+  p.recovery_switch_evidence = c.getInRange<double>("recovery_switch_evidence", 0.0, 1e9, p.recovery_switch_evidence);
   p.threads = c.getInRange<int>("threads", 1, 256, p.threads);
   p.seed = static_cast<uint32_t>(c.getInRange<int64_t>("seed", 0, 4294967295LL, p.seed));
   p.max_odometry_jump = c.getInRange<double>("max_odometry_jump", 0.0, 100.0, p.max_odometry_jump);
@@ -114,14 +138,41 @@ void Localizer::initializeGaussian(const mrpt::poses::CPose3D& mean, const Matri
   }
   particles_.assign(std::move(poses));
   mode_ = Mode::Tracking;
+  planar_z_ = center.position.z();
+  resetRunState();
+}
+
+void Localizer::resetRunState() {
   last_odometry_.reset();
+  last_corrected_odometry_.reset();
   w_slow_ = w_fast_ = 0;
   updates_since_resampling_ = 0;
+  converged_streak_ = 0;
+  disagreeing_since_ = -1;
   sources_.clear();
+  probe_.assign({});
+  probe_wins_ = probe_quiet_ = 0;
+  probe_evidence_ = 0;
+  updateEstimate();
 }
 
 const std::vector<Eigen::Vector3d>& Localizer::standableCells() {
-  if (standable_cells_.empty() && ground_) standable_cells_ = ground_->standableCells(params_.global_cell_spacing, 0.5);
+  if (standable_cells_.empty() && ground_) {
+    standable_cells_ = ground_->standableCells(params_.global_cell_spacing, 0.5);
+    if (params_.planar && !standable_cells_.empty()) {
+      // A planar robot drives on one floor: the level with the most standable cells (tables,
+      // shelves and upper storeys are not where it can be).
+      std::map<long, size_t> per_level;
+      for (const auto& c : standable_cells_) ++per_level[std::lround(c.z() / 0.1)];
+      const long floor = std::max_element(per_level.begin(), per_level.end(), [](const auto& a, const auto& b) {
+                           return a.second < b.second;
+                         })->first;
+      std::vector<Eigen::Vector3d> on_floor;
+      for (const auto& c : standable_cells_)
+        if (std::lround(c.z() / 0.1) == floor) on_floor.push_back(c);
+      standable_cells_.swap(on_floor);
+    }
+  }
   if (standable_cells_.empty()) throw std::runtime_error("the map has no cell where the robot can stand");
   return standable_cells_;
 }
@@ -147,21 +198,19 @@ void Localizer::initializeGlobal(double torso_height, double roll, double pitch)
   for (auto& pose : poses) pose = randomStandablePose(torso_height, roll, pitch);
   particles_.assign(std::move(poses));
   mode_ = Mode::Global;
-  converged_streak_ = 0;
-  last_odometry_.reset();
-  w_slow_ = w_fast_ = 0;
-  updates_since_resampling_ = 0;
-  sources_.clear();
+  resetRunState();
 }
 
-void Localizer::propagate(const mrpt::poses::CPose3D& increment) {
+void Localizer::propagate(const mrpt::poses::CPose3D& increment) { propagate(particles_, increment); }
+
+void Localizer::propagate(ParticleSet& set, const mrpt::poses::CPose3D& increment) {
   // CPose3D computes yaw/pitch/roll lazily in its const accessors (a mutable cache): threads
   // reading one shared increment race on it. A copy built from its values has them up to date.
   const mrpt::poses::CPose3D u(increment.x(), increment.y(), increment.z(), increment.yaw(), increment.pitch(),
                                increment.roll());
   // Fixed-size chunks, each with its own generator seeded from the filter's: the samples depend
   // on the seed and the particle count only, not on the number of threads.
-  const size_t n = particles_.size();
+  const size_t n = set.size();
   const size_t chunks = (n + kPredictChunk - 1) / kPredictChunk;
   if (chunk_rngs_.size() < chunks) chunk_rngs_.resize(chunks);
   for (size_t c = 0; c < chunks; ++c) chunk_rngs_[c].randomize(rng_.drawUniform32bit());
@@ -169,14 +218,18 @@ void Localizer::propagate(const mrpt::poses::CPose3D& increment) {
   for (size_t c = 0; c < chunks; ++c) {
     const size_t end = std::min(n, (c + 1) * kPredictChunk);
     for (size_t i = c * kPredictChunk; i < end; ++i) {
-      Pose& pose = particles_.pose(i);
+      Pose& pose = set.pose(i);
       pose = pose.compose(Pose::fromCPose3D(motion_.sample(u, chunk_rngs_[c])));
     }
   }
 }
 
 void Localizer::reweigh(const Measurement& m, std::vector<double>& out, UpdateReport* report) {
-  const size_t n = particles_.size();
+  reweigh(particles_, m, out, report);
+}
+
+void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vector<double>& out, UpdateReport* report) {
+  const size_t n = set.size();
   std::vector<size_t> active;
   double cost = 0;
   for (size_t k = 0; k < terms_.size(); ++k)
@@ -197,7 +250,7 @@ void Localizer::reweigh(const Measurement& m, std::vector<double>& out, UpdateRe
     if (end > begin) {
       for (size_t a = 0; a < active.size(); ++a) {
         const auto start = std::chrono::steady_clock::now();
-        terms_[active[a]]->logLikelihoods(particles_, begin, end, m, thread_scratch_[static_cast<size_t>(t)],
+        terms_[active[a]]->logLikelihoods(set, begin, end, m, thread_scratch_[static_cast<size_t>(t)],
                                           term_values_[active[a]].data() + begin);
         term_ms[static_cast<size_t>(t) * active.size() + a] = msSince(start);
       }
@@ -208,7 +261,7 @@ void Localizer::reweigh(const Measurement& m, std::vector<double>& out, UpdateRe
   for (size_t a = 0; a < active.size(); ++a) {
     const ObservationTerm& term = *terms_[active[a]];
     std::vector<double>& values = term_values_[active[a]];
-    term.finish(particles_, m, values.data());
+    term.finish(set, m, values.data());
     double best = -std::numeric_limits<double>::infinity(), sum = 0;
     for (size_t i = 0; i < n; ++i) {
       out[i] += values[i];
@@ -231,15 +284,104 @@ void Localizer::reweigh(const Measurement& m, std::vector<double>& out, UpdateRe
       if (!term->applies(m)) report->terms.push_back(TermReport{term->name()});
 }
 
-size_t Localizer::injectRandomParticles(const Measurement& m, double fraction) {
-  if (!ground_ || !m.torso_height) return 0;
-  const size_t count = static_cast<size_t>(fraction * static_cast<double>(particles_.size()));
-  const double roll = m.roll_pitch ? m.roll_pitch->x() : 0.0, pitch = m.roll_pitch ? m.roll_pitch->y() : 0.0;
-  for (size_t k = 0; k < count; ++k) {
-    const size_t i = std::min(particles_.size() - 1, static_cast<size_t>(rng_.drawUniform(0.0, 1.0) * particles_.size()));
-    particles_.pose(i) = randomStandablePose(*m.torso_height, roll, pitch);
+Pose Localizer::poseNearEstimate() {
+  // Position and heading around the estimate; z, roll and pitch as estimated (the torso height and
+  // attitude are measured, and a planar robot keeps them anyway).
+  const Pose center = Pose::fromCPose3D(estimate_.estimate.mean);
+  const double dx = params_.recovery_local_xy * rng_.drawGaussian1D_normalized();
+  const double dy = params_.recovery_local_xy * rng_.drawGaussian1D_normalized();
+  const double dyaw = params_.recovery_local_yaw * rng_.drawGaussian1D_normalized();
+  return {(Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()) * center.rotation).normalized(),
+          center.position + Eigen::Vector3d(dx, dy, 0)};
+}
+
+Pose Localizer::alternativePose(const Measurement& m, bool global) {
+  if (!global) return poseNearEstimate();
+  const Pose center = Pose::fromCPose3D(estimate_.estimate.mean);
+  const Eigen::Vector2d estimated_rp = center.rollPitch();
+  // Roll and pitch as measured (IMU), else as estimated; a planar robot keeps its own.
+  const bool measured = m.roll_pitch && !params_.planar;
+  Pose pose = randomStandablePose(params_.planar ? 0.0 : m.torso_height.value_or(0.0),
+                                  measured ? m.roll_pitch->x() : estimated_rp.x(),
+                                  measured ? m.roll_pitch->y() : estimated_rp.y());
+  if (params_.planar) pose.position.z() = center.position.z();
+  return pose;
+}
+
+void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& report) {
+  // Augmented MCL's signal (Thrun et al. Table 8.3): the short-term likelihood average fell below
+  // the long-term one. It starts the probe; LOST keeps it running.
+  const bool suspicious = mode_ == Mode::Lost || w_fast_ < 0.5 * w_slow_;
+  probe_quiet_ = suspicious ? 0 : probe_quiet_ + 1;
+  if (probe_.size() == 0 && !suspicious) return;
+  if (probe_quiet_ >= 10) {  // evidence good again for a while: stop trying alternatives
+    probe_.assign({});
+    probe_wins_ = 0, probe_evidence_ = 0;
+    return;
   }
-  return count;
+  const bool global_ok = ground_ && (m.torso_height || params_.planar);
+  const size_t size = std::max<size_t>(
+      1, static_cast<size_t>(params_.recovery_max_fraction * static_cast<double>(params_.num_particles)));
+  // Top up to full size, else refresh a quarter: half around the estimate (drift, a slip), half
+  // anywhere (a kidnap); all anywhere once LOST.
+  std::vector<Pose> poses = probe_.poses();
+  const size_t fresh = poses.size() < size ? size - poses.size() : size / 4;
+  for (size_t k = 0; k < fresh; ++k) {
+    const bool global = global_ok && (mode_ == Mode::Lost || k % 2 == 1);
+    const Pose pose = alternativePose(m, global);
+    if (poses.size() < size) poses.push_back(pose);
+    else poses[rng_.drawUniform32bit() % poses.size()] = pose;
+  }
+  probe_.assign(std::move(poses));
+  report.injected = fresh;
+  std::vector<double> log_likelihoods;
+  reweigh(probe_, m, log_likelihoods);
+  double best = -std::numeric_limits<double>::infinity();
+  for (double l : log_likelihoods)
+    if (std::isfinite(l)) best = std::max(best, l);
+  // The probe's best must beat the cloud's best in `recovery_switch_updates` corrections in a row
+  // (the robot moves in between, so the views differ): one scan that fits elsewhere by chance, or a
+  // door open for a few seconds, cannot make the switch.
+  // The probe's best must beat the cloud's best in `recovery_switch_updates` corrections in a row
+  // (the robot moves in between, so the views differ), and either the filter is LOST (the map has
+  // disagreed with the scans at the estimate for a while) or the advantage summed over the streak
+  // reaches `recovery_switch_evidence`. In a building of repeated rooms and corridors a pose
+  // elsewhere often fits a partly unmapped view better for a while; one scan that fits elsewhere
+  // by chance, or a door open for a few seconds, does not make the switch.
+  if (best > main_best) {
+    ++probe_wins_;
+    probe_evidence_ += best - main_best;
+  } else {
+    probe_wins_ = 0, probe_evidence_ = 0;
+  }
+  probe_.addLogLikelihoods(log_likelihoods);
+  if (probe_wins_ >= params_.recovery_switch_updates &&
+      (mode_ == Mode::Lost || probe_evidence_ >= params_.recovery_switch_evidence)) {
+    particles_ = probe_;
+    particles_.resample(ResamplingScheme::LowVariance, rng_, params_.num_particles);
+    probe_.assign({});
+    probe_wins_ = 0, probe_evidence_ = 0;
+    report.switched = true;
+    mode_ = Mode::Lost;  // until the new cloud has converged
+    converged_streak_ = 0;
+    w_slow_ = w_fast_ = 0;
+    return;
+  }
+  probe_.resample(ResamplingScheme::LowVariance, rng_);
+}
+
+void Localizer::updateEstimate() { estimate_ = estimateDominantCluster(particles_, params_.cluster, params_.threads); }
+
+double Localizer::mapAgreement(const Measurement& m) const {
+  const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);
+  size_t consistent = 0, scored = 0;
+  for (const auto& term : terms_) {
+    if (!term->applies(m)) continue;
+    size_t n = 0;
+    consistent += term->consistentReadings(at, m, n);
+    scored += n;
+  }
+  return scored > 0 ? static_cast<double>(consistent) / static_cast<double>(scored) : -1.0;
 }
 
 void Localizer::resample() {
@@ -271,10 +413,27 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     const mrpt::poses::CPose3D u = m.odometry - *last_odometry_;  // last⁻¹ ⊕ current
     report.odometry_jump = std::hypot(u.x(), u.y()) > params_.max_odometry_jump;
     propagate(u);
+    if (probe_.size() > 0) propagate(probe_, u);
   }
   report.predict_ms = msSince(start);
   last_odometry_ = m.odometry;
   ++num_updates_;
+
+  // Correct only after motion: a robot standing still sees the same scene again and again, and
+  // counting each view as new evidence would collapse the cloud onto a few particles. An update
+  // due by time or count alone reports the quality at the unchanged estimate.
+  const bool moved = !last_corrected_odometry_ ||
+                     params_.update.movedEnough(m.odometry - *last_corrected_odometry_);
+  if (!moved) {
+    report.effective_sample_size = particles_.effectiveSampleSize();
+    updateEstimate();
+    finishReport(m, report);
+    report.particles_after = particles_.size();
+    report.update_ms = msSince(start);
+    return report;
+  }
+  last_corrected_odometry_ = m.odometry;
+  report.corrected = true;
 
   // Reweight.
   const auto weighing = std::chrono::steady_clock::now();
@@ -293,7 +452,8 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   if (!std::isfinite(best) || report.best_log_likelihood_per_beam < params_.min_log_likelihood_per_beam) {
     report.all_unlikely = true;  // keep particles and weights: this observation explains nothing
     report.effective_sample_size = particles_.effectiveSampleSize();
-    mode_ = Mode::Lost;
+    updateEstimate();
+    finishReport(m, report);
   } else {
     // Augmented MCL: short- and long-term averages of the per-beam observation likelihood.
     double w_avg = 0;
@@ -303,43 +463,65 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     w_slow_ += params_.recovery_alpha_slow * (w_avg - w_slow_);
     w_fast_ += params_.recovery_alpha_fast * (w_avg - w_fast_);
 
-    // Normalise.
+    // Normalise, then the estimate from the weighted particles: before resampling and injection.
     particles_.addLogLikelihoods(log_likelihoods);
     report.effective_sample_size = particles_.effectiveSampleSize();
+    updateEstimate();
+    finishReport(m, report);
 
-    // Resample.
+    // Resample. Recovery never touches these particles: alternatives are tried in a separate
+    // probe set and replace the cloud only once they explain the scans better, update after update.
     ++updates_since_resampling_;
-    const double inject_fraction =
-        params_.recovery && mode_ != Mode::Global
-            ? std::min(params_.recovery_max_fraction, std::max(0.0, 1.0 - w_fast_ / (0.5 * w_slow_)))
-            : 0.0;
-    if (params_.resample.due(report.effective_sample_size, particles_.size(), updates_since_resampling_) ||
-        inject_fraction > 0) {
+    if (params_.resample.due(report.effective_sample_size, particles_.size(), updates_since_resampling_)) {
       resample();
       report.resampled = true;
     }
-    if (inject_fraction > 0) report.injected = injectRandomParticles(m, inject_fraction);
-
-    if (mode_ == Mode::Global) {
-      const PoseEstimate e = estimate();
-      const double xy_std = std::sqrt(std::max(e.covariance(0, 0), e.covariance(1, 1)));
-      // Converged only when it stays so: right after the first updates the weights may sit on a
-      // single particle by chance.
-      converged_streak_ = xy_std < params_.converged_xy_stddev ? converged_streak_ + 1 : 0;
-      if (converged_streak_ >= 3) {
-        mode_ = Mode::Tracking;
-        // A fixed-count filter shrinks to its tracking size; KLD-sampling has shrunk already.
-        if (!params_.resample.kld.enabled && particles_.size() > params_.num_particles)
-          particles_.resample(ResamplingScheme::LowVariance, rng_, params_.num_particles);
-      }
-    } else {
-      mode_ = report.injected > 0 ? Mode::Lost : Mode::Tracking;
-    }
+    if (params_.recovery && mode_ != Mode::Global) runProbe(m, best, report);
   }
+  updateMode(report);
   report.particles_after = particles_.size();
   report.resample_ms = msSince(resampling);
   report.update_ms = msSince(start);
   return report;
+}
+
+void Localizer::finishReport(const Measurement& m, UpdateReport& report) const {
+  report.map_agreement = mapAgreement(m);
+  report.cluster_weight = estimate_.weight;
+  report.hypotheses = estimate_.hypotheses;
+  const Matrix6d& c = estimate_.estimate.covariance;
+  report.xy_stddev = std::sqrt(std::max(c(0, 0), c(1, 1)));
+}
+
+void Localizer::updateMode(const UpdateReport& report) {
+  // Disagreement with the map that lasts `lost.after` seconds means lost; a converged cluster that
+  // agrees again means tracking (from global localization too). Stand-still updates count: time
+  // standing at a wrong pose is time lost.
+  const bool agrees = report.map_agreement < 0 || report.map_agreement >= params_.lost.min_agreement;
+  if (agrees) disagreeing_since_ = -1;
+  else if (disagreeing_since_ < 0) disagreeing_since_ = report.utime;
+  const bool lost_long = disagreeing_since_ >= 0 &&
+                         static_cast<double>(report.utime - disagreeing_since_) * 1e-6 >= params_.lost.after;
+  if (mode_ == Mode::Tracking) {
+    if (lost_long) mode_ = Mode::Lost;
+    return;
+  }
+  // GLOBAL or LOST: converged when one compact cluster holds the weight and agrees with the map,
+  // over three corrections in a row (right after the first updates the weight may sit on one
+  // particle by chance).
+  if (!report.corrected) return;
+  const bool converged = report.xy_stddev < params_.converged_xy_stddev &&
+                         report.cluster_weight >= params_.converged_weight &&
+                         (report.map_agreement < 0 || report.map_agreement >= params_.lost.track_agreement);
+  converged_streak_ = converged ? converged_streak_ + 1 : 0;
+  if (converged_streak_ < 3) return;
+  converged_streak_ = 0;
+  disagreeing_since_ = -1;
+  // A fixed-count filter shrinks to its tracking size; KLD-sampling has shrunk already.
+  if (mode_ == Mode::Global && !params_.resample.kld.enabled && particles_.size() > params_.num_particles)
+    particles_.resample(ResamplingScheme::LowVariance, rng_, params_.num_particles);
+  mode_ = Mode::Tracking;
+  w_slow_ = w_fast_ = 0;  // the likelihood averages restart from the converged cloud
 }
 
 }  // namespace hmcl::localization

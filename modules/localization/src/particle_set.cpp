@@ -5,6 +5,8 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
+#include <unordered_map>
 #include <cmath>
 #include <limits>
 
@@ -110,6 +112,14 @@ void ParticleSet::select(const std::vector<size_t>& indices) {
   log_weights_.assign(poses_.size(), 0.0);
 }
 
+ParticleSet ParticleSet::subset(const std::vector<size_t>& indices) const {
+  ParticleSet out;
+  out.poses_.reserve(indices.size());
+  out.log_weights_.reserve(indices.size());
+  for (size_t i : indices) out.poses_.push_back(poses_[i]), out.log_weights_.push_back(log_weights_[i]);
+  return out;
+}
+
 PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   PoseEstimate estimate;
   const size_t n = particles.size();
@@ -184,6 +194,76 @@ mrpt::poses::CPose3DPDFGaussian PoseEstimate::toMrptGaussian() const {
   mrpt::math::CMatrixDouble66 cov;
   cov.asEigen() = to_mrpt * covariance * to_mrpt.transpose();
   return mrpt::poses::CPose3DPDFGaussian(mean, cov);
+}
+
+ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const ClusterParams& params, int threads) {
+  ClusteredEstimate out;
+  const size_t n = particles.size();
+  if (n == 0) return out;
+  const std::vector<double> w = particles.normalizedWeights();
+  const int yaw_cells = std::max(1, static_cast<int>(std::lround(2 * M_PI / params.yaw_cell)));
+  using Key = std::array<int32_t, 4>;  // x, y, z, yaw cell
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      return (static_cast<size_t>(static_cast<uint32_t>(k[0])) * 73856093u) ^
+             (static_cast<size_t>(static_cast<uint32_t>(k[1])) * 19349663u) ^
+             (static_cast<size_t>(static_cast<uint32_t>(k[2])) * 83492791u) ^ static_cast<size_t>(k[3]) * 2654435761u;
+    }
+  };
+  std::unordered_map<Key, size_t, KeyHash> cell_of_key;
+  std::vector<Key> keys;
+  std::vector<size_t> cell_of_particle(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Pose& p = particles.pose(i);
+    const double yaw = p.yaw();
+    const Key key{static_cast<int32_t>(std::floor(p.position.x() / params.cell)),
+                  static_cast<int32_t>(std::floor(p.position.y() / params.cell)),
+                  static_cast<int32_t>(std::floor(p.position.z() / params.cell)),
+                  static_cast<int32_t>(std::floor((yaw + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
+    const auto [it, added] = cell_of_key.emplace(key, keys.size());
+    if (added) keys.push_back(key);
+    cell_of_particle[i] = it->second;
+  }
+  std::vector<double> cell_weight(keys.size(), 0.0);
+  for (size_t i = 0; i < n; ++i) cell_weight[cell_of_particle[i]] += w[i];
+  // Connected components over the 3 × 3 × 3 × 3 neighbourhood (yaw wraps around).
+  std::vector<int> component(keys.size(), -1);
+  std::vector<double> component_weight;
+  std::vector<size_t> stack;
+  for (size_t seed = 0; seed < keys.size(); ++seed) {
+    if (component[seed] >= 0) continue;
+    const int label = static_cast<int>(component_weight.size());
+    component_weight.push_back(0.0);
+    component[seed] = label;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const size_t c = stack.back();
+      stack.pop_back();
+      component_weight[static_cast<size_t>(label)] += cell_weight[c];
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz)
+            for (int dyaw = -1; dyaw <= 1; ++dyaw) {
+              const Key& k = keys[c];
+              const Key neighbour{k[0] + dx, k[1] + dy, k[2] + dz, (k[3] + dyaw + yaw_cells) % yaw_cells};
+              const auto it = cell_of_key.find(neighbour);
+              if (it != cell_of_key.end() && component[it->second] < 0) {
+                component[it->second] = label;
+                stack.push_back(it->second);
+              }
+            }
+    }
+  }
+  const size_t best = static_cast<size_t>(
+      std::max_element(component_weight.begin(), component_weight.end()) - component_weight.begin());
+  for (double cw : component_weight) out.hypotheses += cw >= 0.01;
+  std::vector<size_t> members;
+  for (size_t i = 0; i < n; ++i)
+    if (component[cell_of_particle[i]] == static_cast<int>(best)) members.push_back(i);
+  out.weight = component_weight[best];
+  out.particles = members.size();
+  out.estimate = members.size() == n ? estimatePose(particles, threads) : estimatePose(particles.subset(members), threads);
+  return out;
 }
 
 mrpt::poses::CPose3DPDFParticles toMrptParticles(const ParticleSet& particles) {

@@ -61,4 +61,17 @@ void EndpointModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_
     for (size_t i = 0; i < num_particles; ++i) out[i] *= tempering;
 }
 
+size_t EndpointModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams,
+                                      size_t& scored) const {
+  const float tolerance = float(3 * params_.sigma + surface_offset_);
+  size_t consistent = 0;
+  scored = 0;
+  for (size_t k = 0; k < beams.size(); ++k) {
+    if (beams.max_range[k]) continue;
+    ++scored;
+    consistent += field_->distance(sensor_in_map * (beams.ranges[k] * beams.directions[k])) <= tolerance;
+  }
+  return consistent;
+}
+
 }  // namespace hmcl::observation

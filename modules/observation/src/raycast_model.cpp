@@ -68,6 +68,32 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
   }
 }
 
+size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, size_t& scored) const {
+  // The same test as the endpoint model's (endpoint within 3 σ of a surface), not |z - z*|: a range
+  // difference along grazing or door-crossing rays is large for tiny pose errors, the endpoint's
+  // distance to the map is not. Max-range readings carry no endpoint and are not judged.
+  const map::GridGeometry& g = grid_->geometry();
+  const float radius = float(3 * params_.sigma_hit) + surface_offset_;
+  const int reach = int(std::ceil(radius / g.resolution));
+  size_t consistent = 0;
+  scored = 0;
+  for (size_t k = 0; k < beams.size(); ++k) {
+    if (beams.max_range[k]) continue;
+    ++scored;
+    const Eigen::Vector3f end = sensor_in_map * (beams.ranges[k] * beams.directions[k]);
+    const Eigen::Vector3i c = g.cellOf(end);
+    bool near = false;
+    for (int dx = -reach; dx <= reach && !near; ++dx)
+      for (int dy = -reach; dy <= reach && !near; ++dy)
+        for (int dz = -reach; dz <= reach && !near; ++dz) {
+          const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+          near = g.contains(n) && grid_->occupied(n) && (g.centre(n) - end).norm() <= radius;
+        }
+    consistent += near;
+  }
+  return consistent;
+}
+
 double beamTempering(double effective_beams, size_t num_beams) {
   if (!(effective_beams > 0) || double(num_beams) <= effective_beams) return 1.0;
   return effective_beams / double(num_beams);

@@ -303,6 +303,12 @@ class LocalizeModule : public Module {
     status.mode = static_cast<int8_t>(localizer_->mode());
     status.num_updates = localizer_->numUpdates();
     status.num_rejected = rejected();
+    status.map_agreement = static_cast<float>(report.map_agreement);
+    status.cluster_weight = static_cast<float>(report.cluster_weight);
+    status.num_hypotheses = static_cast<int32_t>(report.hypotheses);
+    status.xy_stddev = static_cast<float>(report.xy_stddev);
+    status.corrected = report.corrected ? 1 : 0;
+    status.num_injected = static_cast<int32_t>(report.injected);
     bus_.publish(channels_.localization_status, status);
 
     if (particles_every_ > 0 && localizer_->numUpdates() % particles_every_ == 1 % particles_every_) {

@@ -36,6 +36,13 @@ void RangeTerm::logLikelihoods(const ParticleSet& particles, size_t begin, size_
   model_->logLikelihoods(scratch.sensor_poses.data(), end - begin, r.beams, out);
 }
 
+size_t RangeTerm::consistentReadings(const Pose& pose, const Measurement& m, size_t& scored) const {
+  scored = 0;
+  const RangeReading* r = m.range(sensor_);
+  if (!r) return 0;
+  return model_->consistentBeams((pose.isometry() * r->sensor_in_torso).cast<float>(), r->beams, scored);
+}
+
 namespace {
 
 // The sensor's max_range is the model's: a term may repeat it, but not contradict it.

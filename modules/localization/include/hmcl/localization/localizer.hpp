@@ -32,10 +32,15 @@ enum class Mode { Tracking = 0, Global = 1, Lost = 2, Uninitialized = 3 };  // =
 // Counted per source, i.e. per set of range sensors in the measurement: with a laser and a depth
 // camera in one filter each sensor's scans update once it moved enough since its own last update.
 struct UpdatePolicy {
-  double min_distance = 0.05;  // [m] walked (odometry, xy) since the last update; 0: off
-  double min_rotation = 0.1;   // [rad] turned since the last update; 0: off
-  double max_interval = 2.0;   // [s] since the last update; 0: off
+  // An update corrects (weighs, resamples) only when the robot moved min_distance or turned
+  // min_rotation since the last correction; one due by max_interval or every_n alone reports the
+  // quality at the unchanged estimate. With both motion triggers off every update corrects.
+  double min_distance = 0.05;  // [m] walked (odometry, xy) since the last update; < 0: off
+  double min_rotation = 0.1;   // [rad] turned since the last update; < 0: off
+  double max_interval = 2.0;   // [s] since the last update; < 0: off
   int every_n = 0;             // every n-th measurement since the last update; 0: off (1: every one)
+  // Whether the robot moved enough for a correction (min_distance or min_rotation).
+  bool movedEnough(const mrpt::poses::CPose3D& increment) const;
   // Whether to update, `measurements` measurements and `dt` seconds after the last update.
   bool due(const mrpt::poses::CPose3D& increment, double dt, int64_t measurements) const;
   static UpdatePolicy fromConfig(const Config& update_section);
@@ -53,21 +58,48 @@ struct ResamplePolicy {
   static ResamplePolicy fromConfig(const Config& resample_section);
 };
 
+// When the filter says it is lost, and when it is back (docs/localization.md, "Knowing when it is
+// lost"). The figure is the map agreement at the estimate: the share of the range terms' beams
+// that read what the map predicts there (within 3 σ of each model's hit part).
+struct LostPolicy {
+  double min_agreement = 0.25;  // below this for `after` seconds: LOST
+  double after = 4.0;           // [s]
+  double track_agreement = 0.4; // LOST/GLOBAL -> TRACKING needs at least this (and a converged cluster)
+  static LostPolicy fromConfig(const Config& lost_section);
+};
+
 struct LocalizerParams {
   size_t num_particles = 500;           // J while tracking (the initial count from a pose)
   size_t global_num_particles = 20000;  // J for global localization
   UpdatePolicy update;
   ResamplePolicy resample;
+  LostPolicy lost;
+  ClusterParams cluster;                // hypotheses for the estimate
   int threads = 2;                      // weighting threads (results identical for any count)
   uint32_t seed = 1;
+  // A planar robot (wheeled base, fixed laser): z, roll and pitch never change by sampling, and
+  // recovery and global localization keep them (z: the map's main floor at start).
+  bool planar = false;
   double max_odometry_jump = 0.5;       // [m] odometry increment per update beyond which it is reported
   double converged_xy_stddev = 0.15;    // [m] global -> tracking when the xy std dev stays below
+  double converged_weight = 0.9;        // ... and the heaviest cluster holds this share of the weight
   double global_cell_spacing = 0.1;     // [m] grid of standable cells for global localization
-  // Kidnapped-robot recovery (augmented MCL, Thrun et al. Table 8.3) on the per-beam likelihood.
+  // Kidnapped-robot recovery (augmented MCL, Thrun et al. Table 8.3) on the per-beam likelihood:
+  // while tracking, particles are injected around the estimate (local); once LOST, anywhere.
   bool recovery = true;
   double recovery_alpha_slow = 0.01;
   double recovery_alpha_fast = 0.3;
-  double recovery_max_fraction = 0.25;  // at most this fraction of particles injected per update
+  double recovery_max_fraction = 0.25;  // the probe set's size, relative to num_particles
+  double recovery_local_xy = 0.5;       // [m] std dev of local injection around the estimate
+  double recovery_local_yaw = 0.5;      // [rad]
+  // Recovery tries alternatives (recovery_max_fraction × num_particles poses, half around the
+  // estimate, half anywhere; all anywhere once LOST) in a probe set of its own, weighed with every
+  // correction; the cloud is replaced by the probe when the probe's best pose beat the cloud's best
+  // in `recovery_switch_updates` corrections in a row and either the filter is LOST or the summed
+  // advantage reached `recovery_switch_evidence` (log-likelihood, as weighed: tempering applied).
+  // The estimate never sees a probe particle.
+  int recovery_switch_updates = 5;
+  double recovery_switch_evidence = 150;
   // Below this best per-beam mean log-likelihood an update is "everything unlikely": the filter
   // keeps its particles and weights and reports it.
   double min_log_likelihood_per_beam = -20.0;
@@ -89,10 +121,19 @@ struct UpdateReport {
   size_t particles_before = 0, particles_after = 0;
   double effective_sample_size = 0;   // before resampling
   bool resampled = false;
-  size_t injected = 0;                // particles injected by recovery
+  bool corrected = false;             // weighed (and maybe resampled); false: no motion since the last
+                                      // correction, so the same view is not counted again
+  size_t injected = 0;                // fresh alternatives drawn into recovery's probe set
+  bool switched = false;              // the probe beat the cloud and replaced it (after the estimate)
   bool all_unlikely = false;          // the observation explained no particle; weights kept
   bool odometry_jump = false;         // the odometry increment exceeded max_odometry_jump
   double best_log_likelihood_per_beam = 0;
+  // Localization quality at the estimate: share of beams agreeing with the map (-1: no term judges),
+  // the heaviest cluster's weight share, the number of hypotheses, and the cluster's xy spread.
+  double map_agreement = -1;
+  double cluster_weight = 1;
+  size_t hypotheses = 1;
+  double xy_stddev = 0;               // [m] sqrt of the larger of var x, var y
   int threads_used = 1;               // threads that actually ran the reweighting
   std::vector<TermReport> terms;
   double update_ms = 0;               // wall clock of this update, and of its steps:
@@ -119,7 +160,9 @@ class Localizer {
   Mode mode() const { return mode_; }
   int64_t numUpdates() const { return num_updates_; }
   const ParticleSet& particles() const { return particles_; }
-  PoseEstimate estimate() const { return estimatePose(particles_, params_.threads); }
+  // The estimate of the last update (the heaviest cluster's; before any injection of that update).
+  const PoseEstimate& estimate() const { return estimate_.estimate; }
+  const ClusteredEstimate& clusteredEstimate() const { return estimate_; }
   const LocalizerParams& params() const { return params_; }
   const std::vector<std::shared_ptr<const ObservationTerm>>& terms() const { return terms_; }
 
@@ -128,10 +171,20 @@ class Localizer {
   // Per-particle log-likelihood of a measurement (sum of the terms); fills `report`'s term
   // entries and threads_used when given.
   void reweigh(const Measurement& measurement, std::vector<double>& out, UpdateReport* report = nullptr);
+  void propagate(ParticleSet& set, const mrpt::poses::CPose3D& odometry_increment);
+  void reweigh(const ParticleSet& set, const Measurement& measurement, std::vector<double>& out,
+               UpdateReport* report = nullptr);
 
  private:
   Pose randomStandablePose(double torso_height, double roll, double pitch);
-  size_t injectRandomParticles(const Measurement& m, double fraction);
+  Pose poseNearEstimate();
+  Pose alternativePose(const Measurement& m, bool global);
+  void runProbe(const Measurement& m, double main_best, UpdateReport& report);
+  void updateEstimate();
+  double mapAgreement(const Measurement& m) const;
+  void updateMode(const UpdateReport& report);
+  void finishReport(const Measurement& m, UpdateReport& report) const;
+  void resetRunState();
   const std::vector<Eigen::Vector3d>& standableCells();
   void resample();
 
@@ -154,6 +207,13 @@ class Localizer {
   std::map<std::string, SourceState> sources_;
   double w_slow_ = 0, w_fast_ = 0;
   int converged_streak_ = 0;
+  int64_t disagreeing_since_ = -1;      // utime since which the agreement stays below lost.min_agreement
+  std::optional<mrpt::poses::CPose3D> last_corrected_odometry_;
+  double planar_z_ = 0;                 // planar robots' z for global localization
+  ClusteredEstimate estimate_;
+  ParticleSet probe_;                   // recovery's alternatives (empty while evidence is good)
+  int probe_wins_ = 0, probe_quiet_ = 0;
+  double probe_evidence_ = 0;           // Σ (probe best − cloud best) over the current winning streak
   std::vector<Eigen::Vector3d> standable_cells_;
   std::vector<std::vector<double>> term_values_;  // scratch: per term, per particle
   std::vector<TermScratch> thread_scratch_;

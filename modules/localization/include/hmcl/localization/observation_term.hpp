@@ -68,6 +68,12 @@ class ObservationTerm {
   virtual size_t readings(const Measurement& /*m*/) const { return 0; }
   // Cost of one particle relative to one distance-field lookup: whether threads pay.
   virtual double relativeCost(const Measurement& /*m*/) const { return 1.0; }
+  // Of this term's readings in `m`, how many agree with the map at `pose` (the localization-quality
+  // figure at the estimate); `scored` gets the number judged. Default: none judged.
+  virtual size_t consistentReadings(const Pose& /*pose*/, const Measurement& /*m*/, size_t& scored) const {
+    scored = 0;
+    return 0;
+  }
   // Range terms that score max-range readings: their sensor keeps them unless configured otherwise.
   virtual bool usesMaxRangeReadings() const { return false; }
 };

@@ -59,6 +59,10 @@ class ParticleSet {
   void resample(ResamplingScheme scheme, mrpt::random::CRandomGenerator& rng, size_t count = 0);
   // Replaces the set by the particles at `indices` (equal weights), reusing a kept buffer.
   void select(const std::vector<size_t>& indices);
+  // Sets particle i's log weight (the largest need not stay 0; weights are relative).
+  void setLogWeight(size_t i, double log_weight) { log_weights_[i] = log_weight; }
+  // The particles at `indices` with their weights (a cluster, say).
+  ParticleSet subset(const std::vector<size_t>& indices) const;
 
  private:
   std::vector<Pose> poses_, scratch_;
@@ -77,6 +81,21 @@ struct PoseEstimate {
 };
 // Deterministic for any `threads` (fixed chunks, summed in order).
 PoseEstimate estimatePose(const ParticleSet& particles, int threads = 1);
+// Hypotheses: particles grouped into connected clusters of occupied (x, y, z, yaw) cells. The
+// estimate of a multimodal cloud is its heaviest cluster's, not the mean across clusters, which
+// may lie between them, in a wall or outside the map.
+struct ClusterParams {
+  double cell = 0.5;            // [m] x, y (and z) cell size
+  double yaw_cell = M_PI / 6;   // [rad]
+};
+struct ClusteredEstimate {
+  PoseEstimate estimate;   // of the heaviest cluster (its weights renormalized)
+  double weight = 0;       // that cluster's share of the total weight
+  size_t particles = 0;    // particles in it
+  size_t hypotheses = 0;   // clusters with at least 1 % of the weight
+};
+ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const ClusterParams& params, int threads = 1);
+
 // The weighted particles as MRPT's particle PDF (normalized log weights).
 mrpt::poses::CPose3DPDFParticles toMrptParticles(const ParticleSet& particles);
 

@@ -23,6 +23,7 @@ class RangeTerm : public ObservationTerm {
                       TermScratch& scratch, double* out) const override;
   size_t readings(const Measurement& m) const override;
   double relativeCost(const Measurement& m) const override;
+  size_t consistentReadings(const Pose& pose, const Measurement& m, size_t& scored) const override;
   bool usesMaxRangeReadings() const override { return uses_max_range_; }
   const observation::RangeModel& model() const { return *model_; }
   const std::string& sensor() const { return sensor_; }

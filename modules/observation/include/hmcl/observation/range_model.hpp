@@ -20,6 +20,15 @@ class RangeModel {
   // Rough cost of one particle-beam relative to a field lookup (1): callers use it to decide
   // whether splitting the work over threads pays.
   virtual double relativeCostPerBeam() const { return 1.0; }
+  // Agreement of one scan with the map at one sensor pose: how many of the beams the model scores
+  // read what the map predicts there within 3 σ of the model's hit part (an unmapped object, an
+  // open door or a wrong pose make a beam disagree). `scored` is set to the number of beams scored.
+  // The filter's localization-quality figure at its estimate. Default: no figure (scored = 0).
+  virtual size_t consistentBeams(const Eigen::Isometry3f& /*sensor_in_map*/, const Beams& /*beams*/,
+                                 size_t& scored) const {
+    scored = 0;
+    return 0;
+  }
 };
 
 // Tempering of correlated beams: the factor a scan's summed log-likelihood is multiplied by so

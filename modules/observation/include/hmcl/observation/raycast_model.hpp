@@ -7,6 +7,7 @@
 #include "hmcl/observation/range_model.hpp"
 
 #include <memory>
+#include <vector>
 
 namespace hmcl::observation {
 
@@ -38,6 +39,7 @@ class RaycastModel : public RangeModel {
   void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                       double* out) const override;
   double relativeCostPerBeam() const override { return 50.0; }  // a packet cast is ~50x a field lookup
+  size_t consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, size_t& scored) const override;
   // log p(z | z*) for one beam.
   double logLikelihoodOfRange(float measured, bool is_max_range, float expected) const;
 
