@@ -11,8 +11,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <set>
 
 namespace {
 
@@ -282,7 +285,9 @@ class HopelessModel : public hmcl::observation::RangeModel {
 };
 
 TEST_F(SyntheticWorld, UpdateThatExplainsNoParticleKeepsParticlesAndReportsIt) {
-  Localizer localizer(params(100), MotionModel(),
+  LocalizerParams p = params(100);
+  p.lost.after = 0;  // LOST at the first update that disagrees (default: once it lasts 4 s)
+  Localizer localizer(p, MotionModel(),
                       {std::make_shared<RangeTerm>("hopeless", "laser", std::make_shared<HopelessModel>())});
   localizer.initializeGaussian(CPose3D(2, 2, kTorsoHeight, 0, 0, 0), initialCovariance());
   hmcl::observation::Beams beams = hmcl::observation::beamsFromPlanarScan({1.0f, 2.0f}, 0.0f, 0.1f, beamFilter(0));
@@ -298,6 +303,119 @@ TEST_F(SyntheticWorld, UpdateThatExplainsNoParticleKeepsParticlesAndReportsIt) {
   EXPECT_EQ(localizer.particles().pose(17).position.x(), before.x());
   for (size_t i = 0; i < localizer.particles().size(); ++i) ASSERT_TRUE(std::isfinite(localizer.particles().logWeight(i)));
   EXPECT_NEAR(report->effective_sample_size, 100.0, 1e-9);
+}
+
+// Issue 13: standing still is no new evidence. A 1 m walk, then 60 s at one pose with an update
+// every 2 s (max_interval): at least half of the particles stay distinct and the estimate moves
+// < 1 cm. With both motion triggers off every update corrects, and the same view counted again and
+// again collapses the cloud (the second run shows that the first can fail).
+TEST_F(SyntheticWorld, StandingStillForOneMinuteNeitherCollapsesNorMoves) {
+  const auto walkThenStand = [&](bool motion_triggers) {
+    LocalizerParams p = params(500);
+    if (!motion_triggers) p.update.min_distance = p.update.min_rotation = -1;
+    Localizer localizer = makeLocalizer(p, raycast_);
+    hmcl::testing::PlanarLaser laser;
+    mrpt::random::CRandomGenerator rng(5);
+    Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+    laser_in_torso.translation() = kLaserInTorso;
+    const std::vector<CPose3D> truth = walk();
+    localizer.initializeGaussian(truth.front(), initialCovariance());
+    std::optional<CPose3D> stand_start;
+    const size_t walked = 50;  // 1 m
+    for (size_t k = 0; k <= walked + 30; ++k) {  // then 30 updates 2 s apart: 60 s
+      const size_t i = std::min(k, walked);
+      Measurement m;
+      m.utime = k <= walked ? int64_t(k) * 100000 : int64_t(walked) * 100000 + int64_t(k - walked) * 2000000;
+      m.odometry = truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0);
+      const auto ranges = laser.scan(world_, toIsometry(truth[i]) * laser_in_torso, rng);  // noise differs
+      m.ranges.push_back({"laser", laser_in_torso,
+                          hmcl::observation::beamsFromPlanarScan(ranges, float(laser.rad0()), float(laser.radstep()),
+                                                                 beamFilter(100))});
+      m.torso_height = kTorsoHeight;
+      m.roll_pitch = Eigen::Vector2d::Zero();
+      const auto report = localizer.update(m);
+      if (k > walked) EXPECT_TRUE(report) << "max_interval makes every standing update due";
+      if (k == walked + 1) stand_start = localizer.estimate().mean;  // propagated to the standing pose
+    }
+    std::set<std::array<double, 3>> distinct;
+    for (const Pose& q : localizer.particles().poses()) distinct.insert({q.position.x(), q.position.y(), q.yaw()});
+    const CPose3D last = localizer.estimate().mean;
+    const double moved = std::hypot(last.x() - stand_start->x(), last.y() - stand_start->y());
+    std::printf("motion triggers %s: after the stand %zu of 500 distinct, estimate moved %.4f m\n",
+                motion_triggers ? "on" : "off", distinct.size(), moved);
+    return std::make_pair(distinct.size(), moved);
+  };
+  const auto [distinct, moved] = walkThenStand(true);
+  EXPECT_GE(distinct, 250u);
+  EXPECT_LT(moved, 0.01);
+  const auto [collapsed, unused] = walkThenStand(false);
+  EXPECT_LT(collapsed, 250u) << "every view counted: the cloud should collapse";
+}
+
+// Issue 13: recovery cannot hurt tracking. Scans taken elsewhere for two seconds (as if a door
+// opened onto a room the map lacks) make augmented MCL's evidence drop: the probe starts, but its
+// particles never enter the estimate, and a short spell of bad scans cannot make it replace the
+// cloud. `switch_at_once` lowers the switch rule to one winning update: then it does switch (the
+// check that this test exercises the rule).
+TEST_F(SyntheticWorld, ScansThatFitElsewhereForTwoSecondsDoNotMoveTheEstimate) {
+  const auto worstDuringTheSpell = [&](bool switch_at_once, int& switches) {
+    LocalizerParams p = params(500);
+    if (switch_at_once) p.recovery_switch_updates = 1, p.recovery_switch_evidence = 0;
+    Localizer localizer = makeLocalizer(p, raycast_);
+    hmcl::testing::PlanarLaser laser;
+    mrpt::random::CRandomGenerator rng(7);
+    Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+    laser_in_torso.translation() = kLaserInTorso;
+    const std::vector<CPose3D> truth = walk();
+    localizer.initializeGaussian(truth.front(), initialCovariance());
+    double worst = 0;
+    switches = 0;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const bool elsewhere = i >= 100 && i < 120;  // 2 s, 40 cm walked
+      const CPose3D from = elsewhere ? CPose3D(3.0, 3.0, truth[i].z(), M_PI / 2, 0, 0) : truth[i];
+      Measurement m;
+      m.utime = int64_t(i) * 100000;
+      m.odometry = truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0);
+      const auto ranges = laser.scan(world_, toIsometry(from) * laser_in_torso, rng);
+      m.ranges.push_back({"laser", laser_in_torso,
+                          hmcl::observation::beamsFromPlanarScan(ranges, float(laser.rad0()), float(laser.radstep()),
+                                                                 beamFilter(100))});
+      m.torso_height = kTorsoHeight;
+      m.roll_pitch = Eigen::Vector2d::Zero();
+      const auto report = localizer.update(m);
+      if (!report) continue;
+      switches += report->switched;
+      const CPose3D e = localizer.estimate().mean;
+      if (i >= 100 && i < 140) worst = std::max(worst, std::hypot(e.x() - truth[i].x(), e.y() - truth[i].y()));
+    }
+    return worst;
+  };
+  int switches = 0;
+  const double worst = worstDuringTheSpell(false, switches);
+  std::printf("shipped rule: worst xy error during and after the spell %.3f m, %d switches\n", worst, switches);
+  EXPECT_LT(worst, 0.10);
+  EXPECT_EQ(switches, 0);
+  const double hurt = worstDuringTheSpell(true, switches);
+  std::printf("switch at once: worst %.3f m, %d switches\n", hurt, switches);
+  EXPECT_GT(switches, 0) << "with a one-update switch rule the probe should take over";
+}
+
+// Issue 13 item 7: a planar robot is one switch. Global localization and recovery keep z, roll
+// and pitch; the initial spread and the motion model leave them alone.
+TEST_F(SyntheticWorld, PlanarRobotKeepsItsHeightAndAttitude) {
+  LocalizerParams p = params(300);
+  p.planar = true;
+  p.global_num_particles = 3000;
+  Localizer localizer(p, MotionModel(), {std::make_shared<RangeTerm>("raycast", "laser", raycast_, true)}, height_);
+  localizer.initializeGaussian(CPose3D(1.0, 1.5, 0.4, 0, 0, 0), initialCovariance());
+  for (const Pose& q : localizer.particles().poses()) {
+    ASSERT_NEAR(q.position.z(), 0.4, 1e-5);
+    ASSERT_NEAR(q.rollPitch().norm(), 0.0, 1e-5);
+  }
+  localizer.initializeGlobal(0.4, 0.0, 0.0);
+  std::set<long> levels;
+  for (const Pose& q : localizer.particles().poses()) levels.insert(std::lround(q.position.z() * 100));
+  EXPECT_EQ(levels.size(), 1u) << "a planar robot's global start is on one floor";
 }
 
 }  // namespace

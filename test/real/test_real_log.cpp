@@ -1,9 +1,6 @@
 // Tracking on the real laser recording in building 079 (a SICK LMS on a wheeled base, 500 scans,
 // 47 m), with the shipped configs config/localization/sick_base_laser{,_endpoint}.yaml started at
-// the first ground-truth pose. Asserts only what holds today (measured with scripts/real_log.sh):
-// ray casting with the shipped settings, and the endpoint model with filter.recovery off. The
-// issue-13 targets (>= 99 % within 0.3 m and median <= 0.10 m for both models with the shipped
-// settings, endpoint with recovery on) wait for the filter-level recovery and LOST mechanisms.
+// the first ground-truth pose, 5 seeds each (scripts/real_log.sh runs the same and more).
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -52,37 +49,32 @@ class RealLog : public ::testing::Test {
   }
 
   fs::path dir_;
+
+  // Both models with the shipped settings (recovery on), 5 seeds: the issue-13 targets.
+  void expectTracks(const std::string& config, const char* name, double max_median) {
+    for (int seed = 1; seed <= 5; ++seed) {
+      const YAML::Node s = run(config, seed, /*recovery=*/true);
+      const YAML::Node t = s["tracking"];
+      std::printf("%s, seed %d: %.1f %% within 0.3 m, median %.3f m, LOST while within %d\n", name, seed,
+                  100 * t["within_fraction"].as<double>(), t["median_xy"].as<double>(),
+                  t["lost_while_within"].as<int>());
+      EXPECT_GE(t["within_fraction"].as<double>(), 0.99) << "seed " << seed;
+      EXPECT_LE(t["median_xy"].as<double>(), max_median) << "seed " << seed;
+      EXPECT_EQ(t["lost_while_within"].as<int>(), 0) << "seed " << seed;
+      EXPECT_EQ(s["estimates"]["matched"].as<int>(), 465) << "seed " << seed;
+    }
+  }
 };
 
-// Measured 91.2-100 % within 0.3 m, medians 6.5-13.3 cm over seeds 1-5 (0 LOST while within).
-TEST_F(RealLog, EndpointWithoutRecoveryTracksFiveSeeds) {
-  for (int seed = 1; seed <= 5; ++seed) {
-    const YAML::Node s = run("sick_base_laser_endpoint.yaml", seed, /*recovery=*/false);
-    const YAML::Node t = s["tracking"];
-    EXPECT_GE(t["within_fraction"].as<double>(), 0.90) << "seed " << seed;
-    EXPECT_LE(t["median_xy"].as<double>(), 0.15) << "seed " << seed;
-    EXPECT_EQ(t["lost_while_within"].as<int>(), 0) << "seed " << seed;
-    EXPECT_EQ(s["estimates"]["matched"].as<int>(), 465) << "seed " << seed;
-  }
+// Measured: 100 % within 0.3 m in all 5 seeds, medians 7.9-8.5 cm, never LOST.
+TEST_F(RealLog, EndpointWithShippedSettingsTracksFiveSeeds) {
+  expectTracks("sick_base_laser_endpoint.yaml", "endpoint", 0.10);
 }
 
-// Ray casting with the shipped settings (recovery on, effective_beams 10). Before the filter was
-// reshaped into steps and terms: 97.4-99.1 % within 0.3 m over seeds 1-5, median 13.4 cm. After it
-// (same settings, a different random stream): seeds 2-6 99.1-100 % within, medians 12.0-13.6 cm,
-// but seed 1 loses track near the open door at x ~ 25 m (28 % within). That is the robustness gap
-// issue 13 addresses; until then this asserts what holds: at least 4 of 5 seeds track.
-TEST_F(RealLog, RaycastingWithShippedSettingsTracksFourOfFiveSeeds) {
-  int tracked = 0;
-  for (int seed = 1; seed <= 5; ++seed) {
-    const YAML::Node s = run("sick_base_laser.yaml", seed, /*recovery=*/true);
-    const YAML::Node t = s["tracking"];
-    const bool ok = t["within_fraction"].as<double>() >= 0.95 && t["median_xy"].as<double>() <= 0.20 &&
-                    t["lost_while_within"].as<int>() == 0;
-    std::printf("ray casting, seed %d: %.1f %% within 0.3 m, median %.3f m%s\n", seed,
-                100 * t["within_fraction"].as<double>(), t["median_xy"].as<double>(), ok ? "" : " (lost)");
-    tracked += ok;
-  }
-  EXPECT_GE(tracked, 4);
+// Measured: 99.6-100 % within 0.3 m, medians 12.4-13.3 cm (the issue's 10 cm is not met: ray
+// casting sits ahead of the truth along the corridor), never LOST.
+TEST_F(RealLog, RaycastingWithShippedSettingsTracksFiveSeeds) {
+  expectTracks("sick_base_laser.yaml", "ray casting", 0.15);
 }
 
 }  // namespace

@@ -120,7 +120,11 @@ Localizer::Localizer(const LocalizerParams& params, const MotionModel& motion,
   rng_.randomize(params_.seed);
 }
 
-void Localizer::initializeGaussian(const mrpt::poses::CPose3D& mean, const Matrix6d& covariance) {
+void Localizer::initializeGaussian(const mrpt::poses::CPose3D& mean, const Matrix6d& given_covariance) {
+  Matrix6d covariance = given_covariance;
+  if (params_.planar) {  // z, roll and pitch are the robot's own: not spread
+    for (int k = 2; k < 5; ++k) covariance.row(k).setZero(), covariance.col(k).setZero();
+  }
   const Eigen::LLT<Matrix6d> llt(covariance + 1e-12 * Matrix6d::Identity());
   if (llt.info() != Eigen::Success) throw std::invalid_argument("initial pose covariance is not positive definite");
   const Matrix6d L = llt.matrixL();
@@ -309,9 +313,12 @@ Pose Localizer::alternativePose(const Measurement& m, bool global) {
 }
 
 void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& report) {
-  // Augmented MCL's signal (Thrun et al. Table 8.3): the short-term likelihood average fell below
-  // the long-term one. It starts the probe; LOST keeps it running.
-  const bool suspicious = mode_ == Mode::Lost || w_fast_ < 0.5 * w_slow_;
+  // Augmented MCL's signal (Thrun et al. Table 8.3: the short-term likelihood average fell below
+  // the long-term one) or a map agreement below lost.min_agreement starts the probe; LOST keeps it
+  // running. (With tempered beams the likelihood ratio is flattened, so the agreement is the
+  // signal that fires first.)
+  const bool suspicious = mode_ == Mode::Lost || w_fast_ < 0.5 * w_slow_ ||
+                          (report.map_agreement >= 0 && report.map_agreement < params_.lost.min_agreement);
   probe_quiet_ = suspicious ? 0 : probe_quiet_ + 1;
   if (probe_.size() == 0 && !suspicious) return;
   if (probe_quiet_ >= 10) {  // evidence good again for a while: stop trying alternatives
@@ -320,12 +327,14 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
     return;
   }
   const bool global_ok = ground_ && (m.torso_height || params_.planar);
-  const size_t size = std::max<size_t>(
-      1, static_cast<size_t>(params_.recovery_max_fraction * static_cast<double>(params_.num_particles)));
+  // While LOST the search is global: twice the size, half of it redrawn per correction.
+  const bool lost = mode_ == Mode::Lost;
+  const size_t size = (lost ? 2 : 1) * std::max<size_t>(1, static_cast<size_t>(params_.recovery_max_fraction *
+                                                                                 static_cast<double>(params_.num_particles)));
   // Top up to full size, else refresh a quarter: half around the estimate (drift, a slip), half
   // anywhere (a kidnap); all anywhere once LOST.
   std::vector<Pose> poses = probe_.poses();
-  const size_t fresh = poses.size() < size ? size - poses.size() : size / 4;
+  const size_t fresh = poses.size() < size ? size - poses.size() : size / (lost ? 2 : 4);
   for (size_t k = 0; k < fresh; ++k) {
     const bool global = global_ok && (mode_ == Mode::Lost || k % 2 == 1);
     const Pose pose = alternativePose(m, global);
@@ -425,6 +434,7 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   const bool moved = !last_corrected_odometry_ ||
                      params_.update.movedEnough(m.odometry - *last_corrected_odometry_);
   if (!moved) {
+    for (const auto& term : terms_) report.terms.push_back(TermReport{term->name()});  // none applied
     report.effective_sample_size = particles_.effectiveSampleSize();
     updateEstimate();
     finishReport(m, report);
@@ -497,7 +507,9 @@ void Localizer::updateMode(const UpdateReport& report) {
   // Disagreement with the map that lasts `lost.after` seconds means lost; a converged cluster that
   // agrees again means tracking (from global localization too). Stand-still updates count: time
   // standing at a wrong pose is time lost.
-  const bool agrees = report.map_agreement < 0 || report.map_agreement >= params_.lost.min_agreement;
+  // An update that explained no particle at all disagrees as much as one can.
+  const bool agrees = !report.all_unlikely &&
+                      (report.map_agreement < 0 || report.map_agreement >= params_.lost.min_agreement);
   if (agrees) disagreeing_since_ = -1;
   else if (disagreeing_since_ < 0) disagreeing_since_ = report.utime;
   const bool lost_long = disagreeing_since_ >= 0 &&
