@@ -188,6 +188,21 @@ TEST(NaoModel, ConfiguredLinkAbsentFromUrdfIsAnErrorNamingFileAndLink) {
   }
 }
 
+// Issue 13 item 7: a robot that only publishes ODOMETRY (the wheeled base of the real recording)
+// has no soles; localization loads it, legged odometry names what it lacks.
+TEST(RobotConfigSoles, OptionalForLocalizationRequiredByLeggedOdometry) {
+  const auto config = hmcl::Config::load(std::string(HMCL_SOURCE_DIR) + "/config/robots/sick_base/robot.yaml");
+  const RobotConfig robot = RobotConfig::fromConfig(config);
+  EXPECT_TRUE(robot.left_sole_link.empty());
+  EXPECT_NO_THROW(robot.loadModel());
+  try {
+    robot.requireSoles("walking odometry");
+    FAIL() << "expected KinematicsError";
+  } catch (const KinematicsError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("walking odometry needs robot.left_sole_link and robot.right_sole_link"));
+  }
+}
+
 // hmcl's URDF (from Aldebaran's published dimensions) against the nao_robot package's URDF.
 TEST(NaoModel, AgreesWithThirdPartyNaoUrdfOnSoleToTorsoAndHead) {
   if (!std::filesystem::exists(kThirdPartyNaoUrdf)) {

@@ -4,10 +4,6 @@
 robot:
   urdf: sick_base.urdf      # relative to this file
   torso_link: base_link     # the frame odometry and localization estimate (on the floor)
-  # hmcl's robot section still asks for sole frames (legged odometry uses them; hmcl-localize
-  # does not): on a wheeled base the floor contact frame is the base itself.
-  left_sole_link: base_link
-  right_sole_link: base_link
   laser_frame: laser_frame  # frame of the SCAN channel (x forward, z up)
 
 channels:

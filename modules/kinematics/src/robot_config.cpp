@@ -23,8 +23,10 @@ RobotConfig RobotConfig::fromConfig(const hmcl::Config& config) {
   RobotConfig robot;
   robot.urdf_path = section.getPath("urdf");
   robot.torso_link = section.get<std::string>("torso_link");
-  robot.left_sole_link = section.get<std::string>("left_sole_link");
-  robot.right_sole_link = section.get<std::string>("right_sole_link");
+  // Legged odometry and the simulator need the soles; localization does not (any robot that
+  // publishes ODOMETRY): requireSoles() says so where they are needed.
+  robot.left_sole_link = section.get<std::string>("left_sole_link", "");
+  robot.right_sole_link = section.get<std::string>("right_sole_link", "");
   robot.imu_frame = section.get<std::string>("imu_frame", "");
   robot.laser_frame = section.get<std::string>("laser_frame", "");
   robot.depth_frame = section.get<std::string>("depth_frame", "");
@@ -43,6 +45,11 @@ RobotConfig RobotConfig::fromConfig(const hmcl::Config& config) {
     robot.frames.push_back(frame);
   }
   return robot;
+}
+
+void RobotConfig::requireSoles(const std::string& who) const {
+  if (left_sole_link.empty() || right_sole_link.empty())
+    throw KinematicsError(who + " needs robot.left_sole_link and robot.right_sole_link (the feet's sole frames)");
 }
 
 RobotModel RobotConfig::loadModel() const {

@@ -77,7 +77,8 @@ OdometryConfig OdometryConfig::fromConfig(const hmcl::Config& config) {
 
 WalkingOdometry::WalkingOdometry(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,
                                  const OdometryConfig& config)
-    : left_leg_((robot.check(model), model.chain(robot.torso_link, robot.left_sole_link))),
+    : left_leg_((robot.requireSoles("walking odometry"), robot.check(model),
+                 model.chain(robot.torso_link, robot.left_sole_link))),
       right_leg_(model.chain(robot.torso_link, robot.right_sole_link)),
       model_(model),
       config_(config) {

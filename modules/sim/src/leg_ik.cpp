@@ -9,6 +9,7 @@ namespace hmcl::sim {
 
 LegIk::LegIk(const kinematics::RobotModel& model, const kinematics::RobotConfig& robot,
              const kinematics::JointPositions& seed) {
+  robot.requireSoles("the walking simulator");
   chains_[0] = model.chain(robot.torso_link, robot.left_sole_link);
   chains_[1] = model.chain(robot.torso_link, robot.right_sole_link);
   for (int leg = 0; leg < 2; ++leg) {

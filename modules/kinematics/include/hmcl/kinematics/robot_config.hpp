@@ -19,7 +19,8 @@ struct RobotConfig {
   std::vector<FixedFrame> frames;                   // configured links the URDF lacks (robot.frames)
 
   // Reads the `robot:` section of a config (or that section itself, when given it). Keys: urdf
-  // (path relative to its file), torso_link, left_sole_link, right_sole_link (required); imu_frame,
+  // (path relative to its file), torso_link (required); left_sole_link, right_sole_link (legged
+  // odometry and the simulator require them: requireSoles); imu_frame,
   // laser_frame, depth_frame, lidar_frame, head_joints (space- or comma-separated names), mass_kg optional.
   // `frames.NAME: {parent: LINK, xyz: [x, y, z], rpy: [r, p, y]}` adds a configured link NAME that
   // the URDF lacks (a sole below the ankle, say) as a fixed offset from LINK; the URDF is unchanged.
@@ -28,6 +29,8 @@ struct RobotConfig {
   // Loads the URDF (plus `frames`) and checks that every configured link and joint exists in it; KinematicsError
   // naming the URDF file and the missing link or joint otherwise.
   RobotModel loadModel() const;
+  // KinematicsError naming `who` when a sole link is not configured.
+  void requireSoles(const std::string& who) const;
   void check(const RobotModel& model) const;
   // robot.mass_kg when set, else the URDF's total mass; KinematicsError when both are 0.
   double massKg(const RobotModel& model) const;
