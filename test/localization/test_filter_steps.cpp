@@ -349,6 +349,10 @@ TEST(Policies, UpdateTriggersAndResampleWhen) {
   u = UpdatePolicy::fromConfig(hmcl::Config::fromString("{min_distance: -1, min_rotation: -1, max_interval: -1, every_n: 3}"));
   EXPECT_FALSE(u.due(CPose3D(10, 0, 0, 3, 0, 0), 100.0, 2));  // motion and time triggers off
   EXPECT_TRUE(u.due(CPose3D(), 0.0, 3));
+  // Which updates correct: with no motion trigger every one; by default only after 5 cm or 0.1 rad.
+  EXPECT_TRUE(u.movedEnough(CPose3D()));
+  EXPECT_FALSE(UpdatePolicy{}.movedEnough(CPose3D(0.04, 0, 0, 0.05, 0, 0)));
+  EXPECT_TRUE(UpdatePolicy{}.movedEnough(CPose3D(0.05, 0, 0, 0, 0, 0)));
   ResamplePolicy r;
   EXPECT_TRUE(r.due(249.0, 500, 1));
   EXPECT_FALSE(r.due(250.0, 500, 1));

@@ -23,14 +23,20 @@ double msSince(std::chrono::steady_clock::time_point t) {
 
 }  // namespace
 
+namespace {
+bool motionTriggered(const UpdatePolicy& p, const mrpt::poses::CPose3D& u) {
+  return (p.min_distance >= 0 && std::hypot(u.x(), u.y()) >= p.min_distance) ||
+         (p.min_rotation >= 0 && std::abs(u.yaw()) >= p.min_rotation);
+}
+}  // namespace
+
 bool UpdatePolicy::movedEnough(const mrpt::poses::CPose3D& u) const {
   if (min_distance < 0 && min_rotation < 0) return true;  // no motion trigger: every update corrects
-  return (min_distance >= 0 && std::hypot(u.x(), u.y()) >= min_distance) ||
-         (min_rotation >= 0 && std::abs(u.yaw()) >= min_rotation);
+  return motionTriggered(*this, u);
 }
 
 bool UpdatePolicy::due(const mrpt::poses::CPose3D& u, double dt, int64_t measurements) const {
-  return movedEnough(u) || (max_interval >= 0 && dt >= max_interval) || (every_n > 0 && measurements >= every_n);
+  return motionTriggered(*this, u) || (max_interval >= 0 && dt >= max_interval) || (every_n > 0 && measurements >= every_n);
 }
 
 UpdatePolicy UpdatePolicy::fromConfig(const Config& c) {
