@@ -149,6 +149,49 @@ TEST(PoseEstimate, RotationMeanAcrossPlusMinusPi) {
   EXPECT_NEAR(e.covariance(5, 5), 0.05 * 0.05, 1e-6);
 }
 
+// Issue 13: the estimate of a multimodal cloud is its heaviest cluster's, not the mean between them.
+Pose poseAt(double x, double y, double yaw) {
+  return {Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(x, y, 0.3)};
+}
+
+TEST(ClusteredEstimate, TwoHypothesesGiveTheHeavierOneNotTheMeanBetween) {
+  std::vector<Pose> poses;
+  mrpt::random::CRandomGenerator rng(3);
+  for (int i = 0; i < 300; ++i) poses.push_back(poseAt(1 + 0.05 * rng.drawGaussian1D_normalized(), 2, 0.1));
+  for (int i = 0; i < 200; ++i) poses.push_back(poseAt(9 + 0.05 * rng.drawGaussian1D_normalized(), 2, 0.1));
+  ParticleSet set;
+  set.assign(poses);
+  const ClusteredEstimate e = estimateDominantCluster(set, ClusterParams{});
+  EXPECT_NEAR(e.estimate.mean.x(), 1.0, 0.02);  // the plain mean is at 4.2, in between
+  EXPECT_NEAR(estimatePose(set).mean.x(), 4.2, 0.02);
+  EXPECT_NEAR(e.weight, 0.6, 1e-9);
+  EXPECT_EQ(e.particles, 300u);
+  EXPECT_EQ(e.hypotheses, 2u);
+  EXPECT_LT(e.estimate.covariance(0, 0), 0.01);
+  // The same place facing the other way is another hypothesis (a corridor's mirror image).
+  for (int i = 300; i < 500; ++i) poses[i] = poseAt(1, 2, 0.1 + M_PI);
+  set.assign(poses);
+  const ClusteredEstimate mirrored = estimateDominantCluster(set, ClusterParams{});
+  EXPECT_EQ(mirrored.hypotheses, 2u);
+  EXPECT_NEAR(mirrored.estimate.mean.yaw(), 0.1, 1e-6);
+}
+
+TEST(ClusteredEstimate, OneConnectedCloudIsOneClusterWhateverItsExtent) {
+  // A 3 m long, connected line of particles across yaw ±π: one cluster, the plain weighted mean.
+  std::vector<Pose> poses;
+  for (int i = 0; i < 301; ++i) poses.push_back(poseAt(0.01 * i, 0, i % 2 ? M_PI - 0.01 : -M_PI + 0.01));
+  ParticleSet set;
+  set.assign(poses);
+  const ClusteredEstimate e = estimateDominantCluster(set, ClusterParams{});
+  EXPECT_EQ(e.hypotheses, 1u);
+  EXPECT_EQ(e.particles, 301u);
+  EXPECT_NEAR(e.estimate.mean.x(), estimatePose(set).mean.x(), 1e-12);
+  // Compact (the fast path) and spread clouds agree with estimatePose when there is one cluster.
+  std::vector<Pose> compact(poses.begin(), poses.begin() + 20);
+  set.assign(compact);
+  EXPECT_NEAR(estimateDominantCluster(set, ClusterParams{}).estimate.mean.x(), estimatePose(set).mean.x(), 1e-12);
+}
+
 TEST(MeasurementSync, ScanWaitsForLaterOdometryAndInterpolates) {
   MeasurementSync sync(/*use_joints=*/true, /*use_imu=*/true);
   sync.addOdometry(1000, CPose3D(0, 0, 0.30, 0, 0, 0), 0.30);

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <unordered_map>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace hmcl::localization {
@@ -210,16 +212,38 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
              (static_cast<size_t>(static_cast<uint32_t>(k[2])) * 83492791u) ^ static_cast<size_t>(k[3]) * 2654435761u;
     }
   };
+  std::vector<Key> particle_keys(n);
+  Key low{INT32_MAX, INT32_MAX, INT32_MAX, 0}, high{INT32_MIN, INT32_MIN, INT32_MIN, 0};
+  uint64_t yaw_occupied = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Pose& p = particles.pose(i);
+    const double yaw = p.yaw();
+    Key& key = particle_keys[i];
+    key = {static_cast<int32_t>(std::floor(p.position.x() / params.cell)),
+           static_cast<int32_t>(std::floor(p.position.y() / params.cell)),
+           static_cast<int32_t>(std::floor(p.position.z() / params.cell)),
+           static_cast<int32_t>(std::floor((yaw + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
+    for (int a = 0; a < 3; ++a) low[a] = std::min(low[a], key[a]), high[a] = std::max(high[a], key[a]);
+    if (key[3] < 64) yaw_occupied |= uint64_t{1} << key[3];
+  }
+  // A compact cloud (the usual case while tracking): every cell neighbours every other, one cluster.
+  // (yaw: one occupied cell, or two adjacent ones, around the circle).
+  const int yaw_count = __builtin_popcountll(yaw_occupied);
+  bool yaw_compact = yaw_cells <= 64 && yaw_count <= 1;
+  for (int c = 0; c < yaw_cells && yaw_cells <= 64 && yaw_count == 2 && !yaw_compact; ++c)
+    yaw_compact = ((yaw_occupied >> c) & 1u) && ((yaw_occupied >> ((c + 1) % yaw_cells)) & 1u);
+  if (yaw_compact && high[0] - low[0] <= 1 && high[1] - low[1] <= 1 && high[2] - low[2] <= 1) {
+    out.weight = 1.0;
+    out.particles = n;
+    out.hypotheses = 1;
+    out.estimate = estimatePose(particles, threads);
+    return out;
+  }
   std::unordered_map<Key, size_t, KeyHash> cell_of_key;
   std::vector<Key> keys;
   std::vector<size_t> cell_of_particle(n);
   for (size_t i = 0; i < n; ++i) {
-    const Pose& p = particles.pose(i);
-    const double yaw = p.yaw();
-    const Key key{static_cast<int32_t>(std::floor(p.position.x() / params.cell)),
-                  static_cast<int32_t>(std::floor(p.position.y() / params.cell)),
-                  static_cast<int32_t>(std::floor(p.position.z() / params.cell)),
-                  static_cast<int32_t>(std::floor((yaw + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
+    const Key& key = particle_keys[i];
     const auto [it, added] = cell_of_key.emplace(key, keys.size());
     if (added) keys.push_back(key);
     cell_of_particle[i] = it->second;
