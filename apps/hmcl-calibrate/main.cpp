@@ -82,11 +82,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"huber", "cauchy", "none"}));
   app.add_option("--segmentation", segmentation, "increments per distance, step or time window")
       ->check(CLI::IsMember({"distance", "step", "time"}));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? hmcl::kExitOk : hmcl::kExitUsage;
-  }
+  if (const std::optional<int> ended = hmcl::parseCommandLine(app, argc, argv)) return *ended;
 
   try {
     std::vector<std::string> inputs = logs;

@@ -294,11 +294,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
   app.add_flag("-q,--quiet", opt.quiet, "No progress and no summary on the terminal (files only)");
   hmcl::addSetOption(app, opt.sets);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? hmcl::kExitOk : hmcl::kExitUsage;
-  }
+  if (const std::optional<int> ended = hmcl::parseCommandLine(app, argc, argv)) return *ended;
   for (int i = 0; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool plain = !arg.empty() && arg.find_first_not_of(

@@ -1,6 +1,8 @@
 // hmcl-launch: starts the modules a launch file assigns to this host, restarts the ones that crash
 // (with back-off, reported), and stops them all on Ctrl-C / SIGTERM. See docs/distributed.md.
 #include "hmcl/core/config.hpp"
+#include "hmcl/core/config_overrides.hpp"
+#include "hmcl/core/exit_codes.hpp"
 #include "hmcl/launch/launch_plan.hpp"
 #include "hmcl/launch/supervisor.hpp"
 
@@ -22,15 +24,18 @@ int main(int argc, char** argv) {
   cli.add_option("--host", host, "start only the modules of this host (default: every module)");
   cli.add_option("--set", sets, "NAME=VALUE for ${NAME} in the launch file (repeatable)");
   cli.add_flag("--dry-run", dry_run, "print the command lines and exit");
-  CLI11_PARSE(cli, argc, argv);
+  if (const std::optional<int> ended = hmcl::parseCommandLine(cli, argc, argv)) return *ended;
 
   try {
     hmcl::launch::LoadOptions options;
     options.host = host;
     for (const auto& set : sets) {
       const size_t eq = set.find('=');
-      if (eq == std::string::npos || eq == 0) throw hmcl::ConfigError("--set '" + set + "': expected NAME=VALUE");
-      options.variables[set.substr(0, eq)] = set.substr(eq + 1);
+      if (eq == std::string::npos || eq == 0) throw hmcl::UsageError("--set '" + set + "': expected NAME=VALUE");
+      const std::string name = set.substr(0, eq), value = set.substr(eq + 1);
+      const auto [it, inserted] = options.variables.emplace(name, value);
+      if (!inserted && it->second != value)
+        throw hmcl::UsageError("--set " + name + " given twice with different values ('" + it->second + "' and '" + value + "')");
     }
     // Programs are looked for beside this executable first (install layout, or the build tree's apps/).
     std::error_code ec;
@@ -53,6 +58,6 @@ int main(int argc, char** argv) {
     return supervisor.run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hmcl-launch: error: %s\n", e.what());
-    return 1;
+    return hmcl::exitCodeOf(e);
   }
 }

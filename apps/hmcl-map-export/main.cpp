@@ -1,6 +1,8 @@
 // hmcl-map-export: the occupied cell centres of a map (OctoMap .bt/.ot, point cloud .pcd/.ply) as a
 // binary little-endian PLY, exactly as the localizer loads them (hmcl::map::OccupancyMap), so other
 // tools (hmcl-view, CloudCompare, MeshLab) show what the filter sees without parsing .bt themselves.
+#include "hmcl/core/config_overrides.hpp"
+#include "hmcl/core/exit_codes.hpp"
 #include "hmcl/map/occupancy_map.hpp"
 
 #include <CLI/CLI.hpp>
@@ -12,15 +14,26 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"Occupied cell centres of a map (map frame, metres) as a binary PLY with the resolution in a comment"};
-  std::string map_path, out_path = "-";
+  std::string map_path, out_path = "-", config_path;
+  std::vector<std::string> sets;
   double point_cloud_resolution = 0.05;
   app.add_option("--map", map_path, "map: OctoMap .bt/.ot or point cloud .pcd/.ply")->required()->check(CLI::ExistingFile);
   app.add_option("--out", out_path, "output .ply file, '-' for stdout")->capture_default_str();
   app.add_option("--point-cloud-resolution", point_cloud_resolution, "voxel size for .pcd/.ply maps [m]")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--config", config_path, "YAML file with map.point_cloud_resolution (optional)")
+      ->check(CLI::ExistingFile);
+  hmcl::addSetOption(app, sets);
+  if (const std::optional<int> ended = hmcl::parseCommandLine(app, argc, argv)) return *ended;
 
   try {
+    // The flag wins over the file; the flag and --set of its key together are a usage error.
+    const std::vector<hmcl::ConfigOverride> overrides = hmcl::parseCommandLineOverrides(
+        app, sets, {{"--point-cloud-resolution", "map.point_cloud_resolution"}});
+    const hmcl::Config config = hmcl::loadConfig(config_path, overrides);
+    const double configured = config.getInRange<double>("map.point_cloud_resolution", 1e-4, 100.0, point_cloud_resolution);
+    if (app.count("--point-cloud-resolution") == 0) point_cloud_resolution = configured;
+    config.requireAllKeysUsed();
     const hmcl::map::OccupancyMap map = hmcl::map::OccupancyMap::load(map_path, point_cloud_resolution);
     const auto& points = map.occupiedPoints();
     std::ostringstream header;
@@ -44,7 +57,7 @@ int main(int argc, char** argv) {
               << map_path << "\n";
   } catch (const std::exception& e) {
     std::cerr << "hmcl-map-export: " << e.what() << "\n";
-    return 1;
+    return hmcl::exitCodeOf(e);
   }
-  return 0;
+  return hmcl::kExitOk;
 }

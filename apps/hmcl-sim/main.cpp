@@ -117,11 +117,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress bar");
   app.add_option("--render", render,
                  "write PREFIX.gp + data: a top view of the world (and the walked path); run gnuplot on it");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? hmcl::kExitOk : hmcl::kExitUsage;
-  }
+  if (const std::optional<int> ended = hmcl::parseCommandLine(app, argc, argv)) return *ended;
 
   try {
     if (config_path.empty()) config_path = hmcl::dataFile("config/sim/default.yaml");

@@ -355,6 +355,51 @@ TEST_F(FirstHour, EveryAppTakesSetTypedAndCheckedLikeTheFile) {
   EXPECT_THAT(readFile(path("cal.yaml")), HasSubstr("diagonal form"));
 }
 
+TEST_F(FirstHour, MapExportTakesSetTooAndItsFlagWins) {
+  const Cmd sim = run(app("hmcl-sim") + " --quiet --world " + kSource + "/config/worlds/office.yaml --cloud-out " +
+                      path("office.pcd"));
+  ASSERT_EQ(sim.rc, 0) << sim.output;
+  const std::string exporter = app("hmcl-map-export") + " --map " + path("office.pcd") + " --out " + path("cells.ply");
+  const Cmd coarse = run(exporter + " --set map.point_cloud_resolution=0.2");
+  ASSERT_EQ(coarse.rc, 0) << coarse.output;
+  EXPECT_THAT(coarse.output, HasSubstr(" occupied cells at 0.2 m from "));
+  EXPECT_THAT(readFile(path("cells.ply")), HasSubstr("comment resolution 0.2\n"));
+  const Cmd flag = run(exporter + " --point-cloud-resolution 0.1");
+  ASSERT_EQ(flag.rc, 0) << flag.output;
+  EXPECT_THAT(flag.output, HasSubstr(" occupied cells at 0.1 m from "));
+
+  const Cmd range = run(exporter + " --set map.point_cloud_resolution=0");
+  EXPECT_EQ(range.rc, 1);
+  EXPECT_THAT(range.output, HasSubstr("--set: key 'map.point_cloud_resolution': value 0 is out of range"));
+  const Cmd typo = run(exporter + " --set map.point_cloud_resolutoin=0.1");
+  EXPECT_EQ(typo.rc, 1);
+  EXPECT_THAT(typo.output, HasSubstr("unknown config key"));
+  const Cmd malformed = run(exporter + " --set map.point_cloud_resolution");
+  EXPECT_EQ(malformed.rc, 2);
+  EXPECT_THAT(malformed.output, HasSubstr("expected KEY=VALUE"));
+  const Cmd both = run(exporter + " --point-cloud-resolution 0.1 --set map.point_cloud_resolution=0.2");
+  EXPECT_EQ(both.rc, 2);
+  EXPECT_THAT(both.output, HasSubstr("--point-cloud-resolution and --set map.point_cloud_resolution set the same thing"));
+  EXPECT_EQ(run(app("hmcl-map-export") + " --bogus").rc, 2);
+}
+
+TEST_F(FirstHour, TheLauncherCallsABadCommandLineAUsageError) {
+  std::ofstream(path("echo.yaml")) << "modules:\n  - {name: echo, program: /bin/echo, args: [\"${WORD}\"], restart: never}\n";
+  const std::string launch = app("hmcl-launch") + " " + path("echo.yaml") + " --dry-run";
+  const Cmd ok = run(launch + " --set WORD=hello");
+  ASSERT_EQ(ok.rc, 0) << ok.output;
+  EXPECT_THAT(ok.output, HasSubstr("/bin/echo hello"));
+  const Cmd malformed = run(launch + " --set WORD");
+  EXPECT_EQ(malformed.rc, 2) << malformed.output;
+  EXPECT_THAT(malformed.output, HasSubstr("--set 'WORD': expected NAME=VALUE"));
+  const Cmd twice = run(launch + " --set WORD=a --set WORD=b");
+  EXPECT_EQ(twice.rc, 2) << twice.output;
+  EXPECT_THAT(twice.output, HasSubstr("--set WORD given twice with different values"));
+  EXPECT_EQ(run(app("hmcl-launch")).rc, 2);  // the launch file missing
+  EXPECT_EQ(run(app("hmcl-launch") + " " + path("echo.yaml") + " --bogus").rc, 2);
+  EXPECT_EQ(run(app("hmcl-launch") + " --help").rc, 0);
+}
+
 // ---- 8. Ready, and what arrived too early -------------------------------------------------------
 
 bool waitForText(const fs::path& file, const std::string& text, double timeout_s) {
@@ -428,6 +473,23 @@ TEST_F(FirstHour, SummariesAreRoundedQuietMeansQuietAndAKnownStartIsSaidSo) {
   EXPECT_THAT(summary, Not(HasSubstr("converged (xy < 10 cm to the end) at 0.00 s")));
   // No binary-to-decimal noise like 48.350000000000001.
   EXPECT_FALSE(std::regex_search(readFile(path("rep_k/summary.yaml")), std::regex("\\.[0-9]*0000000[1-9]")));
+}
+
+TEST_F(FirstHour, TheSimManifestWritesShortestRoundTrippingDecimals) {
+  const std::string text = readFile(path("sensors.yaml"));
+  ASSERT_FALSE(text.empty());
+  // No binary-to-decimal noise (0.050000000000000003, 48.350000000000001), no fixed 6 decimals (0.800000).
+  EXPECT_FALSE(std::regex_search(text, std::regex("[0-9]\\.[0-9]*(0000000|9999999)[0-9]"))) << text;
+  EXPECT_THAT(text, HasSubstr("\nduration_s: 48.35\n"));
+  EXPECT_THAT(text, HasSubstr("    resolution: 0.05\n"));
+  EXPECT_THAT(text, HasSubstr("LKneePitch=0.8 "));
+  // ... and every number still reads back as the same double.
+  const YAML::Node manifest = YAML::Load(text);
+  EXPECT_EQ(manifest["duration_s"].as<double>(), 48.35);
+  EXPECT_EQ(manifest["parameters"]["gait"]["step_length"].as<double>(), 0.1);
+  const double ik_error = manifest["max_leg_ik_error_m"].as<double>();
+  EXPECT_GT(ik_error, 0.0);
+  EXPECT_LT(ik_error, 1e-6);
 }
 
 // The xrange widths of the particle panels in a report's gnuplot script.

@@ -160,6 +160,29 @@ class ViewRecording(unittest.TestCase):
                          {e: len(r) for e, r in self.rows.items() if e != "/__properties"})
         self.assertEqual([r[0] for r in rows["/world/particles"]], [r[0] for r in self.rows["/world/particles"]])
 
+    def test_set_overrides_one_config_key_like_the_other_apps(self):
+        def view(*extra):
+            out = os.path.join(DATA_DIR, f"set_{os.getpid()}.rrd")
+            try:
+                return subprocess.run([LAUNCHER, "--log", self.log, "--map", self.map, "--until", "3", "--save", out,
+                                       "--quiet", *extra], capture_output=True, text=True, timeout=600)
+            finally:
+                if os.path.exists(out):
+                    os.remove(out)
+        plain = view()
+        self.assertEqual(plain.returncode, 0, plain.stderr)
+        self.assertRegex(plain.stderr, r"\bSCAN [1-9]")
+        renamed = view("--set", "channels.scan=NO_SUCH_SCAN")  # the scans are no longer the configured channel
+        self.assertEqual(renamed.returncode, 0, renamed.stderr)
+        self.assertNotRegex(renamed.stderr, r"\bSCAN [0-9]")
+        self.assertRegex(renamed.stderr, r"\bPARTICLES [1-9]")
+        for args, code, message in ((["--set", "channels.scan"], 2, "expected KEY=VALUE"),
+                                    (["--set", "filter.num_particles=5"], 2, "not a key hmcl-view reads"),
+                                    (["--set", "beams.max_range=far"], 1, "--set: key 'beams.max_range': expected a number")):
+            bad = view(*args)
+            self.assertEqual(bad.returncode, code, bad.stderr)
+            self.assertIn(message, bad.stderr)
+
     def test_time_is_message_utime(self):
         self.assertEqual(self.rows["/world/estimate"][-1][0], self.messages["POSE_ESTIMATE"][-1].utime)
         self.assertIn("PARTICLES", self.summary)

@@ -30,6 +30,8 @@ def parse_args(argv):
     p.add_argument("--map", required=True, help="map: OctoMap .bt/.ot or point cloud .pcd/.ply")
     p.add_argument("--config", default=os.path.join(SOURCE_DIR, "config/localization/nao_laser.yaml"),
                    help="hmcl-localize config (robot, channels, beam range, sigma_hit) (default: %(default)s)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one key of --config, as the other apps (repeatable), e.g. channels.scan=SCAN2")
     p.add_argument("--log", help="read this LCM log instead of live traffic")
     p.add_argument("--until", type=float, metavar="S", help="stop reading the log S seconds after its first event")
     p.add_argument("--lcm-url", default=None, help="LCM URL for live mode (default: $LCM_DEFAULT_URL or LCM's default)")
@@ -57,6 +59,17 @@ def parse_args(argv):
     return args
 
 
+def number(config, key, value):
+    """A config value that must be a number; the error names the key and where it came from."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    node = config.get("_set") or {}
+    for part in key.split("."):
+        node = node.get(part) if isinstance(node, dict) else None
+    origin = "--set" if node is not None else config["_path"]
+    raise robot_config.ConfigError(f"{origin}: key '{key}': expected a number, got '{value}'")
+
+
 def progress(args, text):
     if not args.quiet:
         print(text, file=sys.stderr, flush=True)
@@ -66,12 +79,14 @@ def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     start = time.monotonic()
     try:
-        robot = robot_config.Robot(args.config)
-        config = robot_config.load_config(args.config)
+        overrides = robot_config.parse_overrides(args.set)
+        robot = robot_config.Robot(args.config, overrides)
+        config = robot_config.load_config(args.config, overrides)
         beams = config.get("beams") or {}
-        args.scan_range = (float(beams.get("min_range", 0.0)), float(beams.get("max_range", 1e9)))
+        args.scan_range = (number(config, "beams.min_range", beams.get("min_range", 0.0)),
+                           number(config, "beams.max_range", beams.get("max_range", 1e9)))
         if args.fit_sigma is None:
-            args.fit_sigma = float((config.get("raycast") or {}).get("sigma_hit", 0.05))
+            args.fit_sigma = number(config, "raycast.sigma_hit", (config.get("raycast") or {}).get("sigma_hit", 0.05))
         args.sensor_pose = {}
         if args.laser_pose:
             args.sensor_pose["laser"] = robot_config.parse_pose6(args.laser_pose)
@@ -79,6 +94,9 @@ def main(argv=None):
             args.sensor_pose["depth"] = robot_config.parse_pose6(args.depth_pose)
         exporter = args.map_export or os.path.join(SOURCE_DIR, "build/apps/hmcl-map-export/hmcl-map-export")
         cells, resolution = mapcells.load(args.map, exporter)
+    except robot_config.UsageError as e:
+        print(f"hmcl-view: {e}", file=sys.stderr)
+        return 2
     except (robot_config.ConfigError, mapcells.MapError) as e:
         print(f"hmcl-view: {e}", file=sys.stderr)
         return 1

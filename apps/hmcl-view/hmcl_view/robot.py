@@ -32,8 +32,54 @@ def _merge(base, override):
     return out
 
 
-def load_config(path, _seen=None):
-    """A YAML config with its includes resolved (paths relative to the including file)."""
+class UsageError(ConfigError):
+    """A bad command line (exit code 2, as hmcl's apps)."""
+
+
+# The keys hmcl-view reads; --set of any other key is refused (the C++ apps refuse unknown keys).
+VIEWER_KEYS = ("robot.urdf", "robot.torso_link", "robot.laser_frame", "robot.depth_frame", "robot.frames",
+               "channels", "beams.min_range", "beams.max_range", "raycast.sigma_hit")
+
+
+def parse_overrides(assignments):
+    """["channels.scan=SCAN2", ...] -> a YAML layer above the config file, with the rules of the C++
+    apps' --set (hmcl/core/config_overrides.hpp): KEY=VALUE, a dotted key, the value read as YAML."""
+    layer, seen = {}, {}
+    for text in assignments:
+        key, eq, value_text = text.partition("=")
+        if not eq:
+            raise UsageError(f"--set '{text}': expected KEY=VALUE, e.g. channels.scan=SCAN2")
+        parts = key.split(".")
+        if not all(p and all(c.isalnum() or c in "_-" for c in p) for p in parts):
+            raise UsageError(f"--set '{text}': '{key}' is not a dotted config key like channels.scan")
+        if not any(key == k or key.startswith(k + ".") or k.startswith(key + ".") for k in VIEWER_KEYS):
+            raise UsageError(f"--set {key}: not a key hmcl-view reads ({', '.join(VIEWER_KEYS)})")
+        for other in seen:
+            if other.startswith(key + ".") or key.startswith(other + "."):
+                raise UsageError(f"--set {other} and --set {key} conflict (one contains the other)")
+        if key in seen:
+            if seen[key] != value_text:
+                raise UsageError(f"--set {key} given twice with different values ('{seen[key]}' and '{value_text}')")
+            continue
+        seen[key] = value_text
+        try:
+            value = yaml.safe_load(value_text)
+        except yaml.YAMLError as e:
+            raise UsageError(f"--set {key}={value_text}: YAML syntax error in the value: {e}") from e
+        node = layer
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value_text if value is None else value  # "" stays an empty string
+    return layer
+
+
+def load_config(path, overrides=None, _seen=None):
+    """A YAML config with its includes resolved (paths relative to the including file), and the
+    --set layer of parse_overrides above it."""
+    if overrides:
+        merged = _merge(load_config(path, None, _seen), overrides)
+        merged["_set"] = overrides
+        return merged
     path = os.path.abspath(path)
     seen = set() if _seen is None else _seen
     if path in seen:
@@ -47,7 +93,7 @@ def load_config(path, _seen=None):
     includes = data.pop("include", [])
     merged = {}
     for inc in [includes] if isinstance(includes, str) else includes:
-        merged = _merge(merged, load_config(os.path.join(os.path.dirname(path), inc), seen))
+        merged = _merge(merged, load_config(os.path.join(os.path.dirname(path), inc), None, seen))
     merged = _merge(merged, data)
     merged.setdefault("_files", {})[path] = True
     merged["_path"] = path
@@ -131,8 +177,8 @@ def _chain(urdf_path, root_link, tip_link, frames=None, file=""):
 class Robot:
     """Sensor chains and channel names of one robot config."""
 
-    def __init__(self, config_path):
-        config = load_config(config_path)
+    def __init__(self, config_path, overrides=None):
+        config = load_config(config_path, overrides)
         self.config_path = config["_path"]
         robot = config.get("robot") or {}
         self.channels = dict(DEFAULT_CHANNELS)
@@ -145,13 +191,16 @@ class Robot:
         # The URDF path is relative to the file that names it; hmcl's robot files sit beside their URDF.
         urdf_path = urdf if os.path.isabs(urdf) else None
         if urdf_path is None:
-            for f in config["_files"]:
-                candidate = os.path.join(os.path.dirname(f), urdf)
+            # A relative path from --set is relative to the working directory, as in the C++ apps.
+            from_set = "urdf" in ((config.get("_set") or {}).get("robot") or {})
+            for folder in [os.getcwd()] if from_set else [os.path.dirname(f) for f in config["_files"]]:
+                candidate = os.path.join(folder, urdf)
                 if os.path.exists(candidate):
                     urdf_path = candidate
                     break
         if urdf_path is None:
-            raise ConfigError(f"{self.config_path}: robot.urdf {urdf} not found beside the config files")
+            raise ConfigError(f"--set robot.urdf={urdf}: not found in the working directory" if from_set else
+                              f"{self.config_path}: robot.urdf {urdf} not found beside the config files")
         for sensor, key in (("laser", "laser_frame"), ("depth", "depth_frame")):
             if robot.get(key):
                 self.chains[sensor] = _chain(urdf_path, torso, robot[key], robot.get("frames"), self.config_path)

@@ -114,4 +114,13 @@ std::vector<ConfigOverride> parseCommandLineOverrides(const CLI::App& app, const
   }
 }
 
+std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  return std::nullopt;
+}
+
 }  // namespace hmcl

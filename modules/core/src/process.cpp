@@ -79,11 +79,7 @@ ModuleProcess::ModuleProcess(std::string name, std::string description)
 }
 
 int ModuleProcess::run(int argc, char** argv, const Factory& factory) {
-  try {
-    cli_.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return cli_.exit(e) == 0 ? kExitOk : kExitUsage;
-  }
+  if (const std::optional<int> ended = parseCommandLine(cli_, argc, argv)) return *ended;
   try {
     overrides_ = parseCommandLineOverrides(cli_, set_assignments_, {});
     const Config config = loadConfig(config_path_, overrides_);

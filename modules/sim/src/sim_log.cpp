@@ -9,6 +9,8 @@
 #include <hmcl/point_cloud_t.hpp>
 #include <hmcl/pose_t.hpp>
 
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -114,6 +116,24 @@ std::string manifestPathFor(const std::string& log_path) {
   return p.string();
 }
 
+namespace {
+// Every number with a fraction or exponent below `node` as its shortestDecimal: yaml-cpp stores a
+// double as 17 significant digits (0.050000000000000003).
+void shortenDecimals(YAML::Node node) {
+  if (node.IsMap()) {
+    for (auto item : node) shortenDecimals(item.second);
+  } else if (node.IsSequence()) {
+    for (auto item : node) shortenDecimals(item);
+  } else if (node.IsScalar()) {
+    const std::string& text = node.Scalar();
+    if (text.find_first_of(".eE") == std::string::npos) return;  // integers, words
+    double value = 0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error == std::errc() && end == text.data() + text.size() && std::isfinite(value)) node = shortestDecimal(value);
+  }
+}
+}  // namespace
+
 void writeManifest(const std::string& manifest_path, const RunRecord& run, const SimParams& params) {
   YAML::Node n;
   n["log"] = run.log_path;
@@ -135,6 +155,7 @@ void writeManifest(const std::string& manifest_path, const RunRecord& run, const
   if (!run.map_path.empty()) n["map"]["octomap"] = run.map_path;
   if (!run.cloud_path.empty()) n["map"]["cloud"] = run.cloud_path;
   n["parameters"] = YAML::Load(params.toYamlText());
+  shortenDecimals(n);
   std::ofstream out(manifest_path);
   if (!out) throw std::runtime_error(manifest_path + ": cannot write the run manifest");
   out << "# hmcl-sim run manifest: everything needed to reproduce " << run.log_path << "\n" << n << "\n";

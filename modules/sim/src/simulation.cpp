@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -86,6 +87,12 @@ SimParams SimParams::fromConfig(const Config& config) {
   return p;
 }
 
+std::string shortestDecimal(double value) {
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, value);  // no precision: shortest round trip
+  return std::string(text, result.ptr);
+}
+
 std::string SimParams::toYamlText() const {
   YAML::Node n;
   n["rate_hz"] = rate_hz;
@@ -95,7 +102,7 @@ std::string SimParams::toYamlText() const {
   for (const auto& [j, s] : mimic_joints) mimic += (mimic.empty() ? "" : " ") + j + "=" + s;
   n["mimic_joints"] = mimic;
   std::vector<std::string> seeds;
-  for (const auto& [joint, value] : ik_seed) seeds.push_back(joint + "=" + std::to_string(value));
+  for (const auto& [joint, value] : ik_seed) seeds.push_back(joint + "=" + shortestDecimal(value));
   std::sort(seeds.begin(), seeds.end());
   std::string seed_text;
   for (const auto& word : seeds) seed_text += (seed_text.empty() ? "" : " ") + word;
@@ -252,7 +259,7 @@ SimSummary Simulation::run(SimSink& sink, const std::function<void(double)>& pro
 
   SimSummary summary;
   summary.ticks = ticks;
-  summary.duration_s = static_cast<double>(ticks - 1) * dt;
+  summary.duration_s = static_cast<double>(ticks - 1) / p.rate_hz;  // not × dt: 48.35, not 48.350000000000001
   summary.steps = static_cast<int>(walker_.plan().steps.size());
   summary.path_length = walker_.plan().length;
 

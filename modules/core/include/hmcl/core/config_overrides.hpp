@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,5 +47,9 @@ void requireNoConflicts(const CLI::App& app, const std::vector<ConfigOverride>& 
 // parseOverrides + requireNoConflicts for an app's command line; every problem is a UsageError.
 std::vector<ConfigOverride> parseCommandLineOverrides(const CLI::App& app, const std::vector<std::string>& assignments,
                                                       const std::vector<FlagForKey>& flags);
+
+// Parses argv into `app`. Returns the exit code when parsing ends the run (--help: kExitOk, a bad
+// command line: the message on stderr and kExitUsage), nothing when the app should go on.
+std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv);
 
 }  // namespace hmcl

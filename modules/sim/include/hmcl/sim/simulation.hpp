@@ -19,6 +19,10 @@
 
 namespace hmcl::sim {
 
+// The shortest decimal that reads back as exactly `value` ("0.05", not "0.050000000000000003"),
+// for manifests that must reproduce a run and stay readable.
+std::string shortestDecimal(double value);
+
 // Everything of a run that is not the world, the path or the seed: config/sim/default.yaml.
 struct SimParams {
   double rate_hz = 100.0;                  // joint states, IMU, contacts, ground truth
