@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
-# The Unitree G1 with its Livox MID-360 on the simulator worlds, in one command:
-#   tracking from the first ground-truth pose (500 particles, config/robots/g1/localization_lidar.yaml:
-#   endpoint model, and localization_lidar_raycasting.yaml: ray casting, on the voxel-subsampled
-#   cloud), 10 walks per world: office (office_random_5m, seeds 1-10), geb079 (the real OctoMap,
-#   geb079_corridor_5m) and two_level (g1/two_level_lower); global localization (endpoint, 20000
-#   particles until converged) in the office and two_level walks.
+# The Unitree G1 with its Livox MID-360 and RealSense D435 on the simulator worlds, in one command:
+#   tracking from the first ground-truth pose (500 particles) with four configs of config/robots/g1/:
+#   the lidar alone (localization_lidar.yaml: endpoint model, localization_lidar_raycasting.yaml:
+#   ray casting, on the voxel-subsampled cloud), the D435 alone (localization_depth.yaml, endpoint)
+#   and both fused in one filter (localization_lidar_depth.yaml, an endpoint term on each), 10 walks
+#   per world: office (office_random_5m, seeds 1-10), geb079 (the real OctoMap, geb079_corridor_5m)
+#   and two_level (g1/two_level_lower); global localization (lidar endpoint, 20000 particles until
+#   converged) in every world.
 # Walks: hmcl-sim --config config/sim/g1.yaml, then hmcl-odometry --config config/robots/g1/odometry.yaml.
 # Everything goes to runs/g1-<time>/ (logs, per-run reports, runs.csv, results_g1.md); a full run
 # then replaces the G1 section of docs/results.md with results_g1.md.
 #
 #   bash scripts/experiments_g1.sh            # the full evaluation
 #   bash scripts/experiments_g1.sh --quick    # 2 walks per world, tracking only (docs untouched)
+#   HMCL_G1_RUNS=N bash scripts/experiments_g1.sh   # N walks per world instead of 10 (docs untouched)
 #
 # HMCL_BUILD_DIR=DIR uses the apps in DIR (default build/); HMCL_JOBS (2) runs at a time.
 set -euo pipefail
@@ -20,13 +23,14 @@ quick=0
 for arg in "$@"; do
   case "$arg" in
     --quick) quick=1 ;;
-    -h | --help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "experiments_g1: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
 jobs=${HMCL_JOBS:-2}
-num_runs=10
+num_runs=${HMCL_G1_RUNS:-10}
 [ "$quick" = 0 ] || num_runs=2
+[[ "$num_runs" =~ ^[1-9][0-9]*$ ]] || { echo "experiments_g1: HMCL_G1_RUNS='$num_runs' is not a positive count" >&2; exit 2; }
 build_dir=${HMCL_BUILD_DIR:-build}
 bin=$root/$build_dir/apps
 [[ "$build_dir" = /* ]] && bin=$build_dir/apps
@@ -72,24 +76,29 @@ export -f simulate_one
 xargs -P "$jobs" -L 1 bash -c 'simulate_one "$@"' _ <"$sim_jobs"
 
 # ---- 2. localize + evaluate (scripts/experiments/run_one.sh appends to runs.csv) ----
-for model in endpoint raycasting; do
-  base=localization_lidar$([ "$model" = endpoint ] || echo _raycasting)
+# label part:config in config/robots/g1/
+models="lidar-endpoint:localization_lidar
+lidar-raycasting:localization_lidar_raycasting
+depth-endpoint:localization_depth
+lidar-depth-endpoint:localization_lidar_depth"
+while IFS=: read -r model base; do
   cat >"$exp_dir/$model.yaml" <<YAML
 # scripts/experiments_g1.sh: config/robots/g1/$base.yaml, one filter thread per run
 include: $root/config/robots/g1/$base.yaml
 filter: {num_particles: 500, threads: 1, seed: 1}
 YAML
-done
+done <<<"$models"
 jobs_file=$exp_dir/jobs.txt
 : >"$jobs_file"
 while IFS=: read -r name world path; do
   for ((i = 1; i <= num_runs; i++)); do
     run=$(printf '%s_%02d' "$name" "$i") input=$exp_dir/sim/$(printf '%s_%02d' "$name" "$i").odo.lcmlog
-    for model in endpoint raycasting; do
-      echo "track-$name:g1-lidar-$model-500 $exp_dir/$model.yaml $input $($tool first-pose "$input") $exp_dir/sim/$name.bt $run" >>"$jobs_file"
-    done
-    [ "$quick" = 1 ] || [ "$name" = geb079 ] ||
-      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/endpoint.yaml $input global $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+    pose=$($tool first-pose "$input")
+    while IFS=: read -r model _; do
+      echo "track-$name:g1-$model-500 $exp_dir/$model.yaml $input $pose $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+    done <<<"$models"
+    [ "$quick" = 1 ] ||
+      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/lidar-endpoint.yaml $input global $exp_dir/sim/$name.bt $run" >>"$jobs_file"
   done
 done <<<"$worlds"
 export EXP_DIR=$exp_dir EXP_TOTAL
@@ -108,22 +117,28 @@ def ms(values, scale=1.0):
     return f"{statistics.mean(v):.2f} ± {statistics.stdev(v) if len(v) > 1 else 0:.2f}" if v else "–"
 def lost(r):  # as scripts/experiments/aggregate.py: not below 10 cm at the end
     return not (float(r["final_xy"]) < 0.10)
-print("## Unitree G1 with the Livox MID-360 (`scripts/experiments_g1.sh`)\n")
+print("## Unitree G1 with the Livox MID-360 and the D435 (`scripts/experiments_g1.sh`)\n")
 print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (load {load_start} → {load_end}); "
       "G1 walks from `config/sim/g1.yaml` (MID-360 2000 points per frame at 10 Hz), odometry "
-      "`config/robots/g1/odometry.yaml` (load-share rule), localization "
+      "`config/robots/g1/odometry.yaml` (load-share rule), localization with the lidar alone: "
       "`config/robots/g1/localization_lidar.yaml` (endpoint) and `localization_lidar_raycasting.yaml` "
-      "(ray casting), both on a 25 cm voxel grid of the cloud, ≤ 200 points, uncalibrated motion model, "
-      "500 particles, tracking from the first ground-truth pose. Per-run means, then mean ± std over the runs; "
-      "lost: final xy error not below 10 cm.\n")
+      "(ray casting), both on a 25 cm voxel grid of the cloud, ≤ 200 points; the D435 alone "
+      "(`localization_depth.yaml`: endpoint, 10 cm voxels, ≤ 150 points, 5 Hz); both fused in one filter "
+      "(`localization_lidar_depth.yaml`: the two endpoint terms, each cloud updating with its own); "
+      "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose. Per-run means, "
+      "then mean ± std over the runs; lost: final xy error not below 10 cm; update: mean time of one filter "
+      "update (the fused filter makes an update per cloud of either sensor).\n")
 print("| world | path | model | runs | xy [cm] | xy max [cm] | z [cm] | yaw [deg] | lost | update [ms] |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 paths = {"office": "office_random_5m", "geb079": "geb079_corridor_5m", "two_level": "g1/two_level_lower"}
+models = {"lidar-endpoint": "lidar, endpoint", "lidar-raycasting": "lidar, ray casting",
+          "depth-endpoint": "depth, endpoint", "lidar-depth-endpoint": "lidar + depth, endpoint"}
+def track(world, model): return [r for r in rows if r["label"] == f"track-{world}:g1-{model}-500"]
 for world, path in paths.items():
-  for model in ("endpoint", "raycasting"):
-    rs = [r for r in rows if r["label"] == f"track-{world}:g1-lidar-{model}-500"]
+  for model, model_text in models.items():
+    rs = track(world, model)
     if not rs: continue
-    print(f"| {world} | {path} | {model} | {len(rs)} | {ms([r['est_xy_mean'] for r in rs], 100)} | "
+    print(f"| {world} | {path} | {model_text} | {len(rs)} | {ms([r['est_xy_mean'] for r in rs], 100)} | "
           f"{ms([r['est_xy_max'] for r in rs], 100)} | {ms([r['est_z_mean'] for r in rs], 100)} | "
           f"{ms([r['est_yaw_mean'] for r in rs], 57.29577951308232)} | {sum(lost(r) for r in rs)} | "
           f"{ms([r['update_ms_mean'] for r in rs])} |")
@@ -136,12 +151,21 @@ if any(rs for _, rs in globals_):
         conv = [r for r in rs if r["converged"] == "1"]
         print(f"| {world} | {len(rs)} | {len(conv)} / {len(rs)} | {ms([r['convergence_distance_m'] for r in conv])} | "
               f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} |")
-print("\n" + "The lidar and the D435 depth camera are not fused here: the filter takes one range sensor per configuration until issue 12's list of observation terms lands; so whether both beat either alone is not measured.")
+# Fused vs each alone (endpoint model on every sensor), per world, from the rows above.
+def mean_xy(rs): return statistics.mean(float(r["est_xy_mean"]) for r in rs) * 100
+print("\nLidar + depth fused vs each alone (endpoint, mean xy over the runs; lost in parentheses):\n")
+for world in paths:
+  lidar, depth, both = (track(world, m) for m in ("lidar-endpoint", "depth-endpoint", "lidar-depth-endpoint"))
+  if not (lidar and depth and both): continue
+  best_alone = min(mean_xy(lidar), mean_xy(depth))
+  verdict = ("better than either alone" if mean_xy(both) < best_alone else "not better than the better one alone")
+  print(f"- {world}: fused {mean_xy(both):.2f} cm ({sum(map(lost, both))}), lidar {mean_xy(lidar):.2f} cm "
+        f"({sum(map(lost, lidar))}), depth {mean_xy(depth):.2f} cm ({sum(map(lost, depth))}): fused is {verdict}.")
 failures = open(f"{exp_dir}/failures.txt").read().strip()
 if failures: print("\nFailed runs:\n\n```\n" + failures + "\n```")
 PY
 cat "$exp_dir/results_g1.md"
-if [ "$quick" = 0 ]; then
+if [ "$quick" = 0 ] && [ "$num_runs" = 10 ]; then
   # Replace (or append) the G1 section of docs/results.md: from its heading to the next "## ".
   python3 - "$exp_dir/results_g1.md" docs/results.md <<'PY'
 import re, sys
