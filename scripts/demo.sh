@@ -43,8 +43,9 @@ t0=$(date +%s)
 elapsed() { local s=$(( $(date +%s) - $1 )); printf '%d min %02d s' $((s / 60)) $((s % 60)); }
 fail() { echo "demo: $1 failed; the last lines of $log:"; tail -30 "$log"; exit 1; }
 
-echo "demo: [setup 1/3] Debian packages (scripts/install_deps.sh)"
-bash scripts/install_deps.sh >>"$log" 2>&1 &
+# Not the viewer's venv (about 1 GB from PyPI, minutes): the demo does not use it.
+echo "demo: [setup 1/3] Debian packages (scripts/install_deps.sh; the 1 GB viewer venv is left for later)"
+HMCL_VIEWER_VENV=skip bash scripts/install_deps.sh >>"$log" 2>&1 &
 deps=$!
 while kill -0 "$deps" 2>/dev/null; do
   sleep 10
@@ -153,5 +154,7 @@ lcm_url: "$url"
 files: {sensors: sensors.lcmlog, map: map.bt, result: result.lcmlog, report: report/}
 MANIFEST
 echo "demo: done. Plots and tables: $run_dir/report/"
+[ -x "${HMCL_VENV:-$root/.venv}/bin/python" ] ||
+  echo "demo: for the 3D viewer, once: bash scripts/install_deps.sh (its venv, about 1 GB) && cmake --build build -j2"
 echo "demo: watch it in 3D: build/hmcl-view --log $run_dir/result.lcmlog --map $run_dir/map.bt --config $localize_config"
 echo "      (live: build/hmcl-view --map MAP --lcm-url URL beside hmcl-localize; headless: open the printed URL; docs/viewer.md)"

@@ -38,10 +38,15 @@ fi
 # hmcl-view's Python venv (.venv/, pinned PyPI packages from apps/hmcl-view/requirements.txt).
 # Optional: when it cannot be made, the C++ build and tests still run and the viewer tests skip.
 # Idempotent: a stamp holding the requirements' checksum skips pip when nothing changed.
+# HMCL_VIEWER_VENV=skip leaves it out (scripts/demo.sh: the demo does not need the viewer).
 install_viewer_venv() {
   local root venv requirements stamp sum
   root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
   venv="${HMCL_VENV:-$root/.venv}"
+  if [ "${HMCL_VIEWER_VENV:-}" = skip ]; then
+    echo "install_deps: viewer venv $venv skipped (HMCL_VIEWER_VENV=skip); hmcl-view needs it: bash scripts/install_deps.sh"
+    return 0
+  fi
   requirements="$root/apps/hmcl-view/requirements.txt"
   stamp="$venv/.hmcl-requirements.sha256"
   sum="$(sha256sum "$requirements" | cut -d' ' -f1)"

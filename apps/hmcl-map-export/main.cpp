@@ -3,6 +3,7 @@
 // tools (hmcl-view, CloudCompare, MeshLab) show what the filter sees without parsing .bt themselves.
 #include "hmcl/core/config_overrides.hpp"
 #include "hmcl/core/exit_codes.hpp"
+#include "hmcl/core/output_file.hpp"
 #include "hmcl/map/occupancy_map.hpp"
 
 #include <CLI/CLI.hpp>
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     const double configured = config.getInRange<double>("map.point_cloud_resolution", 1e-4, 100.0, point_cloud_resolution);
     if (app.count("--point-cloud-resolution") == 0) point_cloud_resolution = configured;
     config.requireAllKeysUsed();
+    if (out_path != "-") hmcl::refuseOutputOverInputs(out_path, {map_path, config_path});
     const hmcl::map::OccupancyMap map = hmcl::map::OccupancyMap::load(map_path, point_cloud_resolution);
     const auto& points = map.occupiedPoints();
     std::ostringstream header;
@@ -42,9 +44,12 @@ int main(int argc, char** argv) {
            << "comment resolution " << map.resolution() << "\n"
            << "element vertex " << points.size() << "\n"
            << "property float x\nproperty float y\nproperty float z\nend_header\n";
+    // A file output goes to a temporary file renamed on success: a failed export leaves the old file.
+    std::optional<hmcl::OutputFile> output;
     std::ofstream file;
     if (out_path != "-") {
-      file.open(out_path, std::ios::binary);
+      output.emplace(out_path);
+      file.open(output->tempPath(), std::ios::binary);
       if (!file) throw std::runtime_error(out_path + ": cannot open for writing");
     }
     std::ostream& out = out_path == "-" ? std::cout : file;
@@ -53,6 +58,11 @@ int main(int argc, char** argv) {
     out.write(reinterpret_cast<const char*>(points.data()), static_cast<std::streamsize>(points.size() * sizeof(Eigen::Vector3f)));
     out.flush();
     if (!out) throw std::runtime_error((out_path == "-" ? std::string("stdout") : out_path) + ": write failed");
+    if (output) {
+      file.close();
+      if (!file) throw std::runtime_error(out_path + ": write failed");
+      output->commit();
+    }
     std::cerr << "hmcl-map-export: " << points.size() << " occupied cells at " << map.resolution() << " m from "
               << map_path << "\n";
   } catch (const std::exception& e) {

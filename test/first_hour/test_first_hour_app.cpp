@@ -355,7 +355,7 @@ TEST_F(FirstHour, EveryAppTakesSetTypedAndCheckedLikeTheFile) {
   EXPECT_THAT(readFile(path("cal.yaml")), HasSubstr("diagonal form"));
 }
 
-TEST_F(FirstHour, MapExportTakesSetTooAndItsFlagWins) {
+TEST_F(FirstHour, MapExportTakesSetAndNeverWritesOverItsMap) {
   const Cmd sim = run(app("hmcl-sim") + " --quiet --world " + kSource + "/config/worlds/office.yaml --cloud-out " +
                       path("office.pcd"));
   ASSERT_EQ(sim.rc, 0) << sim.output;
@@ -381,6 +381,17 @@ TEST_F(FirstHour, MapExportTakesSetTooAndItsFlagWins) {
   EXPECT_EQ(both.rc, 2);
   EXPECT_THAT(both.output, HasSubstr("--point-cloud-resolution and --set map.point_cloud_resolution set the same thing"));
   EXPECT_EQ(run(app("hmcl-map-export") + " --bogus").rc, 2);
+
+  // An --out that is the map (also through a symlink) is refused and the map left as it was.
+  const std::string map_bytes = readFile(path("office.pcd"));
+  fs::remove(path("map_link.pcd"));
+  fs::create_symlink(path("office.pcd"), path("map_link.pcd"));
+  for (const std::string& out : {path("office.pcd"), path("map_link.pcd")}) {
+    const Cmd over = run(app("hmcl-map-export") + " --map " + path("office.pcd") + " --out " + out);
+    EXPECT_EQ(over.rc, 4) << over.output;
+    EXPECT_THAT(over.output, HasSubstr("same file as the input"));
+  }
+  EXPECT_EQ(readFile(path("office.pcd")), map_bytes);
 }
 
 TEST_F(FirstHour, TheLauncherCallsABadCommandLineAUsageError) {

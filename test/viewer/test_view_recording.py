@@ -183,6 +183,20 @@ class ViewRecording(unittest.TestCase):
             self.assertEqual(bad.returncode, code, bad.stderr)
             self.assertIn(message, bad.stderr)
 
+    def test_save_over_an_input_is_refused_and_the_input_kept(self):
+        link = os.path.join(DATA_DIR, f"log_link_{os.getpid()}.lcmlog")
+        size = os.path.getsize(self.log)
+        os.symlink(self.log, link)
+        try:
+            for save in (self.log, link, self.map):
+                run = subprocess.run([LAUNCHER, "--log", self.log, "--map", self.map, "--save", save, "--quiet"],
+                                     capture_output=True, text=True, timeout=600)
+                self.assertEqual(run.returncode, 4, run.stderr)
+                self.assertIn("is the same file as the input", run.stderr)
+        finally:
+            os.remove(link)
+        self.assertEqual(os.path.getsize(self.log), size)
+
     def test_time_is_message_utime(self):
         self.assertEqual(self.rows["/world/estimate"][-1][0], self.messages["POSE_ESTIMATE"][-1].utime)
         self.assertIn("PARTICLES", self.summary)

@@ -103,6 +103,12 @@ def main(argv=None):
     if args.log and not os.path.isfile(args.log):
         print(f"hmcl-view: --log {args.log}: no such file", file=sys.stderr)
         return 1
+    if args.save:  # as every hmcl app: an output that is an input is refused (exit code 4)
+        for flag, given in (("--log", args.log), ("--map", args.map), ("--config", args.config)):
+            if given and os.path.exists(args.save) and os.path.exists(given) and os.path.samefile(args.save, given):
+                print(f"hmcl-view: --save {args.save} is the same file as the input {flag} {given}; nothing written",
+                      file=sys.stderr)
+                return 4
 
     rr.init("hmcl-view")  # a fresh recording id per run, so two runs never merge in one viewer
     sinks = []
