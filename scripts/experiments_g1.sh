@@ -14,6 +14,7 @@
 #   bash scripts/experiments_g1.sh            # the full evaluation
 #   bash scripts/experiments_g1.sh --quick    # 2 walks per world, tracking only (docs untouched)
 #   HMCL_G1_RUNS=N bash scripts/experiments_g1.sh   # N walks per world instead of 10 (docs untouched)
+#   bash scripts/experiments_g1.sh --table runs/g1-TIME   # the table (and docs) again from a run's runs.csv
 #
 # HMCL_BUILD_DIR=DIR uses the apps in DIR (default build/); HMCL_JOBS (2) runs at a time.
 set -euo pipefail
@@ -23,8 +24,10 @@ quick=0
 for arg in "$@"; do
   case "$arg" in
     --quick) quick=1 ;;
-    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) echo "experiments_g1: unknown option '$arg' (see --help)" >&2; exit 2 ;;
+    --table) table_only=1 ;;
+    -h | --help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) [ "${table_only:-0}" = 1 ] && [ -z "${table_dir:-}" ] && { table_dir=$arg; continue; }
+       echo "experiments_g1: unknown option '$arg' (see --help)" >&2; exit 2 ;;
   esac
 done
 jobs=${HMCL_JOBS:-2}
@@ -37,6 +40,15 @@ bin=$root/$build_dir/apps
 for app in hmcl-sim hmcl-odometry hmcl-localize hmcl-eval; do
   [ -x "$bin/$app/$app" ] || { echo "experiments_g1: $bin/$app/$app missing (build first)" >&2; exit 1; }
 done
+table_only=${table_only:-0}
+if [ "$table_only" = 1 ]; then
+  # The run's facts as it recorded them (run_info.txt: commit, loads, seconds, walks per world).
+  [ -f "${table_dir:-}/runs.csv" ] && [ -f "$table_dir/run_info.txt" ] ||
+    { echo "experiments_g1: --table needs a run directory with runs.csv and run_info.txt" >&2; exit 2; }
+  exp_dir=$(cd "$table_dir" && pwd)
+  read -r commit load_start load_end seconds num_runs quick <<<"$(tr '\n' ' ' <"$exp_dir/run_info.txt")"
+  load_start=${load_start//_/ } load_end=${load_end//_/ }
+else
 stamp=$(date -u +%Y%m%d-%H%M%S)
 exp_dir=$root/runs/g1-$stamp$([ "$quick" = 0 ] || echo -quick)
 mkdir -p "$exp_dir/sim"
@@ -106,9 +118,12 @@ EXP_TOTAL=$(wc -l <"$jobs_file")
 echo "experiments_g1: $EXP_TOTAL localization runs, $jobs at a time" >&2
 { grep global "$jobs_file" || true; grep -v global "$jobs_file" || true; } | xargs -P "$jobs" -L 1 bash scripts/experiments/run_one.sh
 
+load_end=$(cut -d' ' -f1-3 /proc/loadavg) seconds=$(( $(date +%s) - t_start ))
+printf '%s\n' "$commit" "${load_start// /_}" "${load_end// /_}" "$seconds" "$num_runs" "$quick" >"$exp_dir/run_info.txt"
+fi
+
 # ---- 3. the table ----
-python3 - "$exp_dir" "$commit" "$load_start" \
-  "$(cut -d' ' -f1-3 /proc/loadavg)" "$(( $(date +%s) - t_start ))" <<'PY' >"$exp_dir/results_g1.md"
+python3 - "$exp_dir" "$commit" "$load_start" "$load_end" "$seconds" <<'PY' >"$exp_dir/results_g1.md"
 import csv, statistics, sys
 exp_dir, commit, load_start, load_end, seconds = sys.argv[1:6]
 rows = list(csv.DictReader(open(f"{exp_dir}/runs.csv")))
@@ -144,21 +159,28 @@ for world, path in paths.items():
           f"{ms([r['update_ms_mean'] for r in rs])} |")
 globals_ = [(w, [r for r in rows if r["label"] == f"global-{w}:g1-lidar-endpoint-500"]) for w in paths]
 if any(rs for _, rs in globals_):
-    print("\n| global localization | runs | converged | distance until convergence [m] | xy after convergence [cm] |")
-    print("|---|---|---|---|---|")
+    print("\n| global localization | runs | converged | distance until convergence [m] | xy after convergence [cm] | final xy [cm] |")
+    print("|---|---|---|---|---|---|")
     for world, rs in globals_:
         if not rs: continue
         conv = [r for r in rs if r["converged"] == "1"]
         print(f"| {world} | {len(rs)} | {len(conv)} / {len(rs)} | {ms([r['convergence_distance_m'] for r in conv])} | "
-              f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} |")
+              f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} | {ms([r['final_xy'] for r in rs], 100)} |")
 # Fused vs each alone (endpoint model on every sensor), per world, from the rows above.
 def mean_xy(rs): return statistics.mean(float(r["est_xy_mean"]) for r in rs) * 100
-print("\nLidar + depth fused vs each alone (endpoint, mean xy over the runs; lost in parentheses):\n")
+print("\nLidar + depth fused vs each alone (endpoint; mean xy over the runs, lost runs in parentheses; "
+      "difference to the better one alone ± its standard error):\n")
 for world in paths:
   lidar, depth, both = (track(world, m) for m in ("lidar-endpoint", "depth-endpoint", "lidar-depth-endpoint"))
   if not (lidar and depth and both): continue
-  best_alone = min(mean_xy(lidar), mean_xy(depth))
-  verdict = ("better than either alone" if mean_xy(both) < best_alone else "not better than the better one alone")
+  # Against the better sensor alone, with the run-to-run spread: a difference below twice its
+  # standard error (of the difference of the two means) is no difference.
+  alone = min((lidar, depth), key=mean_xy)
+  def var_of_mean(rs): return statistics.variance([float(r["est_xy_mean"]) * 100 for r in rs]) / len(rs) if len(rs) > 1 else 0.0
+  diff, se = mean_xy(both) - mean_xy(alone), (var_of_mean(both) + var_of_mean(alone)) ** 0.5
+  name = "lidar" if alone is lidar else "depth"
+  verdict = (f"the same as the {name} alone within the spread ({diff:+.2f} ± {se:.2f} cm)" if abs(diff) < 2 * se else
+             f"{'better' if diff < 0 else 'worse'} than the {name} alone ({diff:+.2f} ± {se:.2f} cm)")
   print(f"- {world}: fused {mean_xy(both):.2f} cm ({sum(map(lost, both))}), lidar {mean_xy(lidar):.2f} cm "
         f"({sum(map(lost, lidar))}), depth {mean_xy(depth):.2f} cm ({sum(map(lost, depth))}): fused is {verdict}.")
 failures = open(f"{exp_dir}/failures.txt").read().strip()

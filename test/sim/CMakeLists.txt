@@ -5,3 +5,11 @@ add_dependencies(test_sim hmcl-sim)  # test_cli runs the app
 hmcl_add_benchmark(bench_sim
   SOURCES bench_sim.cpp
   LIBS hmcl::sim)
+
+# The G1's lidar and depth camera fused in one filter vs each alone (issue 18), through the apps.
+if(TARGET hmcl-odometry AND TARGET hmcl-localize AND TARGET hmcl-eval)
+  add_test(NAME G1Fusion.LidarAndDepthInOneFilterScoreBothClouds
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/g1_fusion.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(G1Fusion.LidarAndDepthInOneFilterScoreBothClouds PROPERTIES
+    TIMEOUT 600 PASS_REGULAR_EXPRESSION "g1 fusion OK")
+endif()
