@@ -123,9 +123,11 @@ printf '%s\n' "$commit" "${load_start// /_}" "${load_end// /_}" "$seconds" "$num
 fi
 
 # ---- 3. the table ----
-python3 - "$exp_dir" "$commit" "$load_start" "$load_end" "$seconds" <<'PY' >"$exp_dir/results_g1.md"
+regenerated=""
+[ "$table_only" = 0 ] || regenerated=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+python3 - "$exp_dir" "$commit" "$load_start" "$load_end" "$seconds" "$regenerated" <<'PY' >"$exp_dir/results_g1.md"
 import csv, statistics, sys
-exp_dir, commit, load_start, load_end, seconds = sys.argv[1:6]
+exp_dir, commit, load_start, load_end, seconds, regenerated = sys.argv[1:7]
 rows = list(csv.DictReader(open(f"{exp_dir}/runs.csv")))
 def ms(values, scale=1.0):
     v = [float(x) * scale for x in values]
@@ -133,7 +135,8 @@ def ms(values, scale=1.0):
 def lost(r):  # as scripts/experiments/aggregate.py: not below 10 cm at the end
     return not (float(r["final_xy"]) < 0.10)
 print("## Unitree G1 with the Livox MID-360 and the D435 (`scripts/experiments_g1.sh`)\n")
-print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (load {load_start} → {load_end}); "
+print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (load {load_start} → {load_end})"
+      + (f", table redrawn from its runs.csv by `--table` at {regenerated}" if regenerated else "") + "; "
       "G1 walks from `config/sim/g1.yaml` (MID-360 2000 points per frame at 10 Hz), odometry "
       "`config/robots/g1/odometry.yaml` (load-share rule), localization with the lidar alone: "
       "`config/robots/g1/localization_lidar.yaml` (endpoint) and `localization_lidar_raycasting.yaml` "
