@@ -368,18 +368,21 @@ TEST_F(FirstHour, MapExportTakesSetAndNeverWritesOverItsMap) {
   ASSERT_EQ(flag.rc, 0) << flag.output;
   EXPECT_THAT(flag.output, HasSubstr(" occupied cells at 0.1 m from "));
 
-  const Cmd range = run(exporter + " --set map.point_cloud_resolution=0");
-  EXPECT_EQ(range.rc, 1);
-  EXPECT_THAT(range.output, HasSubstr("--set: key 'map.point_cloud_resolution': value 0 is out of range"));
-  const Cmd typo = run(exporter + " --set map.point_cloud_resolutoin=0.1");
-  EXPECT_EQ(typo.rc, 1);
-  EXPECT_THAT(typo.output, HasSubstr("unknown config key"));
-  const Cmd malformed = run(exporter + " --set map.point_cloud_resolution");
-  EXPECT_EQ(malformed.rc, 2);
-  EXPECT_THAT(malformed.output, HasSubstr("expected KEY=VALUE"));
-  const Cmd both = run(exporter + " --point-cloud-resolution 0.1 --set map.point_cloud_resolution=0.2");
-  EXPECT_EQ(both.rc, 2);
-  EXPECT_THAT(both.output, HasSubstr("--point-cloud-resolution and --set map.point_cloud_resolution set the same thing"));
+  struct Refused {
+    std::string args;
+    int rc;
+    std::string message;
+  };
+  for (const Refused& r : std::vector<Refused>{
+           {"--set map.point_cloud_resolution=0", 1, "--set: key 'map.point_cloud_resolution': value 0 is out of range"},
+           {"--set map.point_cloud_resolutoin=0.1", 1, "unknown config key"},
+           {"--set map.point_cloud_resolution", 2, "expected KEY=VALUE"},
+           {"--point-cloud-resolution 0.1 --set map.point_cloud_resolution=0.2", 2,
+            "--point-cloud-resolution and --set map.point_cloud_resolution set the same thing"}}) {
+    const Cmd bad = run(exporter + " " + r.args);
+    EXPECT_EQ(bad.rc, r.rc) << r.args << "\n" << bad.output;
+    EXPECT_THAT(bad.output, HasSubstr(r.message)) << r.args;
+  }
   EXPECT_EQ(run(app("hmcl-map-export") + " --bogus").rc, 2);
 
   // An --out that is the map (also through a symlink) is refused and the map left as it was.
