@@ -557,9 +557,10 @@ TEST_F(FirstHour, CalibrateHelpAndReportSayWhatTheyMean) {
 TEST_F(FirstHour, WhatTheTypicalSessionWritesInTheRepoRootIsIgnoredByGit) {
   if (run("git -C " + kSource + " rev-parse --git-dir").rc != 0) GTEST_SKIP() << "not a git checkout";
   const Cmd r = run("cd " + kSource + " && git check-ignore run.lcmlog odo.lcmlog result.lcmlog office.bt office.pcd " +
-                    "run.yaml my_calibration.yaml report/summary.txt calib/report.md runs/session/run.lcmlog office_top.gp");
+                    "run.yaml my_calibration.yaml report/summary.txt calib/report.md runs/session/run.lcmlog office_top.gp " +
+                    "run.rrd cells.ply");  // hmcl-view --save, hmcl-map-export --out
   EXPECT_EQ(r.rc, 0) << r.output;
-  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 11) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 13) << r.output;
 }
 
 TEST_F(FirstHour, TheLauncherCallsAFailedExitFailedNotCrashed) {

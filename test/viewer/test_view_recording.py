@@ -197,6 +197,22 @@ class ViewRecording(unittest.TestCase):
             os.remove(link)
         self.assertEqual(os.path.getsize(self.log), size)
 
+    def test_a_log_that_is_no_lcm_log_says_so(self):
+        for name, content, message in (("text.lcmlog", b"not a log\n", "does not start with LCM's sync word"),
+                                       ("empty.lcmlog", b"", "the file is empty"),
+                                       ("ten.lcmlog", b"\xed\xa1\xda\x01" + b"\0" * 6, "too short for one LCM log event")):
+            path = os.path.join(DATA_DIR, f"{os.getpid()}_{name}")
+            with open(path, "wb") as f:
+                f.write(content)
+            try:
+                run = subprocess.run([LAUNCHER, "--log", path, "--map", self.map, "--save", path + ".rrd", "--quiet"],
+                                     capture_output=True, text=True, timeout=600)
+            finally:
+                os.remove(path)
+            self.assertEqual(run.returncode, 3, run.stderr)
+            self.assertIn(message, run.stderr)
+            self.assertFalse(os.path.exists(path + ".rrd"))
+
     def test_time_is_message_utime(self):
         self.assertEqual(self.rows["/world/estimate"][-1][0], self.messages["POSE_ESTIMATE"][-1].utime)
         self.assertIn("PARTICLES", self.summary)

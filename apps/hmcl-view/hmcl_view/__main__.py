@@ -70,6 +70,19 @@ def number(config, key, value):
     raise robot_config.ConfigError(f"{origin}: key '{key}': expected a number, got '{value}'")
 
 
+def not_an_lcm_log(path):
+    """Why `path` is no LCM log (None when it starts like one): empty, no sync word, too short."""
+    with open(path, "rb") as f:
+        head = f.read(28)  # one event header: sync word, event number, timestamp, two lengths
+    if not head:
+        return "the file is empty (0 bytes), not an LCM log"
+    if head[:4] != b"\xed\xa1\xda\x01":
+        return "not an LCM log: it does not start with LCM's sync word 0xEDA1DA01; give a log written by lcm-logger or an hmcl app"
+    if len(head) < 28:
+        return f"{len(head)} bytes: too short for one LCM log event (a header alone is 28 bytes); the log is truncated"
+    return None
+
+
 def progress(args, text):
     if not args.quiet:
         print(text, file=sys.stderr, flush=True)
@@ -103,6 +116,11 @@ def main(argv=None):
     if args.log and not os.path.isfile(args.log):
         print(f"hmcl-view: --log {args.log}: no such file", file=sys.stderr)
         return 1
+    if args.log:
+        problem = not_an_lcm_log(args.log)
+        if problem:  # as hmcl's C++ apps (hmcl/core/log_sniff.hpp): exit code 3, an unusable input
+            print(f"hmcl-view: --log {args.log}: {problem}", file=sys.stderr)
+            return 3
     if args.save:  # as every hmcl app: an output that is an input is refused (exit code 4)
         for flag, given in (("--log", args.log), ("--map", args.map), ("--config", args.config)):
             if given and os.path.exists(args.save) and os.path.exists(given) and os.path.samefile(args.save, given):
