@@ -1,8 +1,9 @@
 // hmcl's 6D Monte Carlo localization as steps with policies (the shape of beluga's MCL):
 //   propagate (motion model per particle) → reweight (sum of the observation terms, log space) →
-//   normalise → resample (when the resampling policy says so; fixed count or KLD-adaptive) →
-//   estimate; the update policy decides when a measurement runs these steps at all.
-// Plus initialization (pose or global) and kidnapped-robot recovery (augmented MCL).
+//   normalise → estimate (the heaviest cluster) → resample (when the resampling policy says so;
+//   fixed count or KLD-adaptive) → recover (a probe set of alternatives, never in the estimate);
+//   the update policy decides when a measurement runs these steps, and only motion makes one
+//   correct. Plus initialization (pose or global), localization quality and LOST.
 #pragma once
 
 #include "hmcl/core/config.hpp"
