@@ -10,9 +10,13 @@ hmcl_add_test(test_localizer_synthetic
 
 hmcl_add_test(test_localize_sim
   SOURCES test_localize_sim.cpp
-  LIBS hmcl::localization hmcl::core)
+  LIBS hmcl::localization hmcl::localization_node hmcl::core)
 target_compile_definitions(test_localize_sim PRIVATE
   HMCL_SIM_EXE="$<TARGET_FILE:hmcl-sim>"
   HMCL_ODOMETRY_EXE="$<TARGET_FILE:hmcl-odometry>"
   HMCL_LOCALIZE_EXE="$<TARGET_FILE:hmcl-localize>")
 add_dependencies(test_localize_sim hmcl-sim hmcl-odometry hmcl-localize)
+
+hmcl_add_test(test_resume_state
+  SOURCES test_resume_state.cpp
+  LIBS hmcl::localization_node)

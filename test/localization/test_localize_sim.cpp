@@ -2,6 +2,7 @@
 // hmcl-localize, batch mode), errors measured against the log's GROUND_TRUTH.
 #include "hmcl/core/lcm_log.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
+#include "hmcl/localization/resume_state.hpp"
 
 #include <hmcl/foot_contact_t.hpp>
 #include <hmcl/ins_t.hpp>
@@ -20,7 +21,9 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -758,3 +761,129 @@ TEST_F(LocalizeSim, HostileBusIsCountedAndDoesNotMoveTheEstimate) {
 }
 
 }  // namespace
+
+// kill -9 and warm start: hmcl-localize with localization.state_file is killed (SIGKILL) part-way
+// through the walk; it is restarted 1 s of robot time later (the robot walked on; the log resumes
+// there) with the very command line it had, whose --initial-pose is the start of the walk, as
+// hmcl-launch would restart it. It must resume from the saved estimate, not from that pose.
+namespace resume {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Events of `in` with timestamps after `from`.
+void tailOf(const std::string& in, const std::string& out, int64_t from) {
+  hmcl::LogReader reader(in);
+  hmcl::LogWriter writer(out);
+  while (const auto* e = reader.next())
+    if (e->timestamp > from) writer.writeRaw(e->channel, e->timestamp, e->data, static_cast<int>(e->datalen));
+}
+
+// Ground-truth xy error of the first estimate and the largest one.
+std::pair<double, double> firstAndMaxXyError(const std::string& result_log) {
+  const auto gt = hmcl::readChannel<hmcl::pose_t>(result_log, "GROUND_TRUTH");
+  const auto est = hmcl::readChannel<hmcl::pose_cov_t>(result_log, "POSE_ESTIMATE");
+  if (gt.empty() || est.empty()) return {1e9, 1e9};
+  double first = -1, max = 0;
+  size_t g = 0;
+  for (const auto& p : est) {
+    while (g + 1 < gt.size() && gt[g + 1].utime <= p.utime) ++g;
+    const double xy = std::hypot(p.pos[0] - gt[g].pos[0], p.pos[1] - gt[g].pos[1]);
+    if (first < 0) first = xy;
+    max = std::max(max, xy);
+  }
+  return {first, max};
+}
+
+}  // namespace resume
+
+TEST_F(LocalizeSim, KilledWithSigkillItResumesFromItsStateFileWithin5cm) {
+  const std::string in = odoLog("office_5m");
+  const std::string state = (dir_ / "localize.state").string();
+  const auto truth = hmcl::readChannel<hmcl::pose_t>(in, "GROUND_TRUTH");
+  ASSERT_GT(truth.size(), 100u);
+  const int64_t kill_at = truth.front().utime + (truth.back().utime - truth.front().utime) * 2 / 5;
+  const std::vector<std::string> argv = {HMCL_LOCALIZE_EXE, "--config", kSource + "/config/localization/nao_laser.yaml",
+                                         "--map", map(), "--initial-pose=" + initialPoseArg(in),
+                                         "--set", "localization.state_file=" + state, "--log", in, "--out",
+                                         (dir_ / "killed.lcmlog").string()};
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open((dir_ / "killed.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  // Kill as soon as the saved estimate is past 40 % of the walk (the file is read as it is replaced).
+  std::string why;
+  std::optional<hmcl::localization::ResumeState> saved;
+  int status = 0;
+  bool exited = false;
+  while (!exited) {
+    saved = hmcl::localization::readResumeState(state, &why);
+    ASSERT_TRUE(why.empty()) << why;  // never a partial file
+    if (saved && saved->utime >= kill_at) {
+      ::kill(pid, SIGKILL);
+      break;
+    }
+    exited = ::waitpid(pid, &status, WNOHANG) == pid;
+    ::usleep(1000);
+  }
+  if (!exited) {
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  }
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+      << "the run ended before 40 % of the walk was saved: " << resume::readText((dir_ / "killed.txt").string());
+  saved = hmcl::localization::readResumeState(state, &why);
+  ASSERT_TRUE(saved) << why;
+  EXPECT_FALSE(fs::exists(state + ".tmp") && fs::file_size(state + ".tmp") == 0);
+
+  // The restart: the log goes on 1 s after the last saved estimate; same command line.
+  const std::string tail = (dir_ / "after_kill.lcmlog").string();
+  resume::tailOf(in, tail, saved->utime + 1'000'000);
+  // Each restart gets its own copy of the killed run's state (a run replaces its state file).
+  const auto withState = [&](const std::string& name) {
+    const std::string copy = (dir_ / name).string();
+    fs::copy_file(state, copy, fs::copy_options::overwrite_existing);
+    return "--set localization.state_file=" + copy;
+  };
+  const auto restart = [&](const std::string& out, const std::string& extra) {
+    return run(std::string(HMCL_LOCALIZE_EXE) + " --config " + kSource + "/config/localization/nao_laser.yaml --map " +
+               map() + " --initial-pose=" + initialPoseArg(in) + " --log " + tail + " --out " + out + " " + extra);
+  };
+  const std::string resumed_out = (dir_ / "resumed.lcmlog").string();
+  const Cmd resumed = restart(resumed_out, withState("resumed.state"));
+  ASSERT_EQ(resumed.rc, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, ::testing::HasSubstr("hmcl-localize: resumed from " + (dir_ / "resumed.state").string()));
+  EXPECT_THAT(resumed.output, ::testing::HasSubstr("; warm start from "));
+  const auto [first, max] = resume::firstAndMaxXyError(resumed_out);
+  const auto walked = std::hypot(truth.front().pos[0] - saved->pose.x(), truth.front().pos[1] - saved->pose.y());
+  std::printf("killed at utime %lld, %.2f m from the start; after the restart: first estimate %.4f m, max %.4f m off\n",
+              static_cast<long long>(saved->utime), walked, first, max);
+  EXPECT_GT(walked, 1.0);  // the start pose on the command line is far from where the robot is
+  EXPECT_LT(first, 0.05);
+  EXPECT_LT(max, 0.05);
+  EXPECT_GT(hmcl::readChannel<hmcl::pose_cov_t>(resumed_out, "POSE_ESTIMATE").size(), 40u);
+
+  // Without the state file the same restart starts at the command line's pose, far from the truth.
+  const std::string cold_out = (dir_ / "cold.lcmlog").string();
+  ASSERT_EQ(restart(cold_out, "").rc, 0);
+  EXPECT_GT(resume::firstAndMaxXyError(cold_out).first, 0.5);
+
+  // A state older than localization.resume_max_age is not used (a new session, not a restart).
+  const std::string stale_out = (dir_ / "stale.lcmlog").string();
+  const Cmd stale = restart(stale_out, withState("stale.state") + " --set localization.resume_max_age=0.5");
+  ASSERT_EQ(stale.rc, 0) << stale.output;
+  EXPECT_THAT(stale.output, ::testing::HasSubstr("not resuming from " + (dir_ / "stale.state").string() +
+                                                 ": its estimate is 1."));
+  EXPECT_GT(resume::firstAndMaxXyError(stale_out).first, 0.5);
+}

@@ -4,6 +4,7 @@
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/node.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
+#include "hmcl/localization/resume_state.hpp"
 #include "hmcl/map/occupancy_map.hpp"
 
 #include <hmcl/ins_t.hpp>
@@ -115,6 +116,20 @@ class LocalizeModule : public Module {
     global_pending_ = options.global;
     asked_global_ = options.global;
 
+    // Warm start: a state file left by an earlier run (killed or restarted) is used at the first
+    // scan if its estimate is at most resume_max_age older than that scan (message time).
+    state_file_ = loc.get<std::string>("state_file", "");
+    resume_max_age_s_ = loc.getInRange<double>("resume_max_age", 0.0, 1e6, 10.0);
+    if (!state_file_.empty()) {
+      std::string why;
+      resume_ = readResumeState(state_file_, &why);
+      if (!why.empty()) std::fprintf(stderr, "hmcl-localize: warning: not resuming: %s\n", why.c_str());
+      if (resume_)
+        std::fprintf(stderr, "hmcl-localize: %s: estimate of utime %lld found; resuming from it at the first scan "
+                     "if that is at most %g s later\n", state_file_.c_str(), static_cast<long long>(resume_->utime),
+                     resume_max_age_s_);
+    }
+
     bus_.subscribe<odometry_t>(channels_.odometry, [this](const odometry_t& m) { onOdometry(m); });
     if (!joint_names_.empty())
       bus_.subscribe<joint_state_t>(channels_.joint_state, [this](const joint_state_t& m) { onJoints(m); });
@@ -136,6 +151,7 @@ class LocalizeModule : public Module {
         << " odometry jumps; rejected: " << rejected() << " (" << bus_.decodeErrors() << " undecodable, "
         << invalid_input_.count() << " invalid values, " << s.non_finite << " NaN/inf, " << s.time_backwards
         << " time backwards, " << s.time_jumps << " time jumps, " << s.scans_future << " scans from the future)";
+    if (resumes_ > 0) out << "; warm start from " << state_file_;
     return out.str();
   }
 
@@ -230,6 +246,7 @@ class LocalizeModule : public Module {
       return invalid_input_.report("INITIAL_POSE with NaN/inf, a non-unit quaternion or a covariance that is not "
                                    "positive definite");
     // An x or y variance of 10^4 m² or more means "anywhere": global localization at the next scan.
+    resume_.reset();  // a pose given now wins over the one saved before a restart
     if (m.covariance[0][0] >= kGlobalVariance || m.covariance[1][1] >= kGlobalVariance) {
       global_pending_ = true;
       return;
@@ -259,7 +276,32 @@ class LocalizeModule : public Module {
     while (auto scan = sync_->takeReady()) process(*scan);
   }
 
+  // At the first scan after a (re)start with a saved state: start from the saved estimate moved by
+  // the odometry since, instead of the initial pose or global localization, if it is recent enough.
+  void resumeAt(const SyncedScan& scan) {
+    const double age_s = static_cast<double>(scan.utime - resume_->utime) * 1e-6;
+    if (age_s < 0 || age_s > resume_max_age_s_) {
+      std::fprintf(stderr, "hmcl-localize: not resuming from %s: its estimate is %.3f s %s the first scan "
+                   "(localization.resume_max_age: %g s)\n", state_file_.c_str(), std::abs(age_s),
+                   age_s < 0 ? "newer than" : "older than", resume_max_age_s_);
+      resume_.reset();
+      return;
+    }
+    const CPose3D pose = resumedPose(*resume_, scan.odometry);
+    const CPose3D moved = scan.odometry - resume_->odometry;
+    localizer_->initializeGaussian(pose, resume_->covariance);
+    global_pending_ = false;
+    ++resumes_;
+    std::fprintf(stderr, "hmcl-localize: resumed from %s: (%.3f, %.3f, %.3f) m, yaw %.1f deg, xy stddev %.3f m; its "
+                 "estimate is %.3f s old, odometry moved %.3f m since\n", state_file_.c_str(), pose.x(), pose.y(),
+                 pose.z(), pose.yaw() * 180 / M_PI,
+                 std::sqrt(std::max(0.0, resume_->covariance(0, 0) + resume_->covariance(1, 1))), age_s,
+                 std::hypot(moved.x(), moved.y()));
+    resume_.reset();
+  }
+
   void process(SyncedScan& scan) {
+    if (resume_) resumeAt(scan);
     if (global_pending_) {
       const Eigen::Vector2d rp = scan.roll_pitch.value_or(Eigen::Vector2d::Zero());
       localizer_->initializeGlobal(scan.torso_height, rp.x(), rp.y());
@@ -283,11 +325,12 @@ class LocalizeModule : public Module {
       ++odometry_jumps_;
       odometry_jump_warning_.report("at utime " + std::to_string(scan.utime));
     }
-    publish(*report);
+    publish(*report, scan.odometry);
   }
 
-  void publish(const UpdateReport& report) {
+  void publish(const UpdateReport& report, const CPose3D& odometry) {
     const auto estimate = localizer_->estimate();
+    if (!state_file_.empty()) saveState(report.utime, estimate, odometry);
     pose_cov_t pose{};
     pose.utime = report.utime;
     toArrays(estimate.mean, pose.pos, pose.orientation);
@@ -308,6 +351,11 @@ class LocalizeModule : public Module {
     if (particles_every_ > 0 && localizer_->numUpdates() % particles_every_ == 1 % particles_every_) {
       publishParticles(report.utime);
     }
+  }
+
+  void saveState(int64_t utime, const PoseEstimate& estimate, const CPose3D& odometry) {
+    const std::string error = writeResumeState(state_file_, {utime, estimate.mean, estimate.covariance, odometry});
+    if (!error.empty()) state_write_errors_.report(error);
   }
 
   void publishParticles(int64_t utime) {
@@ -350,6 +398,11 @@ class LocalizeModule : public Module {
   int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
   RateLimitedWarning odometry_jump_warning_{"odometry jump beyond filter.max_odometry_jump"};
   RateLimitedWarning invalid_input_{"input skipped"};
+  std::string state_file_;  // localization.state_file; empty: no warm start
+  double resume_max_age_s_ = 10.0;
+  std::optional<ResumeState> resume_;  // read at start, used (or dropped) at the first scan
+  int64_t resumes_ = 0;
+  RateLimitedWarning state_write_errors_{"localization.state_file not written"};
 };
 
 }  // namespace
