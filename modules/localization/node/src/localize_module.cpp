@@ -287,9 +287,12 @@ class LocalizeModule : public Module {
       resume_.reset();
       return;
     }
+    // The saved belief, then the motion model's prediction for the walk since (its noise grows
+    // with the distance, as it would have over the updates the filter missed).
     const CPose3D pose = resumedPose(*resume_, scan.odometry);
     const CPose3D moved = scan.odometry - resume_->odometry;
-    localizer_->initializeGaussian(pose, resume_->covariance);
+    localizer_->initializeGaussian(resume_->pose, resume_->covariance);
+    localizer_->propagate(moved);
     global_pending_ = false;
     ++resumes_;
     std::fprintf(stderr, "hmcl-localize: resumed from %s: (%.3f, %.3f, %.3f) m, yaw %.1f deg, xy stddev %.3f m; its "
