@@ -5,11 +5,12 @@
 # (docs/reliability.md). Needs root: everything runs in a private network namespace whose only
 # interface is loopback, so the multicast never leaves it (and no other LCM user on the machine
 # sees it or disturbs it).
-#   scripts/soak.sh [--robot-minutes M] [--speed S] [--kill-localize-at MIN] [--out DIR]
-#     --robot-minutes M       robot time to walk (default 120; one loop is 60.5 s)
+#   scripts/soak.sh [--robot-minutes M] [--speed S] [--kill MODULE@MIN ...] [--out DIR]
+#     --robot-minutes M       robot time to walk (default 120; one loop is 58.5 s)
 #     --speed S               lcm-logplayer speed factor (default 8)
-#     --kill-localize-at MIN  kill -9 hmcl-localize at robot minute MIN; hmcl-launch restarts it and
-#                             it warm-starts from localization.state_file (repeatable)
+#     --kill MODULE@MIN       kill -9 hmcl-MODULE (localize or odometry) at robot minute MIN; hmcl-launch
+#                             restarts it; hmcl-localize warm-starts from localization.state_file
+#                             (repeatable, in time order)
 #     --out DIR               outputs (default runs/soak): walk log, map, recording, samples.csv
 # Env: HMCL_BUILD_DIR (default build; needs the apps and test/distributed/hmcl_soak_figures),
 #      HMCL_SOAK_SAMPLE_S (sampling interval, default 20).
@@ -21,7 +22,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --robot-minutes) minutes="$2"; shift 2 ;;
     --speed) speed="$2"; shift 2 ;;
-    --kill-localize-at) kills+=("$2"); shift 2 ;;
+    --kill) kills+=("$2"); shift 2 ;;
     --out) out="$2"; shift 2 ;;
     -h|--help) sed -n 2,16p "$0"; exit 0 ;;
     *) echo "soak.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
@@ -40,8 +41,8 @@ done
 mkdir -p "$out"
 out=$(realpath "$out")
 
-# The walk: ceil(M / 1.008) loops of straight 2 m, turn 180°, back, turn 180° (ends where it began).
-loops=$(awk -v m="$minutes" 'BEGIN { n = int(m * 60 / 60.5); if (n * 60.5 < m * 60) n++; print (n < 1 ? 1 : n) }')
+# The walk: ceil(M / 0.975) loops (58.5 s each) of straight 2 m, turn 180°, back, turn 180° (ends where it began).
+loops=$(awk -v m="$minutes" 'BEGIN { n = int(m * 60 / 58.5); if (n * 58.5 < m * 60) n++; print (n < 1 ? 1 : n) }')
 walk="$out/walk_${loops}.lcmlog"
 if [ ! -s "$walk" ]; then
   { echo "path:"; echo "  name: soak_${loops}_loops"; echo "  start: {x: 0.9, y: 2.1, yaw_deg: 0}"; echo "  segments:"
@@ -123,11 +124,12 @@ while kill -0 "$launch_pid" 2> /dev/null; do
     next_sample=$((now + sample_s))
   fi
   if [ ${#pending_kills[@]} -gt 0 ]; then
-    at=$(awk -v k="${pending_kills[0]}" -v s="$speed" 'BEGIN { printf "%d", 4 + k * 60 / s }')
+    victim=hmcl-${pending_kills[0]%@*} minute=${pending_kills[0]#*@}
+    at=$(awk -v k="$minute" -v s="$speed" 'BEGIN { printf "%d", 4 + k * 60 / s }')
     if [ "$now" -ge "$at" ]; then
-      p=$(child hmcl-localize | head -1 || true)
+      p=$(child "$victim" | head -1 || true)
       if [ -n "$p" ]; then
-        kill -9 "$p" && echo "soak.sh: kill -9 hmcl-localize (pid $p) at ${now} s (robot minute ${pending_kills[0]})"
+        kill -9 "$p" && echo "soak.sh: kill -9 $victim (pid $p) at ${now} s (robot minute $minute at speed $speed)"
       fi
       pending_kills=("${pending_kills[@]:1}")
     fi

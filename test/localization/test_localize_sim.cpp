@@ -883,6 +883,9 @@ TEST_F(LocalizeSim, KilledWithSigkillItResumesFromItsStateFileWithin5cm) {
   const std::string stale_out = (dir_ / "stale.lcmlog").string();
   const Cmd stale = restart(stale_out, withState("stale.state") + " --set localization.resume_max_age=0.5");
   ASSERT_EQ(stale.rc, 0) << stale.output;
+  const size_t refused = stale.output.find("not resuming from");
+  if (refused != std::string::npos)
+    std::printf("%s\n", stale.output.substr(refused, stale.output.find('\n', refused) - refused).c_str());
   EXPECT_THAT(stale.output, ::testing::HasSubstr("not resuming from " + (dir_ / "stale.state").string() +
                                                  ": its estimate is 1."));
   EXPECT_GT(resume::firstAndMaxXyError(stale_out).first, 0.5);

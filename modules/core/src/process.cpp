@@ -124,7 +124,12 @@ int ModuleProcess::runLive(Bus& bus, Module& module, lcm::LCM& lcm) {
     lcm.publish(channel, data, static_cast<unsigned>(size));
   });
   LcmForwarder forwarder{&bus};
-  for (const auto& channel : bus.subscribedChannels()) lcm.subscribe(channel, &LcmForwarder::onMessage, &forwarder);
+  // LCM queues at most 30 received messages per subscription by default and silently drops the
+  // rest: a module busy for 0.3 s in an update (or descheduled on a loaded machine) lost 100 Hz
+  // inputs. 1000 messages is 10 s of a 100 Hz channel; memory is only used while the module lags.
+  constexpr int kQueueCapacity = 1000;
+  for (const auto& channel : bus.subscribedChannels())
+    lcm.subscribe(channel, &LcmForwarder::onMessage, &forwarder)->setQueueCapacity(kQueueCapacity);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   // Scripts wait for this line before they start a player (scripts/demo.sh).
