@@ -49,6 +49,16 @@ function(hmcl_target_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-psabi)
 endfunction()
 
+# AddressSanitizer builds (scripts/sanitize.sh, scripts/fuzz.sh): under ASan Eigen allocates with its
+# own aligned allocator (Eigen/src/Core/util/Memory.h: not when __SANITIZE_ADDRESS__), the prebuilt
+# Ceres, PCL, MRPT with malloc; Ceres resized a matrix through our instance of Eigen's resize and
+# freed it with plain free: "attempting free on address which was not malloc()-ed". The path every
+# glibc build without ASan takes (malloc is 16-byte aligned; Eigen asserts it) keeps both sides alike.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" hmcl_build_type)
+if("${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${hmcl_build_type}}" MATCHES "-fsanitize=[a-z,-]*address")
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
 add_subdirectory(msgs)
 
 # Modules in dependency order; a module may only use modules listed before it.

@@ -21,7 +21,14 @@ fi
 
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-cmake -S "$source/test/install/consumer" -B "$work/consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+# The consumer is compiled and linked as the installed libraries were: the static libraries of a
+# sanitizer build (scripts/sanitize.sh) need the sanitizer runtimes at link time.
+cached() { sed -n "s/^$1:[A-Z]*=//p" "$build/CMakeCache.txt"; }
+build_type=$(cached CMAKE_BUILD_TYPE)
+build_type=${build_type:-Release}
+cmake -S "$source/test/install/consumer" -B "$work/consumer" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" \
+  "-DCMAKE_CXX_FLAGS=$(cached CMAKE_CXX_FLAGS)" "-DCMAKE_CXX_FLAGS_${build_type^^}=$(cached "CMAKE_CXX_FLAGS_${build_type^^}")" \
+  "-DCMAKE_EXE_LINKER_FLAGS=$(cached CMAKE_EXE_LINKER_FLAGS)" \
   -DCMAKE_PREFIX_PATH="$p" "${launcher[@]}" >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/consumer" >"$work/build.log" 2>&1 || { tail -40 "$work/build.log"; exit 1; }
 "$work/consumer/consumer"
