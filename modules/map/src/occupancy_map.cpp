@@ -139,9 +139,13 @@ void checkPointCloudHeader(const std::string& path, const std::string& ext) {
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_index = 0;
-  if (pcl::PCDReader().readHeader(path, header, origin, orientation, version, data_type, data_index) < 0) {
-    throw MapError(path + ": corrupt or unreadable pcd file (bad header)");
+  int status = -1;
+  try {  // PCL's header parser throws on some damage (std::out_of_range from a field list, seen by fuzzing)
+    status = pcl::PCDReader().readHeader(path, header, origin, orientation, version, data_type, data_index);
+  } catch (const std::exception& e) {
+    throw MapError(path + ": corrupt or unreadable pcd file (bad header: " + e.what() + ")");
   }
+  if (status < 0) throw MapError(path + ": corrupt or unreadable pcd file (bad header)");
   bool has_x = false, has_y = false, has_z = false;
   for (const auto& field : header.fields) {
     has_x |= field.name == "x", has_y |= field.name == "y", has_z |= field.name == "z";
@@ -168,7 +172,12 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
     if (!(point_cloud_resolution > 0)) throw MapError(path + ": point cloud resolution must be > 0");
     checkPointCloudHeader(path, ext);
     pcl::PointCloud<pcl::PointXYZ> cloud;
-    const int status = ext == ".pcd" ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
+    int status = -1;
+    try {
+      status = ext == ".pcd" ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
+    } catch (const std::exception& e) {
+      throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL: " + e.what() + ")");
+    }
     if (status < 0)
       throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
     return fromPointCloud(cloudPoints(cloud), point_cloud_resolution, path);
