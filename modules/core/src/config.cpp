@@ -85,7 +85,12 @@ void Config::Shared::addLayer(YAML::Node root, const std::string& file, int dept
   if (includes.IsScalar()) {
     paths.push_back(includes.Scalar());
   } else if (includes.IsSequence()) {
-    for (const auto& item : includes) paths.push_back(item.as<std::string>());
+    for (const auto& item : includes) {
+      // as<std::string>() throws YAML::BadConversion on a map or list item (found by fuzz_config).
+      if (!item.IsScalar())
+        throw ConfigError(file + lineOf(item) + ": key 'include': every list item must be a path");
+      paths.push_back(item.Scalar());
+    }
   } else {
     throw ConfigError(file + lineOf(includes) + ": key 'include': expected a path or a list of paths");
   }
