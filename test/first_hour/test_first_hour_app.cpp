@@ -355,6 +355,65 @@ TEST_F(FirstHour, EveryAppTakesSetTypedAndCheckedLikeTheFile) {
   EXPECT_THAT(readFile(path("cal.yaml")), HasSubstr("diagonal form"));
 }
 
+TEST_F(FirstHour, MapExportTakesSetAndNeverWritesOverItsMap) {
+  const Cmd sim = run(app("hmcl-sim") + " --quiet --world " + kSource + "/config/worlds/office.yaml --cloud-out " +
+                      path("office.pcd"));
+  ASSERT_EQ(sim.rc, 0) << sim.output;
+  const std::string exporter = app("hmcl-map-export") + " --map " + path("office.pcd") + " --out " + path("cells.ply");
+  const Cmd coarse = run(exporter + " --set map.point_cloud_resolution=0.2");
+  ASSERT_EQ(coarse.rc, 0) << coarse.output;
+  EXPECT_THAT(coarse.output, HasSubstr(" occupied cells at 0.2 m from "));
+  EXPECT_THAT(readFile(path("cells.ply")), HasSubstr("comment resolution 0.2\n"));
+  const Cmd flag = run(exporter + " --point-cloud-resolution 0.1");
+  ASSERT_EQ(flag.rc, 0) << flag.output;
+  EXPECT_THAT(flag.output, HasSubstr(" occupied cells at 0.1 m from "));
+
+  struct Refused {
+    std::string args;
+    int rc;
+    std::string message;
+  };
+  for (const Refused& r : std::vector<Refused>{
+           {"--set map.point_cloud_resolution=0", 1, "--set: key 'map.point_cloud_resolution': value 0 is out of range"},
+           {"--set map.point_cloud_resolutoin=0.1", 1, "unknown config key"},
+           {"--set map.point_cloud_resolution", 2, "expected KEY=VALUE"},
+           {"--point-cloud-resolution 0.1 --set map.point_cloud_resolution=0.2", 2,
+            "--point-cloud-resolution and --set map.point_cloud_resolution set the same thing"}}) {
+    const Cmd bad = run(exporter + " " + r.args);
+    EXPECT_EQ(bad.rc, r.rc) << r.args << "\n" << bad.output;
+    EXPECT_THAT(bad.output, HasSubstr(r.message)) << r.args;
+  }
+  EXPECT_EQ(run(app("hmcl-map-export") + " --bogus").rc, 2);
+
+  // An --out that is the map (also through a symlink) is refused and the map left as it was.
+  const std::string map_bytes = readFile(path("office.pcd"));
+  fs::remove(path("map_link.pcd"));
+  fs::create_symlink(path("office.pcd"), path("map_link.pcd"));
+  for (const std::string& out : {path("office.pcd"), path("map_link.pcd")}) {
+    const Cmd over = run(app("hmcl-map-export") + " --map " + path("office.pcd") + " --out " + out);
+    EXPECT_EQ(over.rc, 4) << over.output;
+    EXPECT_THAT(over.output, HasSubstr("same file as the input"));
+  }
+  EXPECT_EQ(readFile(path("office.pcd")), map_bytes);
+}
+
+TEST_F(FirstHour, TheLauncherCallsABadCommandLineAUsageError) {
+  std::ofstream(path("echo.yaml")) << "modules:\n  - {name: echo, program: /bin/echo, args: [\"${WORD}\"], restart: never}\n";
+  const std::string launch = app("hmcl-launch") + " " + path("echo.yaml") + " --dry-run";
+  const Cmd ok = run(launch + " --set WORD=hello");
+  ASSERT_EQ(ok.rc, 0) << ok.output;
+  EXPECT_THAT(ok.output, HasSubstr("/bin/echo hello"));
+  const Cmd malformed = run(launch + " --set WORD");
+  EXPECT_EQ(malformed.rc, 2) << malformed.output;
+  EXPECT_THAT(malformed.output, HasSubstr("--set 'WORD': expected NAME=VALUE"));
+  const Cmd twice = run(launch + " --set WORD=a --set WORD=b");
+  EXPECT_EQ(twice.rc, 2) << twice.output;
+  EXPECT_THAT(twice.output, HasSubstr("--set WORD given twice with different values"));
+  EXPECT_EQ(run(app("hmcl-launch")).rc, 2);  // the launch file missing
+  EXPECT_EQ(run(app("hmcl-launch") + " " + path("echo.yaml") + " --bogus").rc, 2);
+  EXPECT_EQ(run(app("hmcl-launch") + " --help").rc, 0);
+}
+
 // ---- 8. Ready, and what arrived too early -------------------------------------------------------
 
 bool waitForText(const fs::path& file, const std::string& text, double timeout_s) {
@@ -430,6 +489,23 @@ TEST_F(FirstHour, SummariesAreRoundedQuietMeansQuietAndAKnownStartIsSaidSo) {
   EXPECT_FALSE(std::regex_search(readFile(path("rep_k/summary.yaml")), std::regex("\\.[0-9]*0000000[1-9]")));
 }
 
+TEST_F(FirstHour, TheSimManifestWritesShortestRoundTrippingDecimals) {
+  const std::string text = readFile(path("sensors.yaml"));
+  ASSERT_FALSE(text.empty());
+  // No binary-to-decimal noise (0.050000000000000003, 48.350000000000001), no fixed 6 decimals (0.800000).
+  EXPECT_FALSE(std::regex_search(text, std::regex("[0-9]\\.[0-9]*(0000000|9999999)[0-9]"))) << text;
+  EXPECT_THAT(text, HasSubstr("\nduration_s: 48.35\n"));
+  EXPECT_THAT(text, HasSubstr("    resolution: 0.05\n"));
+  EXPECT_THAT(text, HasSubstr("LKneePitch=0.8 "));
+  // ... and every number still reads back as the same double.
+  const YAML::Node manifest = YAML::Load(text);
+  EXPECT_EQ(manifest["duration_s"].as<double>(), 48.35);
+  EXPECT_EQ(manifest["parameters"]["gait"]["step_length"].as<double>(), 0.1);
+  const double ik_error = manifest["max_leg_ik_error_m"].as<double>();
+  EXPECT_GT(ik_error, 0.0);
+  EXPECT_LT(ik_error, 1e-6);
+}
+
 // The xrange widths of the particle panels in a report's gnuplot script.
 std::vector<double> panelWidths(const std::string& script) {
   std::vector<double> widths;
@@ -481,9 +557,10 @@ TEST_F(FirstHour, CalibrateHelpAndReportSayWhatTheyMean) {
 TEST_F(FirstHour, WhatTheTypicalSessionWritesInTheRepoRootIsIgnoredByGit) {
   if (run("git -C " + kSource + " rev-parse --git-dir").rc != 0) GTEST_SKIP() << "not a git checkout";
   const Cmd r = run("cd " + kSource + " && git check-ignore run.lcmlog odo.lcmlog result.lcmlog office.bt office.pcd " +
-                    "run.yaml my_calibration.yaml report/summary.txt calib/report.md runs/session/run.lcmlog office_top.gp");
+                    "run.yaml my_calibration.yaml report/summary.txt calib/report.md runs/session/run.lcmlog office_top.gp " +
+                    "run.rrd cells.ply");  // hmcl-view --save, hmcl-map-export --out
   EXPECT_EQ(r.rc, 0) << r.output;
-  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 11) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 13) << r.output;
 }
 
 TEST_F(FirstHour, TheLauncherCallsAFailedExitFailedNotCrashed) {
