@@ -118,6 +118,24 @@ class SyntheticWorld : public ::testing::Test {
     return result;
   }
 
+  // One head-laser scan of the room taken from `scan_from` (100 beams), level, at `utime`.
+  static Measurement laserMeasurement(int64_t utime, const CPose3D& odometry, const CPose3D& scan_from,
+                                      mrpt::random::CRandomGenerator& rng) {
+    hmcl::testing::PlanarLaser laser;
+    Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+    laser_in_torso.translation() = kLaserInTorso;
+    const auto ranges = laser.scan(world_, toIsometry(scan_from) * laser_in_torso, rng);
+    Measurement m;
+    m.utime = utime;
+    m.odometry = odometry;
+    m.ranges.push_back({"laser", laser_in_torso,
+                        hmcl::observation::beamsFromPlanarScan(ranges, float(laser.rad0()), float(laser.radstep()),
+                                                               beamFilter(100))});
+    m.torso_height = kTorsoHeight;
+    m.roll_pitch = Eigen::Vector2d::Zero();
+    return m;
+  }
+
   static LocalizerParams params(size_t particles) {
     LocalizerParams p;
     p.num_particles = particles;
@@ -314,25 +332,17 @@ TEST_F(SyntheticWorld, StandingStillForOneMinuteNeitherCollapsesNorMoves) {
     LocalizerParams p = params(500);
     if (!motion_triggers) p.update.min_distance = p.update.min_rotation = -1;
     Localizer localizer = makeLocalizer(p, raycast_);
-    hmcl::testing::PlanarLaser laser;
     mrpt::random::CRandomGenerator rng(5);
-    Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
-    laser_in_torso.translation() = kLaserInTorso;
     const std::vector<CPose3D> truth = walk();
     localizer.initializeGaussian(truth.front(), initialCovariance());
     std::optional<CPose3D> stand_start;
     const size_t walked = 50;  // 1 m
     for (size_t k = 0; k <= walked + 30; ++k) {  // then 30 updates 2 s apart: 60 s
       const size_t i = std::min(k, walked);
-      Measurement m;
-      m.utime = k <= walked ? int64_t(k) * 100000 : int64_t(walked) * 100000 + int64_t(k - walked) * 2000000;
-      m.odometry = truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0);
-      const auto ranges = laser.scan(world_, toIsometry(truth[i]) * laser_in_torso, rng);  // noise differs
-      m.ranges.push_back({"laser", laser_in_torso,
-                          hmcl::observation::beamsFromPlanarScan(ranges, float(laser.rad0()), float(laser.radstep()),
-                                                                 beamFilter(100))});
-      m.torso_height = kTorsoHeight;
-      m.roll_pitch = Eigen::Vector2d::Zero();
+      const int64_t utime = k <= walked ? int64_t(k) * 100000 : int64_t(walked) * 100000 + int64_t(k - walked) * 2000000;
+      // Standing, each scan's sensor noise differs: a new view of the same scene.
+      const Measurement m = laserMeasurement(utime, truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0),
+                                             truth[i], rng);
       const auto report = localizer.update(m);
       if (k > walked) EXPECT_TRUE(report) << "max_interval makes every standing update due";
       if (k == walked + 1) stand_start = localizer.estimate().mean;  // propagated to the standing pose
@@ -362,10 +372,7 @@ TEST_F(SyntheticWorld, ScansThatFitElsewhereForTwoSecondsDoNotMoveTheEstimate) {
     LocalizerParams p = params(500);
     if (switch_at_once) p.recovery_switch_updates = 1, p.recovery_switch_evidence = 0;
     Localizer localizer = makeLocalizer(p, raycast_);
-    hmcl::testing::PlanarLaser laser;
     mrpt::random::CRandomGenerator rng(7);
-    Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
-    laser_in_torso.translation() = kLaserInTorso;
     const std::vector<CPose3D> truth = walk();
     localizer.initializeGaussian(truth.front(), initialCovariance());
     double worst = 0;
@@ -373,15 +380,8 @@ TEST_F(SyntheticWorld, ScansThatFitElsewhereForTwoSecondsDoNotMoveTheEstimate) {
     for (size_t i = 0; i < truth.size(); ++i) {
       const bool elsewhere = i >= 100 && i < 120;  // 2 s, 40 cm walked
       const CPose3D from = elsewhere ? CPose3D(3.0, 3.0, truth[i].z(), M_PI / 2, 0, 0) : truth[i];
-      Measurement m;
-      m.utime = int64_t(i) * 100000;
-      m.odometry = truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0);
-      const auto ranges = laser.scan(world_, toIsometry(from) * laser_in_torso, rng);
-      m.ranges.push_back({"laser", laser_in_torso,
-                          hmcl::observation::beamsFromPlanarScan(ranges, float(laser.rad0()), float(laser.radstep()),
-                                                                 beamFilter(100))});
-      m.torso_height = kTorsoHeight;
-      m.roll_pitch = Eigen::Vector2d::Zero();
+      const Measurement m =
+          laserMeasurement(int64_t(i) * 100000, truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0), from, rng);
       const auto report = localizer.update(m);
       if (!report) continue;
       switches += report->switched;
