@@ -19,6 +19,7 @@ filter:
   max_odometry_jump: 0.5        # [m] per update; larger increments are reported
   converged_xy_stddev: 0.15     # [m] global -> tracking
   global_cell_spacing: 0.1      # [m]
+  global_tempering: 0.1         # log-likelihoods × this while GLOBAL: hypotheses survive ambiguous first views
   recovery: true                # kidnapped-robot recovery (augmented MCL)
   recovery_alpha_slow: 0.01
   recovery_alpha_fast: 0.3

@@ -7,7 +7,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
+#include <vector>
 #include <string>
 
 namespace {
@@ -31,24 +34,26 @@ class RealLog : public ::testing::Test {
   }
 
   // Runs one seed and returns hmcl-eval's summary.yaml.
-  YAML::Node run(const std::string& config, int seed, bool recovery) {
+  YAML::Node run(const std::string& config, int seed, bool recovery, const std::string& start = kInitialPose) {
     const fs::path cfg = dir_ / ("run" + std::to_string(seed) + ".yaml");
     std::ofstream(cfg) << "include: [" << kSource << "/config/localization/" << config << "]\nfilter:\n  seed: " << seed
                        << (recovery ? "\n" : "\n  recovery: false\n");
     const fs::path result = dir_ / ("result" + std::to_string(seed) + ".lcmlog"), report = dir_ / ("r" + std::to_string(seed));
     const std::string localize = std::string(HMCL_LOCALIZE_EXE) + " --config " + cfg.string() + " --map " + kMap +
                                  " --log " + kLog + " --out " + result.string() +
-                                 " --initial-pose 17.8615,0.2704,0,0,0,0.0830 > " + (dir_ / "localize.txt").string() +
+                                 " " + start + " > " + (dir_ / "localize.txt").string() +
                                  " 2>&1";
     EXPECT_EQ(std::system(localize.c_str()), 0) << localize;
     const std::string eval = std::string(HMCL_EVAL_EXE) + " -q --no-plots --log " + result.string() + " --report " +
                              report.string();
     EXPECT_EQ(std::system(eval.c_str()), 0) << eval;
     fs::remove(result);
+    last_report_ = report;
     return YAML::LoadFile((report / "summary.yaml").string());
   }
 
-  fs::path dir_;
+  fs::path dir_, last_report_;
+  static inline const std::string kInitialPose = "--initial-pose 17.8615,0.2704,0,0,0,0.0830";
 
   // Both models with the shipped settings (recovery on), 5 seeds: the issue-13 targets.
   void expectTracks(const std::string& config, const char* name, double max_median) {
@@ -75,6 +80,42 @@ TEST_F(RealLog, EndpointWithShippedSettingsTracksFiveSeeds) {
 // casting sits ahead of the truth along the corridor), never LOST.
 TEST_F(RealLog, RaycastingWithShippedSettingsTracksFiveSeeds) {
   expectTracks("sick_base_laser.yaml", "ray casting", 0.15);
+}
+
+// Global localization with the shipped settings (annealed while GLOBAL, filter.global_tempering),
+// endpoint model. Measured: 5 of 5 seeds within 0.3 m from 4.3-11.1 s to the end, never TRACKING
+// while more than 1 m off. (Ray casting: 1 of 5; the others lock onto another corridor and report
+// TRACKING there: the issue-13 target is not met for it.)
+TEST_F(RealLog, EndpointGlobalLocalizationConvergesWithinAMinute) {
+  int converged = 0;
+  for (int seed = 1; seed <= 5; ++seed) {
+    run("sick_base_laser_endpoint.yaml", seed, /*recovery=*/true, "--global");
+    std::ifstream csv(last_report_ / "errors.csv");
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::string> header;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
+    const auto column = [&](const std::string& name) {
+      return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+    };
+    const size_t time_col = column("time_s"), err_col = column("err_xy"), mode_col = column("mode");
+    ASSERT_LT(mode_col, header.size());
+    double within_since = -1;  // from then on always within 0.3 m
+    int tracking_far = 0;
+    while (std::getline(csv, line)) {
+      std::vector<std::string> f;
+      for (std::stringstream ss(line); std::getline(ss, line, ',');) f.push_back(line);
+      const double t = std::stod(f[time_col]), err = std::stod(f[err_col]);
+      if (err < 0.3 && within_since < 0) within_since = t;
+      if (err >= 0.3) within_since = -1;
+      tracking_far += f[mode_col] == "TRACKING" && err > 1.0;
+    }
+    std::printf("endpoint global, seed %d: within 0.3 m from %.1f s to the end, TRACKING while > 1 m off: %d\n", seed,
+                within_since, tracking_far);
+    EXPECT_EQ(tracking_far, 0) << "seed " << seed;
+    converged += within_since >= 0 && within_since <= 60.0;
+  }
+  EXPECT_GE(converged, 4);
 }
 
 }  // namespace

@@ -104,6 +104,7 @@ LocalizerParams LocalizerParams::fromConfig(const Config& c) {
   p.max_odometry_jump = c.getInRange<double>("max_odometry_jump", 0.0, 100.0, p.max_odometry_jump);
   p.converged_xy_stddev = c.getInRange<double>("converged_xy_stddev", 0.0, 100.0, p.converged_xy_stddev);
   p.global_cell_spacing = c.getInRange<double>("global_cell_spacing", 0.01, 10.0, p.global_cell_spacing);
+  p.global_tempering = c.getInRange<double>("global_tempering", 1e-6, 1.0, p.global_tempering);
   p.recovery = c.get<bool>("recovery", p.recovery);
   p.recovery_alpha_slow = c.getInRange<double>("recovery_alpha_slow", 0.0, 1.0, p.recovery_alpha_slow);
   p.recovery_alpha_fast = c.getInRange<double>("recovery_alpha_fast", 0.0, 1.0, p.recovery_alpha_fast);
@@ -455,6 +456,12 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   const auto weighing = std::chrono::steady_clock::now();
   std::vector<double> log_likelihoods;
   reweigh(m, log_likelihoods, &report);
+  // Annealing while GLOBAL: the first views are weighed over the whole map, where a corridor
+  // and its mirror image, or two similar rooms, fit almost equally; at full strength one of them
+  // takes all the weight in the first update. Flattened, the hypotheses survive until views
+  // taken while walking tell them apart.
+  if (mode_ == Mode::Global && params_.global_tempering != 1.0)
+    for (double& l : log_likelihoods) l *= params_.global_tempering;
   report.weight_ms = msSince(weighing);
   const auto resampling = std::chrono::steady_clock::now();
   size_t readings = 0;

@@ -85,6 +85,7 @@ struct LocalizerParams {
   double converged_xy_stddev = 0.15;    // [m] global -> tracking when the xy std dev stays below
   double converged_weight = 0.9;        // ... and the heaviest cluster holds this share of the weight
   double global_cell_spacing = 0.1;     // [m] grid of standable cells for global localization
+  double global_tempering = 0.1;        // log-likelihoods × this while GLOBAL (annealing; 1: off)
   // Kidnapped-robot recovery (augmented MCL, Thrun et al. Table 8.3) on the per-beam likelihood:
   // while tracking, particles are injected around the estimate (local); once LOST, anywhere.
   bool recovery = true;
