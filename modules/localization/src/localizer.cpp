@@ -341,6 +341,10 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   // Top up to full size, else refresh a quarter: half around the estimate (drift, a slip), half
   // anywhere (a kidnap); all anywhere once LOST.
   std::vector<Pose> poses = probe_.poses();
+  if (poses.size() > size) {  // back from LOST's larger search: keep a random subset
+    for (size_t k = 0; k < size; ++k) std::swap(poses[k], poses[k + rng_.drawUniform32bit() % (poses.size() - k)]);
+    poses.resize(size);
+  }
   const size_t fresh = poses.size() < size ? size - poses.size() : size / (lost ? 2 : 4);
   for (size_t k = 0; k < fresh; ++k) {
     const bool global = global_ok && (mode_ == Mode::Lost || k % 2 == 1);
@@ -355,9 +359,6 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   double best = -std::numeric_limits<double>::infinity();
   for (double l : log_likelihoods)
     if (std::isfinite(l)) best = std::max(best, l);
-  // The probe's best must beat the cloud's best in `recovery_switch_updates` corrections in a row
-  // (the robot moves in between, so the views differ): one scan that fits elsewhere by chance, or a
-  // door open for a few seconds, cannot make the switch.
   // The probe's best must beat the cloud's best in `recovery_switch_updates` corrections in a row
   // (the robot moves in between, so the views differ), and either the filter is LOST (the map has
   // disagreed with the scans at the estimate for a while) or the advantage summed over the streak
