@@ -14,6 +14,7 @@
 #
 # Options: --seeds N (5), --models "raycasting endpoint", --recovery default|off|both (both),
 # --override FILE, --out DIR (runs/real_log-<time>), --data DIR (../shared/data).
+# HMCL_KEEP_LOGS=1 keeps each run's result .lcmlog (with LOCALIZATION_STATUS) beside its report.
 # HMCL_BUILD_DIR=DIR uses the apps in DIR (default build/; built if missing). Runs $HMCL_JOBS (2) at a time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,7 +28,7 @@ while [ $# -gt 0 ]; do
     --override) override=$(realpath -m "$2"); shift 2 ;;
     --out) out=$2; shift 2 ;;
     --data) data=$(realpath "$2"); shift 2 ;;
-    -h | --help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "real_log: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done

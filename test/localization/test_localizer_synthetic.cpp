@@ -344,7 +344,9 @@ TEST_F(SyntheticWorld, StandingStillForOneMinuteNeitherCollapsesNorMoves) {
       const Measurement m = laserMeasurement(utime, truth[i] - truth.front() + CPose3D(0, 0, kTorsoHeight, 0, 0, 0),
                                              truth[i], rng);
       const auto report = localizer.update(m);
-      if (k > walked) EXPECT_TRUE(report) << "max_interval makes every standing update due";
+      if (k > walked) {
+        EXPECT_TRUE(report) << "max_interval makes every standing update due";
+      }
       if (k == walked + 1) stand_start = localizer.estimate().mean;  // propagated to the standing pose
     }
     std::set<std::array<double, 3>> distinct;

@@ -161,9 +161,8 @@ void Localizer::resetRunState() {
   converged_streak_ = 0;
   disagreeing_since_ = -1;
   sources_.clear();
-  probe_.assign({});
-  probe_wins_ = probe_quiet_ = 0;
-  probe_evidence_ = 0;
+  stopProbe();
+  probe_quiet_ = 0;
   updateEstimate();
 }
 
@@ -319,6 +318,12 @@ Pose Localizer::alternativePose(const Measurement& m, bool global) {
   return pose;
 }
 
+void Localizer::stopProbe() {
+  probe_.assign({});
+  probe_wins_ = 0;
+  probe_evidence_ = 0;
+}
+
 void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& report) {
   // Augmented MCL's signal (Thrun et al. Table 8.3: the short-term likelihood average fell below
   // the long-term one) or a map agreement below lost.min_agreement starts the probe; LOST keeps it
@@ -328,11 +333,7 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
                           (report.map_agreement >= 0 && report.map_agreement < params_.lost.min_agreement);
   probe_quiet_ = suspicious ? 0 : probe_quiet_ + 1;
   if (probe_.size() == 0 && !suspicious) return;
-  if (probe_quiet_ >= 10) {  // evidence good again for a while: stop trying alternatives
-    probe_.assign({});
-    probe_wins_ = 0, probe_evidence_ = 0;
-    return;
-  }
+  if (probe_quiet_ >= 10) return stopProbe();  // evidence good again for a while
   const bool global_ok = ground_ && (m.torso_height || params_.planar);
   // While LOST the search is global: twice the size, half of it redrawn per correction.
   const bool lost = mode_ == Mode::Lost;
@@ -347,7 +348,7 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   }
   const size_t fresh = poses.size() < size ? size - poses.size() : size / (lost ? 2 : 4);
   for (size_t k = 0; k < fresh; ++k) {
-    const bool global = global_ok && (mode_ == Mode::Lost || k % 2 == 1);
+    const bool global = global_ok && (lost || k % 2 == 1);
     const Pose pose = alternativePose(m, global);
     if (poses.size() < size) poses.push_back(pose);
     else poses[rng_.drawUniform32bit() % poses.size()] = pose;
@@ -376,8 +377,7 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
       (mode_ == Mode::Lost || probe_evidence_ >= params_.recovery_switch_evidence)) {
     particles_ = probe_;
     particles_.resample(ResamplingScheme::LowVariance, rng_, params_.num_particles);
-    probe_.assign({});
-    probe_wins_ = 0, probe_evidence_ = 0;
+    stopProbe();
     report.switched = true;
     mode_ = Mode::Lost;  // until the new cloud has converged
     converged_streak_ = 0;

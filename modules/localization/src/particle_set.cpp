@@ -202,7 +202,6 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
   ClusteredEstimate out;
   const size_t n = particles.size();
   if (n == 0) return out;
-  const std::vector<double> w = particles.normalizedWeights();
   const int yaw_cells = std::max(1, static_cast<int>(std::lround(2 * M_PI / params.yaw_cell)));
   using Key = std::array<int32_t, 4>;  // x, y, z, yaw cell
   struct KeyHash {
@@ -248,6 +247,7 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
     if (added) keys.push_back(key);
     cell_of_particle[i] = it->second;
   }
+  const std::vector<double> w = particles.normalizedWeights();  // the fast path above needs none
   std::vector<double> cell_weight(keys.size(), 0.0);
   for (size_t i = 0; i < n; ++i) cell_weight[cell_of_particle[i]] += w[i];
   // Connected components over the 3 × 3 × 3 × 3 neighbourhood (yaw wraps around).

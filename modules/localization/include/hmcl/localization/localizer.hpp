@@ -182,6 +182,7 @@ class Localizer {
   Pose poseNearEstimate();
   Pose alternativePose(const Measurement& m, bool global);
   void runProbe(const Measurement& m, double main_best, UpdateReport& report);
+  void stopProbe();
   void updateEstimate();
   double mapAgreement(const Measurement& m) const;
   void updateMode(const UpdateReport& report);

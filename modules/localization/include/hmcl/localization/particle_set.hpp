@@ -59,8 +59,6 @@ class ParticleSet {
   void resample(ResamplingScheme scheme, mrpt::random::CRandomGenerator& rng, size_t count = 0);
   // Replaces the set by the particles at `indices` (equal weights), reusing a kept buffer.
   void select(const std::vector<size_t>& indices);
-  // Sets particle i's log weight (the largest need not stay 0; weights are relative).
-  void setLogWeight(size_t i, double log_weight) { log_weights_[i] = log_weight; }
   // The particles at `indices` with their weights (a cluster, say).
   ParticleSet subset(const std::vector<size_t>& indices) const;
 
