@@ -155,7 +155,13 @@ TEST_F(LogSniffing, TextEmptyAndTruncatedFilesAreNamedAsSuch) {
               HasSubstr("e.lcmlog: the file is empty (0 bytes), not an LCM log"));
   EXPECT_THAT(errorOf([&] { hmcl::requireLcmLog(write("b.lcmlog", std::string("\x01\x02\x03\x04\x05", 5))); }),
               HasSubstr("does not start with LCM's sync word"));
-  const std::string real = std::string(HMCL_SHARED_DATA_DIR) + "/real/fr079_first500.lcmlog";
+  // A real log, and its first 10 bytes (made here: the test needs no data from ../shared).
+  const std::string real = (dir_ / "one_event.lcmlog").string();
+  {
+    hmcl::LogWriter writer(real);
+    const char payload[16] = {};
+    writer.writeRaw("SCAN", 1000, payload, sizeof payload);
+  }
   EXPECT_NO_THROW(hmcl::requireLcmLog(real));
   std::ifstream in(real, std::ios::binary);
   std::string ten(10, '\0');
@@ -189,12 +195,14 @@ TEST(DataPaths, TheBuildTreeFindsTheConfigsWithoutASourcePath) {
 TEST(LossDetection, TheRealFr079RecordingHasNoLoss) {
   // Scans logged only while the robot moved: intervals from 56 ms to 923 ms around a 235 ms
   // median. Nothing was lost; the detector must say so (it said "SCAN 115 (~189 lost)" before).
+  const std::string log = std::string(HMCL_SHARED_DATA_DIR) + "/real/fr079_first500.lcmlog";
+  if (!fs::exists(log)) GTEST_SKIP() << "real data " << log << " not present (../shared/data beside the project)";
   hmcl::Bus bus;
   int64_t scans = 0, odometry = 0, truth = 0;
   bus.subscribe<hmcl::planar_lidar_t>("SCAN", [&](const hmcl::planar_lidar_t&) { ++scans; });
   bus.subscribe<hmcl::odometry_t>("ODOMETRY", [&](const hmcl::odometry_t&) { ++odometry; });
   bus.subscribe<hmcl::pose_t>("GROUND_TRUTH", [&](const hmcl::pose_t&) { ++truth; });
-  hmcl::LogReader reader(std::string(HMCL_SHARED_DATA_DIR) + "/real/fr079_first500.lcmlog");
+  hmcl::LogReader reader(log);
   while (const lcm::LogEvent* e = reader.next()) bus.dispatch(e->channel, e->data, static_cast<int>(e->datalen));
   EXPECT_EQ(scans, 500);
   EXPECT_EQ(odometry, 510);

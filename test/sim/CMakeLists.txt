@@ -11,5 +11,5 @@ if(TARGET hmcl-odometry AND TARGET hmcl-localize AND TARGET hmcl-eval)
   add_test(NAME G1Fusion.LidarAndDepthInOneFilterScoreBothClouds
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/g1_fusion.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
   set_tests_properties(G1Fusion.LidarAndDepthInOneFilterScoreBothClouds PROPERTIES
-    TIMEOUT 600 PASS_REGULAR_EXPRESSION "g1 fusion OK")
+    TIMEOUT 600 PASS_REGULAR_EXPRESSION "g1 fusion OK" SKIP_REGULAR_EXPRESSION "g1 fusion skipped")
 endif()

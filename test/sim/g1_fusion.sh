@@ -5,6 +5,8 @@
 #   g1_fusion.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1 source=$2
+urdf=$source/../shared/data/robots/g1/g1_29dof_rev_1_0.urdf  # as config/robots/g1/robot.yaml names it
+if [ ! -f "$urdf" ]; then echo "g1 fusion skipped: the G1 URDF $urdf is not present (../shared/data)"; exit 0; fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 apps=$build/apps
