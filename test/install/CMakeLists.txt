@@ -3,7 +3,7 @@ add_test(NAME Install.ConsumerProjectBuildsAgainstAMovedInstall
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(Install.ConsumerProjectBuildsAgainstAMovedInstall PROPERTIES
   TIMEOUT 600
-  PASS_REGULAR_EXPRESSION "noise_matrix\\[0\\]\\[0\\] 0.15 z_noise_per_m 0.07.*installed tree OK")
+  PASS_REGULAR_EXPRESSION "noise_matrix\\[0\\]\\[0\\] 0.15 z_noise_per_m 0.07.*hmcl-view: without a venv: exit 3.*hmcl-view: (runs from the moved prefix|SKIP)[^\n]*\ninstalled tree OK")
 
 # scripts/demo.sh's build progress: Ninja's [n/N] lines become a line per tenth, all into the log.
 add_test(NAME DemoScript.BuildProgressPrintsATenthAtATimeAndLogsEverything

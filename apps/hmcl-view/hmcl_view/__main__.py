@@ -21,14 +21,26 @@ import rerun as rr
 from . import mapcells, robot as robot_config, scene
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-SOURCE_DIR = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+
+
+def data_dir():
+    """hmcl's data folder (holding config/), found as the C++ apps find it (hmcl/core/data_paths.hpp):
+    $HMCL_DATA_DIR, else relative to this package: PREFIX/share/hmcl when installed (the package is
+    PREFIX/share/hmcl/python/hmcl_view), the checkout's root in a source tree (apps/hmcl-view/hmcl_view)."""
+    if os.environ.get("HMCL_DATA_DIR"):
+        return os.environ["HMCL_DATA_DIR"]
+    installed = os.path.abspath(os.path.join(HERE, "..", ".."))
+    if os.path.isdir(os.path.join(installed, "config")):
+        return installed
+    return os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+
 
 
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="hmcl-view", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", required=True, help="map: OctoMap .bt/.ot or point cloud .pcd/.ply")
-    p.add_argument("--config", default=os.path.join(SOURCE_DIR, "config/localization/nao_laser.yaml"),
+    p.add_argument("--config", default=os.path.join(data_dir(), "config/localization/nao_laser.yaml"),
                    help="hmcl-localize config (robot, channels, beam range, sigma_hit) (default: %(default)s)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override one key of --config, as the other apps (repeatable), e.g. channels.scan=SCAN2")
@@ -105,7 +117,7 @@ def main(argv=None):
             args.sensor_pose["laser"] = robot_config.parse_pose6(args.laser_pose)
         if args.depth_pose:
             args.sensor_pose["depth"] = robot_config.parse_pose6(args.depth_pose)
-        exporter = args.map_export or os.path.join(SOURCE_DIR, "build/apps/hmcl-map-export/hmcl-map-export")
+        exporter = args.map_export or "hmcl-map-export"  # the launchers always pass theirs
         cells, resolution = mapcells.load(args.map, exporter)
     except robot_config.UsageError as e:
         print(f"hmcl-view: {e}", file=sys.stderr)
