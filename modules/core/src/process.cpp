@@ -22,26 +22,34 @@ namespace {
 std::atomic<bool> g_stop{false};
 void onSignal(int) { g_stop = true; }
 
-// Forwards raw LCM messages into the bus (lcm 1.3.1 cannot subscribe lambdas).
-struct LcmForwarder {
-  Bus* bus;
-  void onMessage(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-    bus->dispatch(channel, rbuf->data, static_cast<int>(rbuf->data_size));
-  }
-};
+// Raw subscriptions go through LCM's C API with plain functions. lcm 1.3.1 cannot subscribe
+// lambdas, and its C++ member-function subscription (LCMMHUntypedSubscription::cb_func, a call
+// through a pointer to member) is miscompiled by gcc 12 under -fsanitize=vptr: on the
+// non-virtual branch the vptr check and the call read a register set only on the virtual one,
+// so scripts/sanitize.sh died in every live run (docs/reliability.md).
+lcm_subscription_t* subscribeRaw(lcm::LCM& lcm, const std::string& channel, lcm_msg_handler_t handler,
+                                 void* user_data) {
+  lcm_subscription_t* subscription = lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), handler, user_data);
+  if (subscription == nullptr) throw std::runtime_error("cannot subscribe to LCM channel '" + channel + "'");
+  return subscription;
+}
+
+// Forwards raw LCM messages into the bus.
+void forwardToBus(const lcm_recv_buf_t* rbuf, const char* channel, void* bus) {
+  static_cast<Bus*>(bus)->dispatch(channel, rbuf->data, static_cast<int>(rbuf->data_size));
+}
 
 // Live mode: counts what arrives while the module is still being built (map loading can take
 // seconds), so the summary can say how much a replay started too early lost.
-struct EarlyCounter {
-  std::map<std::string, int64_t>* counts;
-  void onMessage(const lcm::ReceiveBuffer*, const std::string& channel) { ++(*counts)[channel]; }
-};
+void countEarly(const lcm_recv_buf_t*, const char* channel, void* counts) {
+  ++(*static_cast<std::map<std::string, int64_t>*>(counts))[channel];
+}
 
 // Handles LCM on a thread while the module is built; stops (and unsubscribes) when destroyed.
 class EarlyListener {
  public:
-  EarlyListener(lcm::LCM& lcm, std::map<std::string, int64_t>& counts) : lcm_(lcm), counter_{&counts} {
-    subscription_ = lcm_.subscribe(".*", &EarlyCounter::onMessage, &counter_);
+  EarlyListener(lcm::LCM& lcm, std::map<std::string, int64_t>& counts) : lcm_(lcm) {
+    subscription_ = subscribeRaw(lcm_, ".*", &countEarly, &counts);
     thread_ = std::thread([this] {
       while (!stop_) lcm_.handleTimeout(20);
     });
@@ -49,13 +57,12 @@ class EarlyListener {
   ~EarlyListener() {
     stop_ = true;
     thread_.join();
-    lcm_.unsubscribe(subscription_);
+    lcm_unsubscribe(lcm_.getUnderlyingLCM(), subscription_);
   }
 
  private:
   lcm::LCM& lcm_;
-  EarlyCounter counter_;
-  lcm::Subscription* subscription_ = nullptr;
+  lcm_subscription_t* subscription_ = nullptr;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -119,13 +126,12 @@ int ModuleProcess::runLive(Bus& bus, Module& module, lcm::LCM& lcm) {
   bus.setSink([&lcm](const std::string& channel, const void* data, int size) {
     lcm.publish(channel, data, static_cast<unsigned>(size));
   });
-  LcmForwarder forwarder{&bus};
   // LCM queues at most 30 received messages per subscription by default and silently drops the
   // rest: a module busy for 0.3 s in an update (or descheduled on a loaded machine) lost 100 Hz
   // inputs. 1000 messages is 10 s of a 100 Hz channel; memory is only used while the module lags.
   constexpr int kQueueCapacity = 1000;
   for (const auto& channel : bus.subscribedChannels())
-    lcm.subscribe(channel, &LcmForwarder::onMessage, &forwarder)->setQueueCapacity(kQueueCapacity);
+    lcm_subscription_set_queue_capacity(subscribeRaw(lcm, channel, &forwardToBus, &bus), kQueueCapacity);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   // Scripts wait for this line before they start a player (scripts/demo.sh).
