@@ -27,12 +27,27 @@ void onSignal(int) { g_stop = true; }
 // through a pointer to member) is miscompiled by gcc 12 under -fsanitize=vptr: on the
 // non-virtual branch the vptr check and the call read a register set only on the virtual one,
 // so scripts/sanitize.sh died in every live run (docs/reliability.md).
-lcm_subscription_t* subscribeRaw(lcm::LCM& lcm, const std::string& channel, lcm_msg_handler_t handler,
-                                 void* user_data) {
-  lcm_subscription_t* subscription = lcm_subscribe(lcm.getUnderlyingLCM(), channel.c_str(), handler, user_data);
-  if (subscription == nullptr) throw std::runtime_error("cannot subscribe to LCM channel '" + channel + "'");
-  return subscription;
-}
+// removeAll() at a normal end: LCM's tcpq provider frees a channel's name only on unsubscribe
+// (lcm_tcpq_destroy leaks them; LeakSanitizer reported it in OdometryApp's tcpq test). Not on an
+// error: with the hub gone, tcpq would try to reconnect once per channel, loudly.
+class RawSubscriptions {
+ public:
+  explicit RawSubscriptions(lcm::LCM& lcm) : lcm_(lcm.getUnderlyingLCM()) {}
+  void removeAll() {
+    for (lcm_subscription_t* subscription : subscriptions_) lcm_unsubscribe(lcm_, subscription);
+    subscriptions_.clear();
+  }
+  lcm_subscription_t* add(const std::string& channel, lcm_msg_handler_t handler, void* user_data) {
+    lcm_subscription_t* subscription = lcm_subscribe(lcm_, channel.c_str(), handler, user_data);
+    if (subscription == nullptr) throw std::runtime_error("cannot subscribe to LCM channel '" + channel + "'");
+    subscriptions_.push_back(subscription);
+    return subscription;
+  }
+
+ private:
+  lcm_t* lcm_;
+  std::vector<lcm_subscription_t*> subscriptions_;
+};
 
 // Forwards raw LCM messages into the bus.
 void forwardToBus(const lcm_recv_buf_t* rbuf, const char* channel, void* bus) {
@@ -48,8 +63,8 @@ void countEarly(const lcm_recv_buf_t*, const char* channel, void* counts) {
 // Handles LCM on a thread while the module is built; stops (and unsubscribes) when destroyed.
 class EarlyListener {
  public:
-  EarlyListener(lcm::LCM& lcm, std::map<std::string, int64_t>& counts) : lcm_(lcm) {
-    subscription_ = subscribeRaw(lcm_, ".*", &countEarly, &counts);
+  EarlyListener(lcm::LCM& lcm, std::map<std::string, int64_t>& counts) : lcm_(lcm), subscriptions_(lcm) {
+    subscriptions_.add(".*", &countEarly, &counts);
     thread_ = std::thread([this] {
       while (!stop_) lcm_.handleTimeout(20);
     });
@@ -57,12 +72,12 @@ class EarlyListener {
   ~EarlyListener() {
     stop_ = true;
     thread_.join();
-    lcm_unsubscribe(lcm_.getUnderlyingLCM(), subscription_);
+    subscriptions_.removeAll();
   }
 
  private:
   lcm::LCM& lcm_;
-  lcm_subscription_t* subscription_ = nullptr;
+  RawSubscriptions subscriptions_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
@@ -130,8 +145,9 @@ int ModuleProcess::runLive(Bus& bus, Module& module, lcm::LCM& lcm) {
   // rest: a module busy for 0.3 s in an update (or descheduled on a loaded machine) lost 100 Hz
   // inputs. 1000 messages is 10 s of a 100 Hz channel; memory is only used while the module lags.
   constexpr int kQueueCapacity = 1000;
+  RawSubscriptions subscriptions(lcm);
   for (const auto& channel : bus.subscribedChannels())
-    lcm_subscription_set_queue_capacity(subscribeRaw(lcm, channel, &forwardToBus, &bus), kQueueCapacity);
+    lcm_subscription_set_queue_capacity(subscriptions.add(channel, &forwardToBus, &bus), kQueueCapacity);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   // Scripts wait for this line before they start a player (scripts/demo.sh).
@@ -146,6 +162,7 @@ int ModuleProcess::runLive(Bus& bus, Module& module, lcm::LCM& lcm) {
     if (from_file || g_stop) break;  // a signal interrupts the wait (EINTR): a normal shutdown
     throw std::runtime_error("LCM receive failed");
   }
+  subscriptions.removeAll();
   module.finish();
   std::fprintf(stderr, "%s\n", summaryLine(bus, module, secondsSince(start), -1).c_str());
   for (const auto& problem : module.runProblems(lcm_url_))
