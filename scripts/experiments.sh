@@ -8,6 +8,9 @@
 #   global localization (laser ray casting, 20000 particles until converged): success rate and
 #     distance walked until convergence, office (the same 10 walks) and two-level world (10 walks
 #     up the stairs, along the upper level and back down, seeds 1-10).
+#   worlds that differ from their maps (unmapped furniture, doors, glass, people; docs/simulator.md):
+#     laser ray casting and endpoint tracking in office_mismatch (the same 10 walks) and
+#     geb079_mismatch (10 corridor walks; needs ../shared/data), with the consistency figures.
 # Each walk is simulated once and reused by every configuration; runs execute $HMCL_JOBS (2) at a
 # time. Everything goes to runs/experiments-<time>/ (configs, manifest, logs, per-run reports,
 # runs.csv, results.md, plots); a full run then rewrites docs/results.md and docs/images/results_*.png.
@@ -74,7 +77,7 @@ tool="python3 $root/scripts/experiments/lcmlog_tool.py"
 office_world=config/worlds/office.yaml office_path=config/paths/office_random_5m.yaml
 two_level_world=config/worlds/two_level.yaml two_level_path=config/paths/two_level_stairs.yaml
 session_path=config/calibration/session_office.yaml
-cp "$office_world" "$office_path" "$two_level_world" "$two_level_path" "$session_path" \
+cp "$office_world" "$office_path" "$two_level_world" "$two_level_path" "$session_path" config/worlds/*_mismatch.yaml \
   config/localization/*.yaml config/robots/nao/odometry.yaml config/calibration/calibration.yaml "$exp_dir/configs/"
 
 # ---- 1. simulate every walk once, odometry over each, laser-only copies ----
@@ -86,6 +89,16 @@ for ((i = 1; i <= num_runs; i++)); do
   printf 'two_level %s %s %d two_level_%02d\n' "$two_level_world" "$two_level_path" "$i" "$i" >>"$sim_jobs"
 done
 for seed in 101 102; do printf 'calibration %s %s %d session_%d\n' "$office_world" "$session_path" "$seed" "$seed" >>"$sim_jobs"; done
+# Worlds that differ from their maps (docs/simulator.md): the office variant over the same random
+# walks, geb079's over its corridor walk (needs ../shared/data: the real OctoMap is both its world and map).
+office_mismatch_world=config/worlds/office_mismatch.yaml geb079_mismatch_world=config/worlds/geb079_mismatch.yaml
+geb079_path=config/paths/geb079_corridor_5m.yaml geb079_map=$root/../shared/data/maps/geb079.bt
+[ -f "$geb079_map" ] || echo "experiments: $geb079_map not found: the geb079 mismatch runs are left out" >&2
+for ((i = 1; i <= num_runs; i++)); do
+  printf 'office_mismatch %s %s %d office_mismatch_%02d\n' "$office_mismatch_world" "$office_path" "$i" "$i" >>"$sim_jobs"
+  [ ! -f "$geb079_map" ] ||
+    printf 'geb079_mismatch %s %s %d geb079_mismatch_%02d\n' "$geb079_mismatch_world" "$geb079_path" "$i" "$i" >>"$sim_jobs"
+done
 "$bin/hmcl-sim/hmcl-sim" --world "$office_world" --map-out "$exp_dir/sim/office.bt" --quiet
 "$bin/hmcl-sim/hmcl-sim" --world "$two_level_world" --map-out "$exp_dir/sim/two_level.bt" --quiet
 sim_total=$(wc -l <"$sim_jobs")
@@ -161,6 +174,12 @@ for ((i = 1; i <= num_runs; i++)); do
     laser global "$office_map" "$run"
   add_job "global-two_level:laser-raycasting-uncalibrated-500" "$exp_dir/configs/laser-raycasting-uncalibrated-500.yaml" \
     laser global "$two_level_map" "$(printf 'two_level_%02d' "$i")"
+  for name in laser-raycasting laser-endpoint; do  # the configurations made above, on the mismatch worlds
+    add_job "mismatch-office:$name-uncalibrated-500" "$exp_dir/configs/$name-uncalibrated-500.yaml" laser truth \
+      "$office_map" "$(printf 'office_mismatch_%02d' "$i")"
+    [ ! -f "$geb079_map" ] || add_job "mismatch-geb079:$name-uncalibrated-500" "$exp_dir/configs/$name-uncalibrated-500.yaml" \
+      laser truth "$geb079_map" "$(printf 'geb079_mismatch_%02d' "$i")"
+  done
 done
 # Result logs kept for the example figures (hmcl-eval with plots over them below).
 echo "track:laser-raycasting-uncalibrated-500 office_01" >>"$exp_dir/keep_labels.txt"
@@ -198,6 +217,8 @@ runs_per_configuration: $num_runs
 particle_counts: [${particle_counts// /, }]
 office: {world: $office_world, path: $office_path, seeds: 1-$num_runs, map: sim/office.bt}
 two_level: {world: $two_level_world, path: $two_level_path, seeds: 1-$num_runs, map: sim/two_level.bt}
+office_mismatch: {world: $office_mismatch_world, path: $office_path, seeds: 1-$num_runs, map: sim/office.bt}
+geb079_mismatch: {world: $geb079_mismatch_world, path: $geb079_path, seeds: 1-$num_runs, map: $([ -f "$geb079_map" ] && echo "$geb079_map" || echo "left out (no ../shared/data)")}
 calibration: {sessions: $session_path, seeds: [101, 102], output: calibration/motion.yaml, report: calibration/report/}
 localization_runs: $EXP_TOTAL
 failures: $(wc -l <"$exp_dir/failures.txt")

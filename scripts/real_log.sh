@@ -43,6 +43,9 @@ fi
 out=${out:-$root/runs/real_log-$(date -u +%Y%m%d-%H%M%S)}
 mkdir -p "$out"
 initial_pose=17.8615,0.2704,0,0,0,0.0830  # the log's first GROUND_TRUTH pose (x, y, z, roll, pitch, yaw)
+# The log's GROUND_TRUTH is a SLAM trajectory "good to about 0.1 m / 0.5°" (../shared/data/README.md),
+# taken as 2 σ: its own error is added to the reported covariances for the consistency figures.
+truth_sigma_xy=0.05 truth_sigma_yaw=0.0044
 
 run_one() {  # model recovery seed
   local model=$1 rec=$2 seed=$3 name="$1-recovery_$2-seed$3" base over=${override//\{model\}/$1}
@@ -58,6 +61,7 @@ run_one() {  # model recovery seed
   "$build/apps/hmcl-localize/hmcl-localize" --config "$out/$name.yaml" --map "$map" --log "$log" \
     --out "$out/$name.lcmlog" --initial-pose "$initial_pose" >"$out/$name.localize.txt" 2>&1
   "$build/apps/hmcl-eval/hmcl-eval" --log "$out/$name.lcmlog" --report "$out/$name" --no-plots -q \
+    --truth-sigma-xy "$truth_sigma_xy" --truth-sigma-yaw "$truth_sigma_yaw" \
     --label "$model recovery_$rec" --append-csv "$out/runs.csv"
   [ -n "${HMCL_KEEP_LOGS:-}" ] || rm -f "$out/$name.lcmlog"
 }

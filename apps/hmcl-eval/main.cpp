@@ -49,6 +49,7 @@ struct Options {
   bool quiet = false, no_plots = false;
   int snapshots = 4;
   double convergence_xy = 0.10, tracking_xy = 0.30, max_gap_s = 0.5, floor_min = 0.1, floor_max = 2.0;
+  double truth_sigma_xy = 0, truth_sigma_yaw = 0;
   std::vector<std::string> sets;  // --set KEY=VALUE
   std::vector<hmcl::ConfigOverride> overrides;
   std::string command;          // argv, shell-quoted where needed
@@ -159,10 +160,15 @@ int run(const Options& opt) {
                                                            : std::vector<double>{opt.floor_min, opt.floor_max};
   if (opt.given.count("--floor-min")) band[0] = opt.floor_min;
   if (opt.given.count("--floor-max")) band[1] = opt.floor_max;
+  const double truth_sigma_xy = choose("--truth-sigma-xy", opt.truth_sigma_xy,
+                                       eval_config.getInRange<double>("truth_sigma_xy", 0.0, 100.0, opt.truth_sigma_xy));
+  const double truth_sigma_yaw = choose(
+      "--truth-sigma-yaw", opt.truth_sigma_yaw, eval_config.getInRange<double>("truth_sigma_yaw", 0.0, M_PI, opt.truth_sigma_yaw));
   eval_config.requireAllKeysUsed();
 
   hmcl::eval::ResultLog log = hmcl::eval::readResultLog(opt.log, channels, !opt.quiet);
   for (const auto& s : log.status) log.annotations.mode[s.utime] = modeName(s.mode);
+  log.annotations.truth_sigma_xy = truth_sigma_xy, log.annotations.truth_sigma_yaw = truth_sigma_yaw;
   if (log.truth.empty())
     throw hmcl::UnusableInputError("no " + channels.ground_truth + " messages in " + opt.log + " (" + channelsSeen(log) +
                              ")");
@@ -273,7 +279,8 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--config", opt.config,
                  "YAML with an optional channels: section and eval: section "
-                 "(convergence_xy, tracking_xy, max_gap_s, particle_snapshots, floor_band)")
+                 "(convergence_xy, tracking_xy, max_gap_s, particle_snapshots, floor_band, truth_sigma_xy, "
+                 "truth_sigma_yaw)")
       ->check(CLI::ExistingFile);
   app.add_option("--label", opt.label, "Free text shown in plot titles and the summary (e.g. the configuration)");
   app.add_option("--convergence-xy", opt.convergence_xy, "Converged once the xy error stays below this [m]")
@@ -289,6 +296,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--floor-max", opt.floor_max, "Floor plan: highest height above the start floor [m]")
       ->capture_default_str();
+  app.add_option("--truth-sigma-xy", opt.truth_sigma_xy,
+                 "The ground truth's own error (std. dev. in x and y) [m], added to the reported covariances for "
+                 "the consistency figures (0: the truth is exact, e.g. motion capture or the simulator)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--truth-sigma-yaw", opt.truth_sigma_yaw, "The same for yaw [rad]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, M_PI));
   app.add_option("--append-csv", opt.append_csv,
                  "Append this run's one-line summary to a CSV (header when new), for experiment tables");
   app.add_flag("--no-plots", opt.no_plots, "Skip the PNG plots (no gnuplot needed)");
@@ -302,7 +317,8 @@ int main(int argc, char** argv) {
                                            "0123456789-_=./,:+") == std::string::npos;
     opt.command += (i ? " " : "") + (plain ? arg : "'" + arg + "'");
   }
-  for (const char* name : {"--convergence-xy", "--tracking-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max"})
+  for (const char* name : {"--convergence-xy", "--tracking-xy", "--max-gap", "--snapshots", "--floor-min", "--floor-max",
+                           "--truth-sigma-xy", "--truth-sigma-yaw"})
     if (app.count(name) > 0) opt.given.insert(name);
   try {
     opt.overrides = hmcl::parseCommandLineOverrides(
@@ -310,7 +326,8 @@ int main(int argc, char** argv) {
         {{"--convergence-xy", "eval.convergence_xy"}, {"--tracking-xy", "eval.tracking_xy"},
          {"--max-gap", "eval.max_gap_s"},
          {"--snapshots", "eval.particle_snapshots"}, {"--floor-min", "eval.floor_band"},
-         {"--floor-max", "eval.floor_band"}});
+         {"--floor-max", "eval.floor_band"}, {"--truth-sigma-xy", "eval.truth_sigma_xy"},
+         {"--truth-sigma-yaw", "eval.truth_sigma_yaw"}});
     return run(opt);
   } catch (const std::exception& e) {
     std::cerr << "hmcl-eval: error: " << e.what() << "\n";

@@ -20,6 +20,7 @@ filter:
   converged_xy_stddev: 0.15     # [m] global -> tracking
   global_cell_spacing: 0.1      # [m]
   global_tempering: 0.1         # log-likelihoods × this while GLOBAL: hypotheses survive ambiguous first views
+  map_sigma: -1                 # [m] the map's own error, added to the reported x/y(/z) variance; -1: resolution / √24
   recovery: true                # kidnapped-robot recovery (augmented MCL)
   recovery_alpha_slow: 0.01
   recovery_alpha_fast: 0.3

@@ -407,3 +407,28 @@ TEST(Consistency, EstimatesBeforeTheFirstModeOrWithoutCovarianceAreNotCounted) {
   EXPECT_DOUBLE_EQ(r.tracking.within_fraction, 0.5);
   EXPECT_NEAR(r.tracking.median_xy, 0.35, 1e-12);
 }
+
+TEST(Consistency, TheTruthsOwnErrorWidensTheCovariance) {
+  // An estimate 0.1 m and 0.01 rad off with a reported sigma of 0.02 m and 0.002 rad is far outside
+  // (d2 = 25, 5 sigma); a reference good to 0.1 m / 0.01 rad (sigma) puts it inside: S + 0.1^2.
+  const Trajectory truth({pose(kStart, 0, 0, 0), pose(kStart + 1000000, 0, 0, 0)});
+  const Trajectory estimate({pose(kStart, 0.1, 0, 0, 0, 0, 0.01)});
+  hmcl::eval::EvaluationResult r = hmcl::eval::evaluate(estimate, truth, Trajectory());
+  hmcl::eval::Covariance6 reported = hmcl::eval::Covariance6::Identity() * 4e-4;
+  reported(5, 5) = 4e-6;
+  hmcl::eval::EstimateAnnotations a;
+  a.covariance[kStart] = reported;
+  hmcl::eval::annotate(r, a);
+  ASSERT_TRUE(r.rows[0].consistency);
+  EXPECT_NEAR(r.rows[0].consistency->xy_mahalanobis2, 25, 1e-9);
+  EXPECT_NEAR(r.rows[0].consistency->yaw_sigmas, 5, 1e-9);
+  EXPECT_DOUBLE_EQ(r.consistency.in_xy95, 0);
+
+  a.truth_sigma_xy = 0.1, a.truth_sigma_yaw = 0.01;
+  hmcl::eval::annotate(r, a);
+  EXPECT_NEAR(r.rows[0].consistency->xy_mahalanobis2, 0.01 / (4e-4 + 0.01), 1e-9);
+  EXPECT_NEAR(r.rows[0].consistency->yaw_sigmas, 0.01 / std::sqrt(4e-6 + 1e-4), 1e-9);
+  EXPECT_DOUBLE_EQ(r.consistency.in_xy95, 1);
+  EXPECT_DOUBLE_EQ(r.consistency.in_yaw95, 1);
+  EXPECT_DOUBLE_EQ(r.consistency.truth_sigma_xy, 0.1);
+}

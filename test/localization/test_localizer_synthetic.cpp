@@ -2,6 +2,7 @@
 // kidnapped-robot recovery, and an update that explains no particle.
 #include "synthetic_world.hpp"
 
+#include "hmcl/localization/filter_setup.hpp"
 #include "hmcl/localization/localizer.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
 #include "hmcl/localization/terms.hpp"
@@ -400,6 +401,33 @@ TEST_F(SyntheticWorld, ScansThatFitElsewhereForTwoSecondsDoNotMoveTheEstimate) {
   const double hurt = worstDuringTheSpell(true, switches);
   std::printf("switch at once: worst %.3f m, %d switches\n", hurt, switches);
   EXPECT_GT(switches, 0) << "with a one-update switch rule the probe should take over";
+}
+
+// Issue 13 item 2: the map's own error widens the reported covariance and nothing else; from a
+// configuration it defaults to the map resolution / sqrt(24).
+TEST_F(SyntheticWorld, MapSigmaWidensOnlyTheReportedCovariance) {
+  const auto truth = walk();
+  const std::vector<CPose3D> short_walk(truth.begin(), truth.begin() + 40);
+  LocalizerParams plain = params(300), widened = params(300);
+  plain.map_sigma = 0, widened.map_sigma = 0.03;
+  Localizer a = makeLocalizer(plain, endpoint_), b = makeLocalizer(widened, endpoint_);
+  a.initializeGaussian(truth[0], initialCovariance());
+  b.initializeGaussian(truth[0], initialCovariance());
+  const auto odometry = driftingOdometry(short_walk);
+  run(a, short_walk, odometry, beamFilter(60));
+  run(b, short_walk, odometry, beamFilter(60));
+  ASSERT_EQ(a.particles().poses().size(), b.particles().poses().size());
+  for (size_t i = 0; i < a.particles().poses().size(); ++i)
+    ASSERT_EQ(a.particles().poses()[i].position, b.particles().poses()[i].position) << i;
+  EXPECT_EQ(a.estimate().mean, b.estimate().mean);
+  const Matrix6d difference = b.estimate().covariance - a.estimate().covariance;
+  Matrix6d expected = Matrix6d::Zero();
+  expected(0, 0) = expected(1, 1) = expected(2, 2) = 0.03 * 0.03;  // x, y and z (not planar)
+  EXPECT_LT((difference - expected).cwiseAbs().maxCoeff(), 1e-12) << difference;
+
+  const hmcl::Config config = hmcl::Config::fromString("observation:\n  - {type: height}\n");
+  EXPECT_NEAR(buildFilter(config, map_.get()).params.map_sigma, 0.05 / std::sqrt(24.0), 1e-12);
+  EXPECT_EQ(buildFilter(hmcl::Config::fromString("filter: {map_sigma: 0}\n"), map_.get()).params.map_sigma, 0.0);
 }
 
 // Issue 13 item 7: a planar robot is one switch. Global localization and recovery keep z, roll

@@ -190,15 +190,19 @@ EstimateConsistency estimateConsistency(const Eigen::Vector3d& e, const Covarian
 void annotate(EvaluationResult& result, const EstimateAnnotations& annotations) {
   Consistency& c = result.consistency;
   c = Consistency{};
+  c.truth_sigma_xy = annotations.truth_sigma_xy, c.truth_sigma_yaw = annotations.truth_sigma_yaw;
   size_t in_xy = 0, in_yaw = 0;
   std::vector<double> nees;
   result.tracking.with_mode = result.tracking.lost_while_within = 0;
+  Covariance6 truth_covariance = Covariance6::Zero();
+  truth_covariance(0, 0) = truth_covariance(1, 1) = annotations.truth_sigma_xy * annotations.truth_sigma_xy;
+  truth_covariance(5, 5) = annotations.truth_sigma_yaw * annotations.truth_sigma_yaw;
   for (ErrorRow& row : result.rows) {
     const int64_t t = row.estimate.utime;
     if (const auto it = annotations.covariance.find(t); it != annotations.covariance.end()) {
       const Eigen::Vector3d e(row.estimate.position.x() - row.truth.position.x(),
                               row.estimate.position.y() - row.truth.position.y(), row.error.yaw);
-      row.consistency = estimateConsistency(e, it->second);
+      row.consistency = estimateConsistency(e, it->second + truth_covariance);
       ++c.count;
       if (row.consistency->degenerate) {
         ++c.degenerate;

@@ -173,6 +173,8 @@ void writeSummaryYaml(const std::string& path, const EvaluationResult& result, c
     y << YAML::Key << "mean_nees" << YAML::Value << k.mean_nees << YAML::Key << "median_nees" << YAML::Value
       << k.median_nees;
   y << YAML::Key << "nees_dof" << YAML::Value << 3;
+  y << YAML::Key << "truth_sigma_xy" << YAML::Value << k.truth_sigma_xy;
+  y << YAML::Key << "truth_sigma_yaw" << YAML::Value << k.truth_sigma_yaw;
   y << YAML::EndMap;
   if (info.filter) {
     const FilterStats& f = *info.filter;
@@ -330,6 +332,12 @@ std::string formatSummary(const EvaluationResult& r, const EvaluationParams& par
                   k.count, k.degenerate ? (", " + std::to_string(k.degenerate) + " degenerate").c_str() : "",
                   k.in_xy95 * 100, k.in_yaw95 * 100, k.mean_nees, k.median_nees);
     out << line;
+    if (k.truth_sigma_xy > 0 || k.truth_sigma_yaw > 0) {
+      std::snprintf(line, sizeof line,
+                    "    (covariances widened by the ground truth's own error: %.3g m in x and y, %.3g deg in yaw)\n",
+                    k.truth_sigma_xy, k.truth_sigma_yaw * 180 / M_PI);
+      out << line;
+    }
   }
   if (info.filter) {
     const FilterStats& f = *info.filter;

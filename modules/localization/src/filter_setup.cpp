@@ -3,6 +3,8 @@
 #include "hmcl/localization/terms.hpp"
 #include "hmcl/map/occupancy_map.hpp"
 
+#include <cmath>
+
 namespace hmcl::localization {
 
 std::unique_ptr<Localizer> FilterSetup::makeLocalizer() const {
@@ -19,6 +21,7 @@ FilterSetup buildFilter(const Config& config, const map::OccupancyMap* map) {
   FilterSetup setup;
   setup.params = LocalizerParams::fromConfig(config.sectionOrEmpty("filter"));
   setup.motion = MotionModelParams::fromConfig(config.sectionOrEmpty("motion"));
+  if (setup.params.map_sigma < 0) setup.params.map_sigma = map ? map->resolution() / std::sqrt(24.0) : 0.0;
   if (setup.params.planar)  // one switch: a planar robot's z, roll and pitch are not sampled
     setup.motion.z_noise_per_m = setup.motion.roll_noise_per_m = setup.motion.pitch_noise_per_m = 0;
   TermBuildContext context(config, map);

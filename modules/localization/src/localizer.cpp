@@ -105,6 +105,7 @@ LocalizerParams LocalizerParams::fromConfig(const Config& c) {
   p.converged_xy_stddev = c.getInRange<double>("converged_xy_stddev", 0.0, 100.0, p.converged_xy_stddev);
   p.global_cell_spacing = c.getInRange<double>("global_cell_spacing", 0.01, 10.0, p.global_cell_spacing);
   p.global_tempering = c.getInRange<double>("global_tempering", 1e-6, 1.0, p.global_tempering);
+  p.map_sigma = c.getInRange<double>("map_sigma", -1.0, 10.0, p.map_sigma);
   p.recovery = c.get<bool>("recovery", p.recovery);
   p.recovery_alpha_slow = c.getInRange<double>("recovery_alpha_slow", 0.0, 1.0, p.recovery_alpha_slow);
   p.recovery_alpha_fast = c.getInRange<double>("recovery_alpha_fast", 0.0, 1.0, p.recovery_alpha_fast);
@@ -387,7 +388,15 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   probe_.resample(ResamplingScheme::LowVariance, rng_);
 }
 
-void Localizer::updateEstimate() { estimate_ = estimateDominantCluster(particles_, params_.cluster, params_.threads); }
+void Localizer::updateEstimate() {
+  estimate_ = estimateDominantCluster(particles_, params_.cluster, params_.threads);
+  if (params_.map_sigma > 0) {
+    const double variance = params_.map_sigma * params_.map_sigma;
+    Matrix6d& covariance = estimate_.estimate.covariance;
+    covariance(0, 0) += variance, covariance(1, 1) += variance;
+    if (!params_.planar) covariance(2, 2) += variance;
+  }
+}
 
 double Localizer::mapAgreement(const Measurement& m) const {
   const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);

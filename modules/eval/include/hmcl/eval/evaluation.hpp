@@ -73,6 +73,7 @@ struct Consistency {
   // Over the non-degenerate ones. The mean is what NEES tests use; one collapsed cloud (variance
   // ~1e-12) makes it huge, so the median (2.37 for chi2 with 3 dof) is reported too.
   double mean_nees = ErrorStats::kNaN, median_nees = ErrorStats::kNaN;
+  double truth_sigma_xy = 0, truth_sigma_yaw = 0;  // the ground truth's own error, added (EstimateAnnotations)
 };
 
 // The figures a tracking target is stated in: share of estimates within params.tracking_xy,
@@ -91,6 +92,10 @@ struct EstimateAnnotations {
   // Filter mode (e.g. "TRACKING", "LOST") per update time; an estimate takes the latest mode at or
   // before its utime.
   std::map<int64_t, std::string> mode;
+  // Standard deviations of the ground truth's own error (x and y [m], yaw [rad]), added to each
+  // reported covariance before the consistency figures: a reference good to a few cm (a SLAM
+  // trajectory, not motion capture) cannot show an estimate inconsistent by errors within its own.
+  double truth_sigma_xy = 0, truth_sigma_yaw = 0;
 };
 
 // One estimate with the ground truth interpolated at its utime.
