@@ -52,7 +52,7 @@ run_one() {  # model recovery seed
   base="$root/config/localization/sick_base_laser.yaml"
   [ "$model" = endpoint ] && base="$root/config/localization/sick_base_laser_endpoint.yaml"
   {
-    echo "include: [$base${over:+, $over}]"
+    echo "include: [${over:+$over, }$base]"  # the first listed wins: the override
     echo "filter:"
     echo "  seed: $seed"
     [ "$rec" = off ] && echo "  recovery: false"

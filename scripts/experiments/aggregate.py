@@ -319,6 +319,8 @@ plot {', '.join(series)}
             """Smallest particle count whose mean xy error is within 10 % (or 2 mm) of the largest count's
             and that loses no run."""
             ref, _, _ = mean_std([r["est_xy_mean"] for r in sweep[largest][which]])
+            if ref is None:  # no run of the largest count finished (see failures.txt)
+                return None, None, None
             for n in sorted(sweep):
                 rs = sweep[n][which]
                 m, _, k = mean_std([r["est_xy_mean"] for r in rs])

@@ -312,6 +312,40 @@ TEST_F(LocalizeSim, KidnappedRobotIsRecovered) {
   EXPECT_GE(recovered, 1);
 }
 
+// Issue 13 item 5: worlds that differ from their maps (unmapped furniture, doors, glass, people;
+// docs/simulator.md), tracked with the shipped settings of both range models. The full figures
+// over 10 walks each are in docs/results.md (scripts/experiments.sh).
+TEST_F(LocalizeSim, WorldsThatDifferFromTheirMapsAreTrackedWithShippedSettings) {
+  struct Case {
+    std::string world, path, map;
+    double raycast_mean, endpoint_mean;  // [m] bounds on the mean xy error
+  };
+  std::vector<Case> cases = {{"office_mismatch", "office_5m", map(), 0.04, 0.08}};
+  const std::string geb079 = std::string(HMCL_SHARED_DATA_DIR) + "/maps/geb079.bt";
+  if (fs::exists(geb079)) cases.push_back({"geb079_mismatch", "geb079_corridor_5m", geb079, 0.05, 0.15});
+  else std::cout << "geb079_mismatch left out: " << geb079 << " not found (../shared/data)\n";
+  for (const Case& c : cases) {
+    const std::string log = (dir_ / (c.world + ".lcmlog")).string(), odo = (dir_ / (c.world + "_odo.lcmlog")).string();
+    const Cmd sim = run(std::string(HMCL_SIM_EXE) + " --quiet --world " + kSource + "/config/worlds/" + c.world +
+                        ".yaml --path " + kSource + "/config/paths/" + c.path + ".yaml --seed 1 --out " + log);
+    ASSERT_EQ(sim.rc, 0) << sim.output;
+    const Cmd odometry = run(std::string(HMCL_ODOMETRY_EXE) + " --config " + kSource +
+                             "/config/robots/nao/odometry.yaml --log " + log + " --out " + odo);
+    ASSERT_EQ(odometry.rc, 0) << odometry.output;
+    for (const std::string model : {"nao_laser", "nao_laser_endpoint"}) {
+      const std::string out = (dir_ / (c.world + "_" + model + ".lcmlog")).string();
+      const Cmd r = run(std::string(HMCL_LOCALIZE_EXE) + " --config " + kSource + "/config/localization/" + model +
+                        ".yaml --map " + c.map + " --log " + odo + " --out " + out + " --initial-pose " +
+                        initialPoseArg(odo));
+      ASSERT_EQ(r.rc, 0) << r.output;
+      const Errors e = evaluate(out);
+      EXPECT_GT(e.estimates, 100u) << c.world << " " << model;
+      EXPECT_LT(e.max_xy, 0.3) << c.world << " " << model << ": lost track";
+      EXPECT_LT(e.mean_xy, model == "nao_laser" ? c.raycast_mean : c.endpoint_mean) << c.world << " " << model;
+    }
+  }
+}
+
 TEST_F(LocalizeSim, InitialPoseOutsideTheMapIsAClearError) {
   const Cmd r = localize("nao_laser.yaml", odoLog("office_5m"), (dir_ / "x.lcmlog").string(),
                          "--initial-pose 50,50,0.3,0,0,0");
@@ -518,6 +552,55 @@ void withInitialPoseMessage(const std::string& in, const std::string& out, doubl
   editLogWithPrefix(in, out, [&](hmcl::LogWriter& w, int64_t t) {
     if (!written) w.write("INITIAL_POSE", t, init), written = true;
   });
+}
+
+// Issue 13 item 4: LOST means lost. Odometry that jumps 2 m (a glitch that stays: every later
+// message is offset) moves every particle 2 m off; the filter must say LOST within 5 s of its
+// error exceeding 1 m, unless it is back below 1 m by then.
+TEST_F(LocalizeSim, TwoMetreOdometryJumpIsReportedLostWithin5s) {
+  const std::string in = (dir_ / "jump2.lcmlog").string();
+  int64_t t0 = -1;
+  editLog(odoLog("office_5m"), in, [&](const std::string& channel, int64_t& t, std::vector<uint8_t>& data) {
+    if (t0 < 0) t0 = t;
+    if (channel == "ODOMETRY" && t - t0 > 20000000)
+      modify<hmcl::odometry_t>(data, [](hmcl::odometry_t& m) { m.pos[0] += 2.0; });
+    return true;
+  });
+  for (const std::string config : {"nao_laser.yaml", "nao_laser_endpoint.yaml"}) {
+    const std::string out = (dir_ / ("jump2_" + config + ".lcmlog")).string();
+    const Cmd r = localize(config, in, out, "--initial-pose " + initialPoseArg(in));
+    ASSERT_EQ(r.rc, 0) << r.output;
+    const auto gt = hmcl::readChannel<hmcl::pose_t>(out, "GROUND_TRUTH");
+    const auto est = hmcl::readChannel<hmcl::pose_cov_t>(out, "POSE_ESTIMATE");
+    const auto status = hmcl::readChannel<hmcl::localization_status_t>(out, "LOCALIZATION_STATUS");
+    ASSERT_FALSE(gt.empty());
+    auto error = [&](const hmcl::pose_cov_t& p) {  // xy error against the latest ground truth
+      size_t g = 0;
+      while (g + 1 < gt.size() && gt[g + 1].utime <= p.utime) ++g;
+      return std::hypot(p.pos[0] - gt[g].pos[0], p.pos[1] - gt[g].pos[1]);
+    };
+    int64_t off_since = -1, back_at = -1;
+    for (const auto& p : est) {
+      if (off_since < 0 && error(p) > 1.0) off_since = p.utime;
+      else if (off_since >= 0 && back_at < 0 && error(p) < 1.0) back_at = p.utime;
+    }
+    ASSERT_GE(off_since, 0) << config << ": the jump never put the estimate 1 m off";
+    int64_t lost_at = -1;
+    for (const auto& s : status)
+      if (s.mode == hmcl::localization_status_t::LOST && s.utime >= off_since - 2000000 && lost_at < 0) lost_at = s.utime;
+    const double off_s = static_cast<double>(off_since - t0) * 1e-6;
+    std::printf("%s: > 1 m off at %.1f s, LOST at %.1f s, back below 1 m at %.1f s\n", config.c_str(), off_s,
+                lost_at < 0 ? -1.0 : static_cast<double>(lost_at - t0) * 1e-6,
+                back_at < 0 ? -1.0 : static_cast<double>(back_at - t0) * 1e-6);
+    // Measured: both models LOST at the jump (20.1 s), back below 1 m at 28.6 / 29.0 s (recovery
+    // tries poses around where the jump would put the robot had it been a glitch).
+    EXPECT_GE(back_at, 0) << config << ": never recovered from the jump";
+    const bool back_within_5s = back_at >= 0 && static_cast<double>(back_at - off_since) * 1e-6 <= 5.0;
+    if (!back_within_5s) {
+      ASSERT_GE(lost_at, 0) << config << ": never LOST after the jump";
+      EXPECT_LE(static_cast<double>(lost_at - off_since) * 1e-6, 5.0) << config << ": LOST too late";
+    }
+  }
 }
 
 TEST_F(LocalizeSim, InitialPoseMessageStartsTrackingAndAHugeOneStartsGlobal) {

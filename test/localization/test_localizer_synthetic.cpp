@@ -373,7 +373,11 @@ TEST_F(SyntheticWorld, StandingStillForOneMinuteNeitherCollapsesNorMoves) {
 TEST_F(SyntheticWorld, ScansThatFitElsewhereForTwoSecondsDoNotMoveTheEstimate) {
   const auto worstDuringTheSpell = [&](bool switch_at_once, int& switches) {
     LocalizerParams p = params(500);
-    if (switch_at_once) p.recovery_switch_updates = 1, p.recovery_switch_evidence = 0;
+    if (switch_at_once) {
+      p.recovery_switch_updates = 1, p.recovery_switch_evidence = 0;
+      p.recovery_switch_distance = p.recovery_switch_rotation = 0;  // no travel needed
+      p.lost.track_agreement = 1.01;                                // nor a disagreeing cloud
+    }
     Localizer localizer = makeLocalizer(p, raycast_);
     mrpt::random::CRandomGenerator rng(7);
     const std::vector<CPose3D> truth = walk();

@@ -208,11 +208,14 @@ TEST_F(RoomTest, FastEndpointPathMatchesExactKdTreePath) {
   endpoint_->logLikelihoods(poses.data(), poses.size(), beams, fast.data());
   // Reference: exact KD-tree distances of every endpoint to the map's cell centres.
   const hmcl::map::NearestPoints nearest(map_->surfacePoints());
+  size_t scored = 0;
+  for (size_t k = 0; k < beams.size(); ++k) scored += !beams.max_range[k];
   for (size_t i = 0; i < poses.size(); ++i) {
     for (size_t k = 0; k < beams.size(); ++k) {
       if (beams.max_range[k]) continue;
       exact[i] += endpoint_->logLikelihoodOfDistance(nearest.distance(poses[i] * (beams.ranges[k] * beams.directions[k])));
     }
+    exact[i] *= beamTempering(endpoint_->params().effective_beams, scored);  // the scan's correlated-beam factor
   }
   // Per beam the two differ only by the field's cell size: compare the per-beam mean.
   for (size_t i = 0; i < poses.size(); ++i) EXPECT_NEAR(fast[i] / beams.size(), exact[i] / beams.size(), 0.5) << i;
@@ -327,7 +330,12 @@ TEST_F(RoomTest, EffectiveBeamsScaleBothModelsScanSums) {
   RaycastParams untempered;
   untempered.effective_beams = 0;
   const RaycastModel plain_raycast(*map_, untempered);
-  for (const auto& [plain, tempered] : {std::pair<const RangeModel*, const RangeModel*>{endpoint_, &tempered_endpoint},
+  EndpointParams untempered_endpoint;
+  untempered_endpoint.effective_beams = 0;
+  const EndpointModel plain_endpoint(std::shared_ptr<const hmcl::map::DistanceField>(
+                                         &endpoint_->field(), [](const hmcl::map::DistanceField*) {}),
+                                     untempered_endpoint);
+  for (const auto& [plain, tempered] : {std::pair<const RangeModel*, const RangeModel*>{&plain_endpoint, &tempered_endpoint},
                                         {&plain_raycast, &tempered_raycast}}) {
     std::vector<double> a(2), b(2);
     plain->logLikelihoods(poses.data(), 2, beams, a.data());

@@ -44,8 +44,10 @@ class RealLog : public ::testing::Test {
                                  " " + start + " > " + (dir_ / "localize.txt").string() +
                                  " 2>&1";
     EXPECT_EQ(std::system(localize.c_str()), 0) << localize;
-    const std::string eval = std::string(HMCL_EVAL_EXE) + " -q --no-plots --log " + result.string() + " --report " +
-                             report.string();
+    // The log's ground truth is good to about 0.1 m / 0.5° (../shared/data/README.md, read as 2 σ):
+    // its own error widens the covariances for the consistency figures, as scripts/real_log.sh does.
+    const std::string eval = std::string(HMCL_EVAL_EXE) + " -q --no-plots --truth-sigma-xy 0.05 --truth-sigma-yaw 0.0044" +
+                             " --log " + result.string() + " --report " + report.string();
     EXPECT_EQ(std::system(eval.c_str()), 0) << eval;
     fs::remove(result);
     last_report_ = report;
@@ -56,30 +58,36 @@ class RealLog : public ::testing::Test {
   static inline const std::string kInitialPose = "--initial-pose 17.8615,0.2704,0,0,0,0.0830";
 
   // Both models with the shipped settings (recovery on), 5 seeds: the issue-13 targets.
-  void expectTracks(const std::string& config, const char* name, double max_median) {
+  // And the share of estimates whose truth lies inside the reported 95 % xy ellipse, averaged over
+  // the seeds, at least min_xy95 and at most 99 % (not wider than the error).
+  void expectTracks(const std::string& config, const char* name, double max_median, double min_xy95) {
+    double xy95 = 0;
     for (int seed = 1; seed <= 5; ++seed) {
       const YAML::Node s = run(config, seed, /*recovery=*/true);
       const YAML::Node t = s["tracking"];
-      std::printf("%s, seed %d: %.1f %% within 0.3 m, median %.3f m, LOST while within %d\n", name, seed,
+      xy95 += s["consistency"]["in_xy95"].as<double>() / 5;
+      std::printf("%s, seed %d: %.1f %% within 0.3 m, median %.3f m, LOST while within %d, xy95 %.1f %%\n", name, seed,
                   100 * t["within_fraction"].as<double>(), t["median_xy"].as<double>(),
-                  t["lost_while_within"].as<int>());
+                  t["lost_while_within"].as<int>(), 100 * s["consistency"]["in_xy95"].as<double>());
       EXPECT_GE(t["within_fraction"].as<double>(), 0.99) << "seed " << seed;
       EXPECT_LE(t["median_xy"].as<double>(), max_median) << "seed " << seed;
       EXPECT_EQ(t["lost_while_within"].as<int>(), 0) << "seed " << seed;
       EXPECT_EQ(s["estimates"]["matched"].as<int>(), 465) << "seed " << seed;
     }
+    EXPECT_GE(xy95, min_xy95);
+    EXPECT_LE(xy95, 0.99);
   }
 };
 
 // Measured: 100 % within 0.3 m in all 5 seeds, medians 7.9-8.5 cm, never LOST.
 TEST_F(RealLog, EndpointWithShippedSettingsTracksFiveSeeds) {
-  expectTracks("sick_base_laser_endpoint.yaml", "endpoint", 0.10);
+  expectTracks("sick_base_laser_endpoint.yaml", "endpoint", 0.10, 0.75);
 }
 
 // Measured: 99.6-100 % within 0.3 m, medians 12.4-13.3 cm (the issue's 10 cm is not met: ray
 // casting sits ahead of the truth along the corridor), never LOST.
 TEST_F(RealLog, RaycastingWithShippedSettingsTracksFiveSeeds) {
-  expectTracks("sick_base_laser.yaml", "ray casting", 0.15);
+  expectTracks("sick_base_laser.yaml", "ray casting", 0.15, 0.55);
 }
 
 // Global localization with the shipped settings (annealed while GLOBAL, filter.global_tempering),

@@ -78,6 +78,7 @@ LostPolicy LostPolicy::fromConfig(const Config& c) {
   p.min_agreement = c.getInRange<double>("min_agreement", 0.0, 1.0, p.min_agreement);
   p.after = c.getInRange<double>("after", 0.0, 1e6, p.after);
   p.track_agreement = c.getInRange<double>("track_agreement", 0.0, 1.0, p.track_agreement);
+  p.switch_margin = c.getInRange<double>("switch_margin", 0.0, 1.0, p.switch_margin);
   if (p.track_agreement < p.min_agreement)
     throw ConfigError(c.file() + ": key '" + c.fullKey("track_agreement") + "': must be at least min_agreement");
   return p;
@@ -99,6 +100,8 @@ LocalizerParams LocalizerParams::fromConfig(const Config& c) {
   p.recovery_local_yaw = c.getInRange<double>("recovery_local_yaw", 0.0, 7.0, p.recovery_local_yaw);
   p.recovery_switch_updates = c.getInRange<int>("recovery_switch_updates", 1, 1000, p.recovery_switch_updates);
   p.recovery_switch_evidence = c.getInRange<double>("recovery_switch_evidence", 0.0, 1e9, p.recovery_switch_evidence);
+  p.recovery_switch_distance = c.getInRange<double>("recovery_switch_distance", 0.0, 1e6, p.recovery_switch_distance);
+  p.recovery_switch_rotation = c.getInRange<double>("recovery_switch_rotation", 0.0, 1e6, p.recovery_switch_rotation);
   p.threads = c.getInRange<int>("threads", 1, 256, p.threads);
   p.seed = static_cast<uint32_t>(c.getInRange<int64_t>("seed", 0, 4294967295LL, p.seed));
   p.max_odometry_jump = c.getInRange<double>("max_odometry_jump", 0.0, 100.0, p.max_odometry_jump);
@@ -295,10 +298,12 @@ void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vecto
       if (!term->applies(m)) report->terms.push_back(TermReport{term->name()});
 }
 
-Pose Localizer::poseNearEstimate() {
-  // Position and heading around the estimate; z, roll and pitch as estimated (the torso height and
-  // attitude are measured, and a planar robot keeps them anyway).
-  const Pose center = Pose::fromCPose3D(estimate_.estimate.mean);
+Pose Localizer::poseNear(const mrpt::poses::CPose3D& around) {
+  // Position and heading around a pose (the estimate); z, roll and pitch as estimated (the torso
+  // height and attitude are measured, and a planar robot keeps them anyway).
+  Pose center = Pose::fromCPose3D(around);
+  const Pose estimate = Pose::fromCPose3D(estimate_.estimate.mean);
+  center.position.z() = estimate.position.z();
   const double dx = params_.recovery_local_xy * rng_.drawGaussian1D_normalized();
   const double dy = params_.recovery_local_xy * rng_.drawGaussian1D_normalized();
   const double dyaw = params_.recovery_local_yaw * rng_.drawGaussian1D_normalized();
@@ -307,7 +312,7 @@ Pose Localizer::poseNearEstimate() {
 }
 
 Pose Localizer::alternativePose(const Measurement& m, bool global) {
-  if (!global) return poseNearEstimate();
+  if (!global) return poseNear(estimate_.estimate.mean);
   const Pose center = Pose::fromCPose3D(estimate_.estimate.mean);
   const Eigen::Vector2d estimated_rp = center.rollPitch();
   // Roll and pitch as measured (IMU), else as estimated; a planar robot keeps its own.
@@ -323,6 +328,10 @@ void Localizer::stopProbe() {
   probe_.assign({});
   probe_wins_ = 0;
   probe_evidence_ = 0;
+  probe_walked_ = probe_turned_ = 0;
+  probe_odometry_.reset();
+  jump_origin_.reset();
+  jump_corrections_ = 0;
 }
 
 void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& report) {
@@ -330,7 +339,9 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   // the long-term one) or a map agreement below lost.min_agreement starts the probe; LOST keeps it
   // running. (With tempered beams the likelihood ratio is flattened, so the agreement is the
   // signal that fires first.)
-  const bool suspicious = mode_ == Mode::Lost || w_fast_ < 0.5 * w_slow_ ||
+  // An odometry jump too: the glitch hypothesis (no such motion) is tried for 20 corrections.
+  if (jump_origin_ && ++jump_corrections_ > 20) jump_origin_.reset();
+  const bool suspicious = mode_ == Mode::Lost || w_fast_ < 0.5 * w_slow_ || jump_origin_ ||
                           (report.map_agreement >= 0 && report.map_agreement < params_.lost.min_agreement);
   probe_quiet_ = suspicious ? 0 : probe_quiet_ + 1;
   if (probe_.size() == 0 && !suspicious) return;
@@ -349,8 +360,10 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   }
   const size_t fresh = poses.size() < size ? size - poses.size() : size / (lost ? 2 : 4);
   for (size_t k = 0; k < fresh; ++k) {
-    const bool global = global_ok && (lost || k % 2 == 1);
-    const Pose pose = alternativePose(m, global);
+    // After an odometry jump a quarter go around where the glitch hypothesis puts the robot.
+    const bool near_jump_origin = jump_origin_ && k % 4 == 0;
+    const bool global = !near_jump_origin && global_ok && (lost || k % 2 == 1);
+    const Pose pose = near_jump_origin ? poseNear(*jump_origin_) : alternativePose(m, global);
     if (poses.size() < size) poses.push_back(pose);
     else poses[rng_.drawUniform32bit() % poses.size()] = pose;
   }
@@ -359,8 +372,9 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   std::vector<double> log_likelihoods;
   reweigh(probe_, m, log_likelihoods);
   double best = -std::numeric_limits<double>::infinity();
-  for (double l : log_likelihoods)
-    if (std::isfinite(l)) best = std::max(best, l);
+  size_t best_index = 0;
+  for (size_t i = 0; i < log_likelihoods.size(); ++i)
+    if (std::isfinite(log_likelihoods[i]) && log_likelihoods[i] > best) best = log_likelihoods[i], best_index = i;
   // The probe's best must beat the cloud's best in `recovery_switch_updates` corrections in a row
   // (the robot moves in between, so the views differ), and either the filter is LOST (the map has
   // disagreed with the scans at the estimate for a while) or the advantage summed over the streak
@@ -368,14 +382,44 @@ void Localizer::runProbe(const Measurement& m, double main_best, UpdateReport& r
   // elsewhere often fits a partly unmapped view better for a while; one scan that fits elsewhere
   // by chance, or a door open for a few seconds, does not make the switch.
   if (best > main_best) {
+    if (probe_wins_ > 0 && probe_odometry_) {
+      const mrpt::poses::CPose3D u = m.odometry - *probe_odometry_;
+      probe_walked_ += std::hypot(u.x(), u.y());
+      probe_turned_ += std::abs(u.yaw());
+    }
     ++probe_wins_;
     probe_evidence_ += best - main_best;
   } else {
     probe_wins_ = 0, probe_evidence_ = 0;
+    probe_walked_ = probe_turned_ = 0;
   }
+  probe_odometry_ = m.odometry;
+  // The probe is a global search: weighed like global localization (annealed), so that a
+  // symmetric building's look-alike poses both stay in it until views tell them apart.
+  if (params_.global_tempering != 1.0)
+    for (double& l : log_likelihoods) l *= params_.global_tempering;
   probe_.addLogLikelihoods(log_likelihoods);
-  if (probe_wins_ >= params_.recovery_switch_updates &&
-      (mode_ == Mode::Lost || probe_evidence_ >= params_.recovery_switch_evidence)) {
+  const bool new_views =
+      probe_walked_ >= params_.recovery_switch_distance || probe_turned_ >= params_.recovery_switch_rotation;
+  // A cloud that still explains the scan as a tracked pose does (agreement at least
+  // lost.track_agreement) is kept: in a symmetric corridor the mirror pose may fit a cluttered view
+  // better for a while, and with a short view (no return beyond a few metres) some place elsewhere
+  // fits almost perfectly; neither is a reason to leave a pose that agrees with the map. The one
+  // exception is right after an odometry jump, when "the jump was real" and "the jump was a glitch"
+  // are two hypotheses of comparable prior: a pose near the glitch hypothesis that agrees by
+  // lost.switch_margin more replaces the cloud. A scan with no figure (every beam without a return)
+  // shows no disagreement.
+  const auto cloudMayGo = [&] {
+    if (report.map_agreement < 0) return false;
+    if (report.map_agreement < params_.lost.track_agreement) return true;
+    if (!jump_origin_) return false;
+    const Pose& candidate = probe_.poses()[best_index];
+    const Pose origin = Pose::fromCPose3D(*jump_origin_);
+    return (candidate.position - origin.position).head<2>().norm() <= 2 * params_.recovery_local_xy &&
+           mapAgreement(m, candidate) >= report.map_agreement + params_.lost.switch_margin;
+  };
+  if (probe_wins_ >= params_.recovery_switch_updates && new_views &&
+      (mode_ == Mode::Lost || probe_evidence_ >= params_.recovery_switch_evidence) && cloudMayGo()) {
     particles_ = probe_;
     particles_.resample(ResamplingScheme::LowVariance, rng_, params_.num_particles);
     stopProbe();
@@ -399,7 +443,10 @@ void Localizer::updateEstimate() {
 }
 
 double Localizer::mapAgreement(const Measurement& m) const {
-  const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);
+  return mapAgreement(m, Pose::fromCPose3D(estimate_.estimate.mean));
+}
+
+double Localizer::mapAgreement(const Measurement& m, const Pose& at) const {
   size_t consistent = 0, scored = 0;
   for (const auto& term : terms_) {
     if (!term->applies(m)) continue;
@@ -438,6 +485,11 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   if (last_odometry_) {
     const mrpt::poses::CPose3D u = m.odometry - *last_odometry_;  // last⁻¹ ⊕ current
     report.odometry_jump = std::hypot(u.x(), u.y()) > params_.max_odometry_jump;
+    if (report.odometry_jump && params_.recovery && mode_ != Mode::Global) {
+      jump_origin_ = estimate_.estimate.mean, jump_corrections_ = 0;
+    } else if (jump_origin_) {
+      jump_origin_ = *jump_origin_ + u;
+    }
     propagate(u);
     if (probe_.size() > 0) propagate(probe_, u);
   }
@@ -537,6 +589,9 @@ void Localizer::updateMode(const UpdateReport& report) {
   else if (disagreeing_since_ < 0) disagreeing_since_ = report.utime;
   const bool lost_long = disagreeing_since_ >= 0 &&
                          static_cast<double>(report.utime - disagreeing_since_) * 1e-6 >= params_.lost.after;
+  // Odometry that jumped may have been a glitch or real (carried, slipped): the filter cannot know
+  // where it is until the scans tell the two apart, so LOST until the glitch hypothesis is gone.
+  if (report.odometry_jump && jump_origin_ && mode_ == Mode::Tracking) mode_ = Mode::Lost;
   if (mode_ == Mode::Tracking) {
     if (lost_long) mode_ = Mode::Lost;
     return;
@@ -545,7 +600,7 @@ void Localizer::updateMode(const UpdateReport& report) {
   // over three corrections in a row (right after the first updates the weight may sit on one
   // particle by chance).
   if (!report.corrected) return;
-  const bool converged = report.xy_stddev < params_.converged_xy_stddev &&
+  const bool converged = !jump_origin_ && report.xy_stddev < params_.converged_xy_stddev &&
                          report.cluster_weight >= params_.converged_weight &&
                          (report.map_agreement < 0 || report.map_agreement >= params_.lost.track_agreement);
   converged_streak_ = converged ? converged_streak_ + 1 : 0;

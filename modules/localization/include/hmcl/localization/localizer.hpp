@@ -66,6 +66,10 @@ struct LostPolicy {
   double min_agreement = 0.25;  // below this for `after` seconds: LOST
   double after = 4.0;           // [s]
   double track_agreement = 0.4; // LOST/GLOBAL -> TRACKING needs at least this (and a converged cluster)
+  // Recovery never replaces a cloud that agrees with the map (at least track_agreement), except
+  // right after an odometry jump by a pose near where the jump would put it had it been a glitch
+  // that agrees by at least this much more (the cloud may sit where a cluttered room half agrees).
+  double switch_margin = 0.25;
   static LostPolicy fromConfig(const Config& lost_section);
 };
 
@@ -107,6 +111,12 @@ struct LocalizerParams {
   // The estimate never sees a probe particle.
   int recovery_switch_updates = 5;
   double recovery_switch_evidence = 150;
+  // ... and over that streak the robot must have walked `recovery_switch_distance` or turned
+  // `recovery_switch_rotation` (odometry): a few scans of one view that fit elsewhere (a pose beside
+  // an unmapped cabinet that lines it up with a wall) are one piece of evidence, not many; a right
+  // alternative keeps winning as new views come in.
+  double recovery_switch_distance = 1.0;  // [m]
+  double recovery_switch_rotation = 1.5;  // [rad]
   // Below this best per-beam mean log-likelihood an update is "everything unlikely": the filter
   // keeps its particles and weights and reports it.
   double min_log_likelihood_per_beam = -20.0;
@@ -184,12 +194,13 @@ class Localizer {
 
  private:
   Pose randomStandablePose(double torso_height, double roll, double pitch);
-  Pose poseNearEstimate();
+  Pose poseNear(const mrpt::poses::CPose3D& center);
   Pose alternativePose(const Measurement& m, bool global);
   void runProbe(const Measurement& m, double main_best, UpdateReport& report);
   void stopProbe();
   void updateEstimate();
-  double mapAgreement(const Measurement& m) const;
+  double mapAgreement(const Measurement& m) const;  // at the estimate
+  double mapAgreement(const Measurement& m, const Pose& at) const;
   void updateMode(const UpdateReport& report);
   void finishReport(const Measurement& m, UpdateReport& report) const;
   void resetRunState();
@@ -222,6 +233,12 @@ class Localizer {
   ParticleSet probe_;                   // recovery's alternatives (empty while evidence is good)
   int probe_wins_ = 0, probe_quiet_ = 0;
   double probe_evidence_ = 0;           // Σ (probe best − cloud best) over the current winning streak
+  double probe_walked_ = 0, probe_turned_ = 0;  // [m], [rad] odometry over the current winning streak
+  std::optional<mrpt::poses::CPose3D> probe_odometry_;  // at the probe's last correction
+  // After an odometry jump: where the estimate would be had the jump been a glitch (the estimate
+  // before it, moved by the increments since); recovery tries poses around it for a while.
+  std::optional<mrpt::poses::CPose3D> jump_origin_;
+  int jump_corrections_ = 0;            // probe corrections since the jump
   std::vector<Eigen::Vector3d> standable_cells_;
   std::vector<std::vector<double>> term_values_;  // scratch: per term, per particle
   std::vector<TermScratch> thread_scratch_;

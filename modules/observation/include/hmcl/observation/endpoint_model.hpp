@@ -23,6 +23,8 @@ struct EndpointParams {
   bool show_progress = false;  // progress bar while building the field
   // Correlated beams count as this many independent ones: the scan's summed log-likelihood is
   // scaled by min(1, effective_beams / beams used); 0: off (every beam independent evidence).
+  // 0 by default: how correlated the endpoints are depends on the sensor (a planar laser's beams along
+  // one wall, against a voxelized depth cloud); the laser configurations set it (docs/localization.md).
   double effective_beams = 0;
   // Reads the `endpoint:` section of `config` if it has one, else `config` itself is the section.
   static EndpointParams fromConfig(const hmcl::Config& config);
