@@ -417,6 +417,7 @@ within 0.3 m, summed over runs; consistency: share of estimates whose ground tru
 region (mean ± std over runs), and the median NEES on (x, y, yaw) (2.37 if consistent).
 
 {chr(10).join(mismatch_table)}
+
 """ if has_mismatch else ""
 
     md = f"""# Results: the seed's experiments on simulator data

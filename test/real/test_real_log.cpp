@@ -79,13 +79,14 @@ class RealLog : public ::testing::Test {
   }
 };
 
-// Measured: 100 % within 0.3 m in all 5 seeds, medians 7.9-8.5 cm, never LOST.
+// Measured: 100 % within 0.3 m in all 5 seeds, medians 7.8-8.5 cm, never LOST, xy95 78.3-81.1 %
+// (mean 79.5 %: issue 13's 80 % is just missed).
 TEST_F(RealLog, EndpointWithShippedSettingsTracksFiveSeeds) {
   expectTracks("sick_base_laser_endpoint.yaml", "endpoint", 0.10, 0.75);
 }
 
-// Measured: 99.6-100 % within 0.3 m, medians 12.4-13.3 cm (the issue's 10 cm is not met: ray
-// casting sits ahead of the truth along the corridor), never LOST.
+// Measured: 99.6-100 % within 0.3 m, medians 12.4-13.3 cm, never LOST, xy95 57.4-63.2 % (the
+// issue's 10 cm and 80 % are not met: ray casting sits ahead of the truth along the corridor).
 TEST_F(RealLog, RaycastingWithShippedSettingsTracksFiveSeeds) {
   expectTracks("sick_base_laser.yaml", "ray casting", 0.15, 0.55);
 }

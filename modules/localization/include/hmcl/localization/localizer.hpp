@@ -93,7 +93,8 @@ struct LocalizerParams {
   // The map's own error, which no particle spread represents: a mapped surface lies anywhere
   // inside its voxel (uniform over the resolution r: std dev r / √12), and every beam of every scan
   // sees the same voxels, so no amount of evidence averages it away. Added to the reported x and y
-  // variance (and z unless planar) of the estimate. < 0: r / √12 of the map (buildFilter); 0: off. [m]
+  // variance (and z unless planar) of the estimate. < 0: r / √24 of the map (buildFilter: a position
+  // is fixed by at least two surfaces, each quantized independently); 0: off. [m]
   double map_sigma = -1;
   // Kidnapped-robot recovery (augmented MCL, Thrun et al. Table 8.3) on the per-beam likelihood:
   // while tracking, particles are injected around the estimate (local); once LOST, anywhere.
