@@ -523,6 +523,38 @@ TEST_P(CasterTest, AxisAlignedAndDegenerateRays) {
   EXPECT_FALSE(packets[4].hit);
 }
 
+// emptyAround (the consistency check's shortcut) against a search of the cube: whenever it says
+// empty, no occupied cell lies within the radius; with per-cell distances it also says so for
+// every cell where that holds, up to 14 cells.
+TEST_P(CasterTest, EmptyAroundMatchesASearchOfTheCube) {
+  const OccupancyMap& map = simWorldMap("office");
+  const OccupancyGrid grid(map, 1, GetParam() ? 0 : int64_t(1) << 28);
+  const hmcl::map::GridGeometry& g = grid.geometry();
+  std::mt19937 rng(3);
+  size_t empty = 0, exact = 0, cases = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3i c(int(rng() % unsigned(g.size.x() + 4)) - 2, int(rng() % unsigned(g.size.y() + 4)) - 2,
+                            int(rng() % unsigned(g.size.z() + 4)) - 2);
+    const int radius = int(rng() % 17);
+    bool none = true;
+    for (int dz = -radius; dz <= radius && none; ++dz)
+      for (int dy = -radius; dy <= radius && none; ++dy)
+        for (int dx = -radius; dx <= radius && none; ++dx) none = !grid.occupied(c + Eigen::Vector3i(dx, dy, dz));
+    const bool said = grid.emptyAround(c, radius);
+    ++cases;
+    if (said) {
+      EXPECT_TRUE(none) << c.transpose() << " radius " << radius;
+      ++empty;
+    }
+    if (!GetParam() && g.contains(c) && radius < 15) {
+      EXPECT_EQ(said, none) << c.transpose() << " radius " << radius;
+      ++exact;
+    }
+  }
+  EXPECT_GT(empty, cases / 10);
+  if (!GetParam()) EXPECT_GT(exact, cases / 2);
+}
+
 INSTANTIATE_TEST_SUITE_P(SkipLevels, CasterTest, ::testing::Values(false, true),
                          [](const auto& info) { return info.param ? "Bricks" : "Cells"; });
 

@@ -265,8 +265,10 @@ TEST_F(RoomTest, LikelihoodsStayFinite) {
   EXPECT_GT(strict.logLikelihoodOfRange(0.5f, false, 0.5f), strict.logLikelihoodOfRange(0.5f, false, 0.6f));
 }
 
-// The model casts many particles' rays together (packets, chunks of particles): per particle it
-// must equal the plain sum over beams of logLikelihoodOfRange with castRay's expected ranges.
+// The model casts many particles' rays together (packets, chunks of particles) and sums the
+// mixture 8 beams at a time in float: per particle it must equal the plain double sum over beams
+// of logLikelihoodOfRange with castRay's expected ranges. Also for a mixture without floor
+// (z_rand = z_max = 0), which takes the double path, and with rays starting inside the floor (range 0).
 TEST_F(RoomTest, BatchedRaycastEqualsPerBeamSum) {
   Beams beams;
   for (int k = 0; k < 90; ++k) {  // 90 beams: chunks of particles do not end on packet boundaries
@@ -277,19 +279,76 @@ TEST_F(RoomTest, BatchedRaycastEqualsPerBeamSum) {
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<Eigen::Isometry3f> poses;
   for (int i = 0; i < 53; ++i) poses.push_back(pose6(2.f + u(rng), 2.f + u(rng), 0.4f + 0.1f * u(rng), 0.05f * u(rng), 0.05f * u(rng), 3.f * u(rng)));
-  std::vector<double> batched(poses.size());
-  raycast_->logLikelihoods(poses.data(), poses.size(), beams, batched.data());
-  const float max_range = float(raycast_->params().max_range), offset = float(map_->resolution() / 2);
-  for (size_t i = 0; i < poses.size(); ++i) {
-    double sum = 0;
-    for (size_t k = 0; k < beams.size(); ++k) {
-      const auto hit = raycast_->grid().castRay(poses[i].translation(), poses[i].linear() * beams.directions[k], max_range);
-      const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
-      sum += raycast_->logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+  poses.push_back(pose6(2.f, 2.f, 0.01f, 0.f, 0.f, 0.f));  // inside the floor
+  RaycastParams no_floor;
+  no_floor.z_rand = 0, no_floor.z_max = 0;
+  const RaycastModel strict(*map_, no_floor);
+  for (const RaycastModel* model : std::vector<const RaycastModel*>{raycast_, &strict}) {
+    std::vector<double> batched(poses.size());
+    model->logLikelihoods(poses.data(), poses.size(), beams, batched.data());
+    const float max_range = float(model->params().max_range), offset = float(map_->resolution() / 2);
+    size_t starts_inside = 0;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      double sum = 0;
+      for (size_t k = 0; k < beams.size(); ++k) {
+        const auto hit = model->grid().castRay(poses[i].translation(), poses[i].linear() * beams.directions[k], max_range);
+        starts_inside += hit.hit && hit.range == 0;
+        const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
+        sum += model->logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+      }
+      sum *= beamTempering(model->params().effective_beams, beams.size());  // the scan's correlated-beam factor
+      EXPECT_NEAR(batched[i], sum, 1e-6 * std::abs(sum)) << i;
     }
-    sum *= beamTempering(raycast_->params().effective_beams, beams.size());  // the scan's correlated-beam factor
-    EXPECT_NEAR(batched[i], sum, 1e-3 * std::abs(sum)) << i;
+    EXPECT_EQ(starts_inside, beams.size());
   }
+}
+
+// consistentBeams skips endpoints far from any surface with the caster's distance map and
+// searches the cells around the others nearest first: the count must equal the plain search of
+// every cell within reach.
+TEST_F(RoomTest, ConsistentBeamsEqualsSearchOfEveryCellInReach) {
+  const Eigen::Isometry3f truth = pose6(2.f, 2.f, 0.4f, 0.f, 0.f, 0.3f);
+  const std::vector<float> ranges = laserScan(truth, 181, -1.57f, 0.0174f);
+  BeamFilter filter;
+  filter.max_range = kMaxRange, filter.keep_max_range = true;
+  const Beams beams = beamsFromPlanarScan(ranges, -1.57f, 0.0174f, filter);
+  const hmcl::map::OccupancyGrid& grid = raycast_->grid();
+  const hmcl::map::GridGeometry& g = grid.geometry();
+  const float radius = float(3 * raycast_->params().sigma_hit + map_->resolution() / 2);
+  const int reach = int(std::ceil(radius / g.resolution));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  size_t partly = 0, total_consistent = 0;
+  for (int i = 0; i < 40; ++i) {
+    const float spread = i < 20 ? 0.05f : 0.5f;  // near the truth, then far off
+    const Eigen::Isometry3f pose = pose6(2.f + spread * u(rng), 2.f + spread * u(rng), 0.4f + 0.1f * spread * u(rng),
+                                         0.02f * u(rng), 0.02f * u(rng), 0.3f + spread * u(rng));
+    size_t expected = 0, expected_scored = 0;
+    for (size_t k = 0; k < beams.size(); ++k) {
+      if (beams.max_range[k]) continue;
+      ++expected_scored;
+      const Eigen::Vector3f end = pose * (beams.ranges[k] * beams.directions[k]);
+      const Eigen::Vector3i c = g.cellOf(end);
+      bool near = false;
+      for (int dx = -reach; dx <= reach; ++dx)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dz = -reach; dz <= reach; ++dz) {
+            const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
+            near = near || (grid.occupied(n) && (g.centre(n) - end).norm() <= radius);
+          }
+      expected += near;
+    }
+    size_t scored = 0;
+    const size_t consistent = raycast_->consistentBeams(pose, beams, scored);
+    EXPECT_EQ(scored, expected_scored) << i;
+    EXPECT_EQ(consistent, expected) << i;
+    partly += consistent > 0 && consistent < scored;
+    total_consistent += consistent;
+  }
+  EXPECT_GT(partly, 10u);  // the poses give counts between none and all
+  size_t scored = 0;
+  EXPECT_GT(raycast_->consistentBeams(truth, beams, scored), scored * 95 / 100);
+  EXPECT_GT(total_consistent, 0u);
 }
 
 TEST_F(RoomTest, BeamMixtureMatchesThrun) {

@@ -383,6 +383,15 @@ OccupancyGrid::OccupancyGrid(const OccupancyMap& map, int margin_cells, int64_t 
   }
 }
 
+bool OccupancyGrid::emptyAround(const Eigen::Vector3i& c, int radius) const {
+  if (!geometry_.contains(c)) return false;
+  if (!cell_distance_.empty()) return radius < 15 && (cell_distance_[brickedIndex(c.x(), c.y(), c.z())] & 15) > radius;
+  // Every brick within k - 1 of c's brick is empty: so is every cell within 4 (k - 1) of c.
+  const Eigen::Vector3i b = c / kBrick;
+  const int k = brick_distance_[size_t(b.x() + int64_t(brick_size_.x()) * (b.y() + int64_t(brick_size_.y()) * b.z()))];
+  return k > 0 && radius <= kBrick * (k - 1);
+}
+
 RayHit OccupancyGrid::castRay(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float max_range) const {
   if (!cell_distance_.empty()) return castRayCells(origin, direction, max_range);
   constexpr float kInf = std::numeric_limits<float>::infinity();

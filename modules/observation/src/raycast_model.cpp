@@ -1,12 +1,125 @@
 #include "hmcl/observation/raycast_model.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace hmcl::observation {
 namespace {
 constexpr size_t kRaysPerChunk = 1024;
+// The 8-wide mixture needs every beam's likelihood floor (z_rand / max_range, or z_max for a
+// max-range reading) to be a normal float: then p never underflows and float logs are exact to ~1e-7.
+constexpr float kMinFloor = 1e-30f;
+
+// The mixture's per-beam constants of one scan in float, padded to a multiple of 8 beams:
+// p = hit_scale e^(-((z - z*) / sigma)^2 / 2) + floor + [z <= z*, z* > 0] short_numerator / (1 - e^(-lambda z*)).
+// Padding beams have p = 1 (log 0): z far away, floor 1, no short part.
+struct ScanTerms {
+  size_t padded = 0;
+  std::vector<float> z, floor, short_numerator;
+  float hit_scale = 0, inv_sigma = 0, lambda = 0;
+  float min_floor = 0;  // over the real beams
+};
+
+ScanTerms scanTerms(const RaycastParams& q, const Beams& beams) {
+  ScanTerms s;
+  const size_t n = beams.size();
+  s.padded = (n + 7) / 8 * 8;
+  s.z.assign(s.padded, 1e30f), s.floor.assign(s.padded, 1.f), s.short_numerator.assign(s.padded, 0.f);
+  s.hit_scale = float(q.z_hit / (std::sqrt(2 * M_PI) * q.sigma_hit));
+  s.inv_sigma = float(1 / q.sigma_hit), s.lambda = float(q.lambda_short);
+  s.min_floor = std::numeric_limits<float>::infinity();
+  for (size_t k = 0; k < n; ++k) {
+    const bool is_max = beams.max_range[k] != 0;
+    const double z = is_max ? q.max_range : double(beams.ranges[k]);
+    s.z[k] = float(z);
+    s.floor[k] = float(is_max ? q.z_max : q.z_rand / q.max_range);
+    s.short_numerator[k] = is_max ? 0.f : float(q.z_short * q.lambda_short * std::exp(-q.lambda_short * z));
+    s.min_floor = std::min(s.min_floor, s.floor[k]);
+  }
+  return s;
+}
+
+// e^x for 8 floats (Cephes expf: 2^n times a polynomial on [-ln 2 / 2, ln 2 / 2], relative error
+// ~2e-7); 0 below -87.3, where expf leaves the normal floats.
+__attribute__((target("avx2,fma"))) inline __m256 exp8(__m256 x) {
+  const __m256 underflow = _mm256_cmp_ps(x, _mm256_set1_ps(-87.3f), _CMP_LT_OQ);
+  x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-87.3f)), _mm256_set1_ps(88.3f));
+  const __m256 n = _mm256_round_ps(_mm256_mul_ps(x, _mm256_set1_ps(1.44269504088896341f)),
+                                   _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m256 r = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), x);
+  r = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), r);
+  __m256 p = _mm256_set1_ps(1.9875691500e-4f);
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.3981999507e-3f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(8.3334519073e-3f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(4.1665795894e-2f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.6666665459e-1f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(5.0000001201e-1f));
+  p = _mm256_fmadd_ps(p, _mm256_mul_ps(r, r), _mm256_add_ps(r, _mm256_set1_ps(1.f)));
+  const __m256i scale = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(n), _mm256_set1_epi32(127)), 23);
+  return _mm256_andnot_ps(underflow, _mm256_mul_ps(p, _mm256_castsi256_ps(scale)));
+}
+
+// ln x for 8 positive normal floats (Cephes logf: exponent, and a polynomial of the mantissa in
+// [sqrt(1/2), sqrt(2)); relative error ~1e-7).
+__attribute__((target("avx2,fma"))) inline __m256 log8(__m256 x) {
+  const __m256 one = _mm256_set1_ps(1.f);
+  const __m256i bits = _mm256_castps_si256(x);
+  __m256 e = _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_srli_epi32(bits, 23), _mm256_set1_epi32(127)));
+  __m256 m = _mm256_castsi256_ps(
+      _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi32(0x007fffff)), _mm256_set1_epi32(0x3f800000)));
+  const __m256 above = _mm256_cmp_ps(m, _mm256_set1_ps(1.41421356f), _CMP_GT_OQ);
+  m = _mm256_blendv_ps(m, _mm256_mul_ps(m, _mm256_set1_ps(0.5f)), above);
+  e = _mm256_add_ps(e, _mm256_and_ps(above, one));
+  const __m256 f = _mm256_sub_ps(m, one), f2 = _mm256_mul_ps(f, f);
+  __m256 p = _mm256_set1_ps(7.0376836292e-2f);
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(-1.1514610310e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(1.1676998740e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(-1.2420140846e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(1.4249322787e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(-1.6668057665e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(2.0000714765e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(-2.4999993993e-1f));
+  p = _mm256_fmadd_ps(p, f, _mm256_set1_ps(3.3333331174e-1f));
+  __m256 y = _mm256_mul_ps(_mm256_mul_ps(p, f), f2);
+  y = _mm256_fmadd_ps(e, _mm256_set1_ps(-2.12194440e-4f), y);
+  y = _mm256_fnmadd_ps(_mm256_set1_ps(0.5f), f2, y);
+  return _mm256_fmadd_ps(e, _mm256_set1_ps(0.693359375f), _mm256_add_ps(f, y));
+}
+
+// out[j] = sum over the scan's beams of log p(z | z*), z* = expected[j * padded + k], 8 beams at a time.
+__attribute__((target("avx2,fma"))) void sumLogLikelihoodsAvx2(const ScanTerms& s, const float* expected,
+                                                               size_t count, double* out) {
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.f);
+  const __m256 hit_scale = _mm256_set1_ps(s.hit_scale), inv_sigma = _mm256_set1_ps(s.inv_sigma);
+  const __m256 minus_half = _mm256_set1_ps(-0.5f), minus_lambda = _mm256_set1_ps(-s.lambda);
+  for (size_t j = 0; j < count; ++j) {
+    const float* zs_row = expected + j * s.padded;
+    __m256d sum_low = _mm256_setzero_pd(), sum_high = _mm256_setzero_pd();
+    for (size_t k = 0; k < s.padded; k += 8) {
+      const __m256 zs = _mm256_loadu_ps(zs_row + k), z = _mm256_loadu_ps(s.z.data() + k);
+      const __m256 e = _mm256_mul_ps(_mm256_sub_ps(z, zs), inv_sigma);
+      __m256 p = _mm256_fmadd_ps(hit_scale, exp8(_mm256_mul_ps(minus_half, _mm256_mul_ps(e, e))),
+                                 _mm256_loadu_ps(s.floor.data() + k));
+      const __m256 shorter = _mm256_and_ps(_mm256_cmp_ps(z, zs, _CMP_LE_OQ), _mm256_cmp_ps(zs, zero, _CMP_GT_OQ));
+      // Lanes with z* = 0 divide by 0 here; the mask drops them.
+      const __m256 short_part = _mm256_div_ps(_mm256_loadu_ps(s.short_numerator.data() + k),
+                                              _mm256_sub_ps(one, exp8(_mm256_mul_ps(minus_lambda, zs))));
+      p = _mm256_add_ps(p, _mm256_and_ps(shorter, short_part));
+      const __m256 l = log8(p);
+      sum_low = _mm256_add_pd(sum_low, _mm256_cvtps_pd(_mm256_castps256_ps128(l)));
+      sum_high = _mm256_add_pd(sum_high, _mm256_cvtps_pd(_mm256_extractf128_ps(l, 1)));
+    }
+    alignas(32) double lanes[4];
+    _mm256_store_pd(lanes, _mm256_add_pd(sum_low, sum_high));
+    out[j] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+  }
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }  // namespace
 
 RaycastModel::RaycastModel(const map::OccupancyMap& map, const RaycastParams& params)
@@ -14,6 +127,19 @@ RaycastModel::RaycastModel(const map::OccupancyMap& map, const RaycastParams& pa
   const double sum = params_.z_hit + params_.z_short + params_.z_max + params_.z_rand;
   params_.z_hit /= sum, params_.z_short /= sum, params_.z_max /= sum, params_.z_rand /= sum;
   surface_offset_ = float(params_.surface_offset >= 0 ? params_.surface_offset : map.resolution() / 2);
+  consistent_radius_ = float(3 * params_.sigma_hit) + surface_offset_;
+  const double radius_cells = consistent_radius_ / map.resolution() + 1e-3;  // slack for float rounding
+  near_reach_ = int(std::ceil(radius_cells));
+  for (int dz = -near_reach_; dz <= near_reach_; ++dz)
+    for (int dy = -near_reach_; dy <= near_reach_; ++dy)
+      for (int dx = -near_reach_; dx <= near_reach_; ++dx) {
+        // The nearest a centre of cell (dx, dy, dz) comes to a point of cell (0, 0, 0), per axis.
+        const auto gap = [](int d) { return std::max(0.0, std::abs(d) - 0.5); };
+        if (gap(dx) * gap(dx) + gap(dy) * gap(dy) + gap(dz) * gap(dz) <= radius_cells * radius_cells)
+          near_offsets_.emplace_back(dx, dy, dz);
+      }
+  std::stable_sort(near_offsets_.begin(), near_offsets_.end(),
+                   [](const Eigen::Vector3i& a, const Eigen::Vector3i& b) { return a.squaredNorm() < b.squaredNorm(); });
 }
 
 double RaycastModel::logLikelihoodOfRange(float measured, bool is_max_range, float expected) const {
@@ -45,6 +171,9 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
   const size_t chunk = std::max<size_t>(1, kRaysPerChunk / num_beams);
   std::vector<Eigen::Vector3f> origins(std::min(chunk, num_particles) * num_beams), directions(origins.size());
   std::vector<map::RayHit> hits(origins.size());
+  const ScanTerms terms = scanTerms(params_, beams);
+  const bool vectorized = kHaveAvx2 && terms.min_floor >= kMinFloor;
+  std::vector<float> expected(vectorized ? std::min(chunk, num_particles) * terms.padded : 0, 0.f);
   for (size_t first = 0; first < num_particles; first += chunk) {
     const size_t count = std::min(chunk, num_particles - first);
     for (size_t j = 0; j < count; ++j) {
@@ -56,12 +185,22 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
       }
     }
     grid_->castRays(origins.data(), directions.data(), count * num_beams, max_range, hits.data());
+    if (vectorized) {
+      for (size_t j = 0; j < count; ++j)
+        for (size_t k = 0; k < num_beams; ++k) {
+          const map::RayHit& hit = hits[j * num_beams + k];
+          expected[j * terms.padded + k] = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
+        }
+      sumLogLikelihoodsAvx2(terms, expected.data(), count, out + first);
+      for (size_t j = 0; j < count; ++j) out[first + j] *= tempering;
+      continue;
+    }
     for (size_t j = 0; j < count; ++j) {
       double sum = 0;
       for (size_t k = 0; k < num_beams; ++k) {
         const map::RayHit& hit = hits[j * num_beams + k];
-        const float expected = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
-        sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+        const float expected_range = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
+        sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected_range);
       }
       out[first + j] = tempering * sum;
     }
@@ -73,8 +212,6 @@ size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, con
   // difference along grazing or door-crossing rays is large for tiny pose errors, the endpoint's
   // distance to the map is not. Max-range readings carry no endpoint and are not judged.
   const map::GridGeometry& g = grid_->geometry();
-  const float radius = float(3 * params_.sigma_hit) + surface_offset_;
-  const int reach = int(std::ceil(radius / g.resolution));
   size_t consistent = 0;
   scored = 0;
   for (size_t k = 0; k < beams.size(); ++k) {
@@ -82,14 +219,14 @@ size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, con
     ++scored;
     const Eigen::Vector3f end = sensor_in_map * (beams.ranges[k] * beams.directions[k]);
     const Eigen::Vector3i c = g.cellOf(end);
-    bool near = false;
-    for (int dx = -reach; dx <= reach && !near; ++dx)
-      for (int dy = -reach; dy <= reach && !near; ++dy)
-        for (int dz = -reach; dz <= reach && !near; ++dz) {
-          const Eigen::Vector3i n = c + Eigen::Vector3i(dx, dy, dz);
-          near = g.contains(n) && grid_->occupied(n) && (g.centre(n) - end).norm() <= radius;
-        }
-    consistent += near;
+    if (grid_->emptyAround(c, near_reach_)) continue;  // no surface near (most beams at a wrong pose)
+    for (const Eigen::Vector3i& offset : near_offsets_) {
+      const Eigen::Vector3i n = c + offset;
+      if (grid_->occupied(n) && (g.centre(n) - end).norm() <= consistent_radius_) {
+        ++consistent;
+        break;
+      }
+    }
   }
   return consistent;
 }

@@ -59,6 +59,10 @@ class OccupancyGrid {
     return (bits_[size_t(i >> 6)] >> (i & 63)) & 1u;
   }
   bool occupiedAt(const Eigen::Vector3f& p) const { return occupied(geometry_.cellOf(p)); }
+  // True when no occupied cell lies within chessboard distance `radius` of cell c, as the
+  // caster's distance maps tell (exact up to 14 cells; coarser with the brick map); false when
+  // they cannot tell (c outside the grid, or too large a radius).
+  bool emptyAround(const Eigen::Vector3i& c, int radius) const;
 
   // Walks the cells along the ray (Amanatides & Woo 3D DDA). Empty space is skipped with a
   // chessboard distance map: from a cell (or, for grids above `cell_distance_max_cells`, a 4x4x4

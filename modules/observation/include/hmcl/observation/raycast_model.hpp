@@ -50,6 +50,11 @@ class RaycastModel : public RangeModel {
   RaycastParams params_;
   std::shared_ptr<const map::OccupancyGrid> grid_;
   float surface_offset_ = 0;
+  // consistentBeams: a surface within this radius of an endpoint [m] agrees; the cell offsets
+  // whose centre can lie that close to a point in cell (0, 0, 0), nearest first, and their reach.
+  float consistent_radius_ = 0;
+  std::vector<Eigen::Vector3i> near_offsets_;
+  int near_reach_ = 0;
 };
 
 }  // namespace hmcl::observation
