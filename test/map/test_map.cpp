@@ -552,7 +552,9 @@ TEST_P(CasterTest, EmptyAroundMatchesASearchOfTheCube) {
     }
   }
   EXPECT_GT(empty, cases / 10);
-  if (!GetParam()) EXPECT_GT(exact, cases / 2);
+  if (!GetParam()) {
+    EXPECT_GT(exact, cases / 2);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(SkipLevels, CasterTest, ::testing::Values(false, true),
