@@ -59,7 +59,7 @@ TEST(CustomTerm, RegisteredOutsideTheLibraryAndConfiguredInTheList) {
   EXPECT_EQ(report->terms[0].name, "beacon");
   EXPECT_TRUE(report->terms[0].applied);
   double mean_error = 0;
-  const std::vector<double> w = localizer->particles().normalizedWeights();
+  const std::vector<double>& w = localizer->particles().normalizedWeights();
   for (size_t i = 0; i < w.size(); ++i)
     mean_error += w[i] * std::abs((localizer->particles().pose(i).position.head<2>() - Eigen::Vector2d(3, 0)).norm() - 2.0);
   EXPECT_LT(mean_error, 0.1);  // the prior spread is 1 m: the weights come from the beacon term

@@ -218,10 +218,9 @@ void Localizer::initializeGlobal(double torso_height, double roll, double pitch)
 void Localizer::propagate(const mrpt::poses::CPose3D& increment) { propagate(particles_, increment); }
 
 void Localizer::propagate(ParticleSet& set, const mrpt::poses::CPose3D& increment) {
-  // CPose3D computes yaw/pitch/roll lazily in its const accessors (a mutable cache): threads
-  // reading one shared increment race on it. A copy built from its values has them up to date.
-  const mrpt::poses::CPose3D u(increment.x(), increment.y(), increment.z(), increment.yaw(), increment.pitch(),
-                               increment.roll());
+  // Computed once, before the threads start: CPose3D computes yaw/pitch/roll lazily in its const
+  // accessors (a mutable cache), so threads reading one shared increment would race on it.
+  const MotionModel::Spread spread = motion_.spread(increment);
   // Fixed-size chunks, each with its own generator seeded from the filter's: the samples depend
   // on the seed and the particle count only, not on the number of threads.
   const size_t n = set.size();
@@ -232,8 +231,10 @@ void Localizer::propagate(ParticleSet& set, const mrpt::poses::CPose3D& incremen
   for (size_t c = 0; c < chunks; ++c) {
     const size_t end = std::min(n, (c + 1) * kPredictChunk);
     for (size_t i = c * kPredictChunk; i < end; ++i) {
+      double v[6];  // x, y, z, yaw, pitch, roll
+      MotionModel::draw(spread, chunk_rngs_[c], v);
       Pose& pose = set.pose(i);
-      pose = pose.compose(Pose::fromCPose3D(motion_.sample(u, chunk_rngs_[c])));
+      pose = pose.compose(Pose{geometry::quaternionFromYawPitchRoll(v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2])});
     }
   }
 }

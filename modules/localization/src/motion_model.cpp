@@ -37,17 +37,24 @@ mrpt::poses::CPose3D MotionModel::calibrated(const mrpt::poses::CPose3D& u) cons
   return mrpt::poses::CPose3D(c.x(), c.y(), u.z(), c.z(), u.pitch(), u.roll());
 }
 
-mrpt::poses::CPose3D MotionModel::sample(const mrpt::poses::CPose3D& u, mrpt::random::CRandomGenerator& rng) const {
+MotionModel::Spread MotionModel::spread(const mrpt::poses::CPose3D& u) const {
   const Eigen::Vector3d mean = calibratedPlanar(u);
   const Eigen::Vector3d sigma = planarStdDev(mean);
   const double distance = std::hypot(mean.x(), mean.y());
-  const double x = mean.x() + sigma.x() * rng.drawGaussian1D_normalized();
-  const double y = mean.y() + sigma.y() * rng.drawGaussian1D_normalized();
-  const double yaw = mean.z() + sigma.z() * rng.drawGaussian1D_normalized();
-  const double z = u.z() + params_.z_noise_per_m * distance * rng.drawGaussian1D_normalized();
-  const double roll = u.roll() + params_.roll_noise_per_m * distance * rng.drawGaussian1D_normalized();
-  const double pitch = u.pitch() + params_.pitch_noise_per_m * distance * rng.drawGaussian1D_normalized();
-  return mrpt::poses::CPose3D(x, y, z, yaw, pitch, roll);
+  return Spread{{mean.x(), mean.y(), u.z(), mean.z(), u.pitch(), u.roll()},
+                {sigma.x(), sigma.y(), params_.z_noise_per_m * distance, sigma.z(), params_.pitch_noise_per_m * distance,
+                 params_.roll_noise_per_m * distance}};
+}
+
+void MotionModel::draw(const Spread& s, mrpt::random::CRandomGenerator& rng, double out[6]) {
+  enum { X, Y, Z, YAW, PITCH, ROLL };
+  for (const int k : {X, Y, YAW, Z, ROLL, PITCH}) out[k] = s.mean[k] + s.sigma[k] * rng.drawGaussian1D_normalized();
+}
+
+mrpt::poses::CPose3D MotionModel::sample(const mrpt::poses::CPose3D& u, mrpt::random::CRandomGenerator& rng) const {
+  double v[6];
+  draw(spread(u), rng, v);
+  return mrpt::poses::CPose3D(v[0], v[1], v[2], v[3], v[4], v[5]);
 }
 
 }  // namespace hmcl::localization

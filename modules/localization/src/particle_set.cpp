@@ -14,17 +14,6 @@
 
 namespace hmcl::localization {
 
-Eigen::Isometry3d Pose::isometry() const {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = rotation.toRotationMatrix();
-  t.translation() = position;
-  return t;
-}
-
-Pose Pose::compose(const Pose& increment) const {
-  return {(rotation * increment.rotation).normalized(), position + rotation * increment.position};
-}
-
 mrpt::poses::CPose3D Pose::toCPose3D() const { return toPose(rotation.toRotationMatrix(), position); }
 
 Pose Pose::fromCPose3D(const mrpt::poses::CPose3D& p) {
@@ -45,7 +34,7 @@ double Pose::yaw() const {
 
 void ParticleSet::assign(std::vector<Pose> poses) {
   poses_ = std::move(poses);
-  log_weights_.assign(poses_.size(), 0.0);
+  equalWeights();
 }
 
 void ParticleSet::addLogLikelihoods(const std::vector<double>& log_likelihoods) {
@@ -59,21 +48,27 @@ void ParticleSet::addLogLikelihoods(const std::vector<double>& log_likelihoods) 
     max_log_w = std::max(max_log_w, log_weights_[i] += std::isfinite(l) ? l : lowest);
   }
   for (double& w : log_weights_) w -= max_log_w;
+  deriveWeights();
 }
 
-double ParticleSet::logWeightSum() const {
-  if (log_weights_.empty()) return -std::numeric_limits<double>::infinity();
+void ParticleSet::equalWeights() {
+  const size_t n = poses_.size();
+  log_weights_.assign(n, 0.0);
+  weights_.assign(n, n ? 1.0 / static_cast<double>(n) : 0.0);
+  log_weight_sum_ = n ? std::log(static_cast<double>(n)) : -std::numeric_limits<double>::infinity();
+}
+
+void ParticleSet::deriveWeights() {
+  weights_.resize(log_weights_.size());
+  if (log_weights_.empty()) {
+    log_weight_sum_ = -std::numeric_limits<double>::infinity();
+    return;
+  }
   const double max_log = *std::max_element(log_weights_.begin(), log_weights_.end());
   double sum = 0;
-  for (double l : log_weights_) sum += std::exp(l - max_log);
-  return max_log + std::log(sum);
-}
-
-std::vector<double> ParticleSet::normalizedWeights() const {
-  const double log_sum = logWeightSum();
-  std::vector<double> w(log_weights_.size());
-  for (size_t i = 0; i < w.size(); ++i) w[i] = std::exp(log_weights_[i] - log_sum);
-  return w;
+  for (size_t i = 0; i < weights_.size(); ++i) sum += weights_[i] = std::exp(log_weights_[i] - max_log);
+  for (double& w : weights_) w /= sum;
+  log_weight_sum_ = max_log + std::log(sum);
 }
 
 double ParticleSet::effectiveSampleSize() const {
@@ -84,7 +79,7 @@ double ParticleSet::effectiveSampleSize() const {
 
 void ParticleSet::resample(ResamplingScheme scheme, mrpt::random::CRandomGenerator& rng, size_t count) {
   if (count == 0) count = poses_.size();
-  const std::vector<double> w = normalizedWeights();
+  const std::vector<double>& w = normalizedWeights();
   std::vector<size_t> indices(count);
   if (scheme == ResamplingScheme::LowVariance) {
     // Thrun et al. Table 4.4: one start r in [0, 1/count), then steps of 1/count along the CDF.
@@ -111,7 +106,7 @@ void ParticleSet::select(const std::vector<size_t>& indices) {
   scratch_.resize(indices.size());
   for (size_t k = 0; k < indices.size(); ++k) scratch_[k] = poses_[indices[k]];
   poses_.swap(scratch_);
-  log_weights_.assign(poses_.size(), 0.0);
+  equalWeights();
 }
 
 ParticleSet ParticleSet::subset(const std::vector<size_t>& indices) const {
@@ -119,6 +114,7 @@ ParticleSet ParticleSet::subset(const std::vector<size_t>& indices) const {
   out.poses_.reserve(indices.size());
   out.log_weights_.reserve(indices.size());
   for (size_t i : indices) out.poses_.push_back(poses_[i]), out.log_weights_.push_back(log_weights_[i]);
+  out.deriveWeights();
   return out;
 }
 
@@ -126,7 +122,7 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   PoseEstimate estimate;
   const size_t n = particles.size();
   if (n == 0) return estimate;
-  const std::vector<double> w = particles.normalizedWeights();
+  const std::vector<double>& w = particles.normalizedWeights();
   constexpr size_t kChunk = 8192;
   const size_t chunks = (n + kChunk - 1) / kChunk;
   threads = std::max(1, threads);
@@ -211,32 +207,51 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
              (static_cast<size_t>(static_cast<uint32_t>(k[2])) * 83492791u) ^ static_cast<size_t>(k[3]) * 2654435761u;
     }
   };
-  std::vector<Key> particle_keys(n);
-  Key low{INT32_MAX, INT32_MAX, INT32_MAX, 0}, high{INT32_MIN, INT32_MIN, INT32_MIN, 0};
-  uint64_t yaw_occupied = 0;
+  const auto positionKey = [&](const Pose& p) {
+    return std::array<int32_t, 3>{static_cast<int32_t>(std::floor(p.position.x() / params.cell)),
+                                  static_cast<int32_t>(std::floor(p.position.y() / params.cell)),
+                                  static_cast<int32_t>(std::floor(p.position.z() / params.cell))};
+  };
+  // Heading (cos yaw, sin yaw) · cos pitch, straight from the quaternion (no atan2).
+  const auto heading = [](const Pose& p) {
+    const Eigen::Quaterniond& q = p.rotation;
+    return Eigen::Vector2d(1 - 2 * (q.y() * q.y() + q.z() * q.z()), 2 * (q.w() * q.z() + q.x() * q.y()));
+  };
+  // A compact cloud (the usual case while tracking) is one cluster: its position cells all
+  // neighbour each other and its yaws lie within one yaw cell's width of arc, which meets at most
+  // two adjacent yaw cells. Tested first without any atan2.
+  std::array<int32_t, 3> low{INT32_MAX, INT32_MAX, INT32_MAX}, high{INT32_MIN, INT32_MIN, INT32_MIN};
+  Eigen::Vector2d heading_sum = Eigen::Vector2d::Zero();
   for (size_t i = 0; i < n; ++i) {
     const Pose& p = particles.pose(i);
-    const double yaw = p.yaw();
-    Key& key = particle_keys[i];
-    key = {static_cast<int32_t>(std::floor(p.position.x() / params.cell)),
-           static_cast<int32_t>(std::floor(p.position.y() / params.cell)),
-           static_cast<int32_t>(std::floor(p.position.z() / params.cell)),
-           static_cast<int32_t>(std::floor((yaw + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
+    const std::array<int32_t, 3> key = positionKey(p);
     for (int a = 0; a < 3; ++a) low[a] = std::min(low[a], key[a]), high[a] = std::max(high[a], key[a]);
-    if (key[3] < 64) yaw_occupied |= uint64_t{1} << key[3];
+    heading_sum += heading(p).normalized();
   }
-  // A compact cloud (the usual case while tracking): every cell neighbours every other, one cluster.
-  // (yaw: one occupied cell, or two adjacent ones, around the circle).
-  const int yaw_count = __builtin_popcountll(yaw_occupied);
-  bool yaw_compact = yaw_cells <= 64 && yaw_count <= 1;
-  for (int c = 0; c < yaw_cells && yaw_cells <= 64 && yaw_count == 2 && !yaw_compact; ++c)
-    yaw_compact = ((yaw_occupied >> c) & 1u) && ((yaw_occupied >> ((c + 1) % yaw_cells)) & 1u);
-  if (yaw_compact && high[0] - low[0] <= 1 && high[1] - low[1] <= 1 && high[2] - low[2] <= 1) {
+  bool compact = high[0] - low[0] <= 1 && high[1] - low[1] <= 1 && high[2] - low[2] <= 1 && heading_sum.norm() > 0;
+  if (compact) {
+    // Every heading within half a yaw cell of the mean heading: cos(angle) >= cos(yaw_cell / 2).
+    const Eigen::Vector2d mean_heading = heading_sum.normalized();
+    const double min_cos = std::cos(std::min(M_PI, 2 * M_PI / yaw_cells) / 2);
+    for (size_t i = 0; i < n && compact; ++i) {
+      const Eigen::Vector2d h = heading(particles.pose(i));
+      const double along = h.dot(mean_heading);
+      compact = along >= 0 && along * along >= min_cos * min_cos * h.squaredNorm();
+    }
+  }
+  if (compact) {
     out.weight = 1.0;
     out.particles = n;
     out.hypotheses = 1;
     out.estimate = estimatePose(particles, threads);
     return out;
+  }
+  std::vector<Key> particle_keys(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Pose& p = particles.pose(i);
+    const std::array<int32_t, 3> position = positionKey(p);
+    particle_keys[i] = {position[0], position[1], position[2],
+                        static_cast<int32_t>(std::floor((p.yaw() + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
   }
   std::unordered_map<Key, size_t, KeyHash> cell_of_key;
   std::vector<Key> keys;
@@ -247,7 +262,7 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
     if (added) keys.push_back(key);
     cell_of_particle[i] = it->second;
   }
-  const std::vector<double> w = particles.normalizedWeights();  // the fast path above needs none
+  const std::vector<double>& w = particles.normalizedWeights();  // the fast path above needs none
   std::vector<double> cell_weight(keys.size(), 0.0);
   for (size_t i = 0; i < n; ++i) cell_weight[cell_of_particle[i]] += w[i];
   // Connected components over the 3 × 3 × 3 × 3 neighbourhood (yaw wraps around).

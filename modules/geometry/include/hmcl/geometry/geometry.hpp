@@ -29,6 +29,16 @@ inline Eigen::Vector2d torsoRollPitchFromImu(const Eigen::Quaterniond& imu_in_wo
   return rollPitch(imu_in_world.normalized().toRotationMatrix() * imu_in_torso.transpose());
 }
 
+// The unit quaternion of R = Rz(yaw) Ry(pitch) Rx(roll), from half angles: three sincos and no
+// rotation matrix (the motion model builds one per particle and update).
+inline Eigen::Quaterniond quaternionFromYawPitchRoll(double yaw, double pitch, double roll) {
+  const double cy = std::cos(0.5 * yaw), sy = std::sin(0.5 * yaw);
+  const double cp = std::cos(0.5 * pitch), sp = std::sin(0.5 * pitch);
+  const double cr = std::cos(0.5 * roll), sr = std::sin(0.5 * roll);
+  return Eigen::Quaterniond(cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                            cr * cp * sy - sr * sp * cy);
+}
+
 inline Eigen::Isometry3d toIsometry(const mrpt::poses::CPose3D& p) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = p.getRotationMatrix().asEigen();

@@ -46,6 +46,17 @@ class MotionModel {
   // measured plus noise growing with the distance walked.
   mrpt::poses::CPose3D sample(const mrpt::poses::CPose3D& increment, mrpt::random::CRandomGenerator& rng) const;
 
+  // What every particle's sample of one increment shares: the mean and standard deviation of
+  // x, y, z [m] and yaw, pitch, roll [rad]. The filter computes it once per update and draws per
+  // particle with draw(); sample() is the two in one.
+  struct Spread {
+    double mean[6];   // x, y, z, yaw, pitch, roll
+    double sigma[6];  // same order
+  };
+  Spread spread(const mrpt::poses::CPose3D& increment) const;
+  // mean + sigma · N(0, 1) for each of x, y, z, yaw, pitch, roll (draws in the order x, y, yaw, z, roll, pitch).
+  static void draw(const Spread& spread, mrpt::random::CRandomGenerator& rng, double out[6]);
+
   const MotionModelParams& params() const { return params_; }
 
  private:

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <limits>
 #include <vector>
 
 namespace hmcl::localization {
@@ -21,9 +22,18 @@ struct Pose {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
 
-  Eigen::Isometry3d isometry() const;
+  // Inline: both run per particle and update.
+  Eigen::Isometry3d isometry() const {
+    Eigen::Isometry3d t;
+    t.linear() = rotation.toRotationMatrix();
+    t.translation() = position;
+    t.makeAffine();
+    return t;
+  }
   // This ⊕ increment (increment in this pose's frame).
-  Pose compose(const Pose& increment) const;
+  Pose compose(const Pose& increment) const {
+    return {(rotation * increment.rotation).normalized(), position + rotation * increment.position};
+  }
   mrpt::poses::CPose3D toCPose3D() const;
   static Pose fromCPose3D(const mrpt::poses::CPose3D& p);
   // Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll), straight from the quaternion.
@@ -33,8 +43,9 @@ struct Pose {
 
 enum class ResamplingScheme { LowVariance, Multinomial };
 
-// Poses with log weights. Log weights are kept shifted so that the largest is 0; normalized
-// weights w_i / Σ w are derived on demand. Every random draw takes the caller's generator.
+// Poses with log weights. Log weights are kept shifted so that the largest is 0; the normalized
+// weights w_i / Σ w are derived whenever the weights change (the update reads them several times:
+// N_eff, the estimate, resampling). Every random draw takes the caller's generator.
 class ParticleSet {
  public:
   size_t size() const { return poses_.size(); }
@@ -49,9 +60,9 @@ class ParticleSet {
   // Non-finite entries count as the smallest finite one (never NaN weights).
   void addLogLikelihoods(const std::vector<double>& log_likelihoods);
   // log Σ_i exp(log_weight_i): log(w_i / Σ w) = logWeight(i) - logWeightSum().
-  double logWeightSum() const;
+  double logWeightSum() const { return log_weight_sum_; }
   // Normalized linear weights (sum 1).
-  std::vector<double> normalizedWeights() const;
+  const std::vector<double>& normalizedWeights() const { return weights_; }
   // N_eff = 1 / Σ w_i² of the normalized weights, in [1, J].
   double effectiveSampleSize() const;
   // Draws `count` particles (0: as many as now) with equal weights: low variance (systematic,
@@ -63,8 +74,13 @@ class ParticleSet {
   ParticleSet subset(const std::vector<size_t>& indices) const;
 
  private:
+  // weights_ and log_weight_sum_ from log_weights_; equalWeights() sets all three for equal weights.
+  void deriveWeights();
+  void equalWeights();
+
   std::vector<Pose> poses_, scratch_;
-  std::vector<double> log_weights_;
+  std::vector<double> log_weights_, weights_;
+  double log_weight_sum_ = -std::numeric_limits<double>::infinity();
 };
 
 // Weighted mean with a weighted rotation mean (the eigenvector of Σ w q qᵀ, Markley et al.),
