@@ -292,6 +292,46 @@ TEST_F(RoomTest, BatchedRaycastEqualsPerBeamSum) {
   }
 }
 
+// How deep a surface lies behind the first occupied cell's face depends on how the map was made.
+// A map whose surfaces grew one cell towards the free side (as maps built from noisy scans do)
+// needs a one-cell larger offset; the model learns it from scans at the tracked pose, also when
+// that pose is a few centimetres off (the fit separates a translation error from the offset).
+TEST_F(RoomTest, RaycastLearnsHowDeepSurfacesLieBehindTheCellFace) {
+  constexpr double kRes = 0.05;
+  BoxWorld grown = *world_;
+  for (auto& b : grown.boxes) b.extend(b.min() - Eigen::Vector3f::Constant(float(kRes))).extend(b.max() + Eigen::Vector3f::Constant(float(kRes)));
+  std::vector<Eigen::Vector3f> points = world_->surfacePoints(float(kRes / 4)), outer = grown.surfacePoints(float(kRes / 4));
+  points.insert(points.end(), outer.begin(), outer.end());
+  const OccupancyMap plain_map = world_->surfaceMap(kRes), grown_map = OccupancyMap::fromPoints(points, kRes);
+  BeamFilter filter;
+  filter.max_range = kMaxRange;
+  const auto learn = [&](const OccupancyMap& map, const Eigen::Vector3f& pose_error, bool enabled) {
+    RaycastParams params;
+    params.learn_surface_offset = enabled;
+    const RaycastModel model(map, params);
+    for (int round = 0; round < 6; ++round)
+      for (const auto& truth : {pose6(2.f, 1.5f, 0.4f, 0, 0, 0.3f), pose6(3.6f, 2.8f, 0.5f, 0, 0, -2.0f),
+                                pose6(1.2f, 1.1f, 0.6f, 0, 0, 1.4f), pose6(4.5f, 3.9f, 0.4f, 0, 0, 2.6f)}) {
+        const Beams beams = beamsFromPlanarScan(laserScan(truth, 180, -3.1f, 6.2f / 180), -3.1f, 6.2f / 180, filter);
+        Eigen::Isometry3f estimate = truth;
+        estimate.translation() += pose_error;
+        model.learnAtEstimate(estimate, beams);
+      }
+    return double(model.surfaceOffset());
+  };
+  const double plain = learn(plain_map, Eigen::Vector3f::Zero(), true);
+  const double grown_offset = learn(grown_map, Eigen::Vector3f::Zero(), true);
+  std::printf("learned surface offset: %.4f m (surface map), %.4f m (grown one cell)\n", plain, grown_offset);
+  EXPECT_GT(plain, 0.0);
+  EXPECT_LT(plain, kRes);
+  EXPECT_GE(grown_offset - plain, 0.9 * kRes);  // one cell for perpendicular beams, more for oblique ones
+  EXPECT_LE(grown_offset - plain, 1.5 * kRes);
+  const double off_pose = learn(grown_map, Eigen::Vector3f(0.03f, -0.02f, 0.f), true);
+  std::printf("learned at a pose (3, -2) cm off: %.4f m\n", off_pose);
+  EXPECT_NEAR(off_pose, grown_offset, 0.2 * kRes);
+  EXPECT_FLOAT_EQ(learn(grown_map, Eigen::Vector3f::Zero(), false), float(kRes / 2));  // off: the half-cell default
+}
+
 TEST_F(RoomTest, BeamMixtureMatchesThrun) {
   // Hand-computed mixture for the default parameters.
   const RaycastParams p;

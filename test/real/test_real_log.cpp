@@ -85,10 +85,12 @@ TEST_F(RealLog, EndpointWithShippedSettingsTracksFiveSeeds) {
   expectTracks("sick_base_laser_endpoint.yaml", "endpoint", 0.10, 0.75);
 }
 
-// Measured: 99.6-100 % within 0.3 m, medians 12.4-13.3 cm, never LOST, xy95 57.4-63.2 % (the
-// issue's 10 cm and 80 % are not met: ray casting sits ahead of the truth along the corridor).
+// Measured: 100 % within 0.3 m in all 5 seeds, medians 8.1-9.2 cm, never LOST, xy95 83.9-86.2 %.
+// With the half-cell surface offset of the map's 8 cm cells (learn_surface_offset: false) it sat
+// ahead of the truth along the corridor: medians 12.4-13.3 cm, xy95 57-63 %; the offset it learns
+// from the scans is 6-10 cm (issue 13).
 TEST_F(RealLog, RaycastingWithShippedSettingsTracksFiveSeeds) {
-  expectTracks("sick_base_laser.yaml", "ray casting", 0.15, 0.55);
+  expectTracks("sick_base_laser.yaml", "ray casting", 0.10, 0.80);
 }
 
 // Global localization with the shipped settings (annealed while GLOBAL, filter.global_tempering),

@@ -565,6 +565,14 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     if (params_.recovery && mode_ != Mode::Global) runProbe(m, best, report);
   }
   updateMode(report);
+  // Models that calibrate themselves learn only from scans at a tracked estimate that agrees with
+  // the map: a wrong pose would teach them the wrong map.
+  if (report.corrected && !report.all_unlikely && !report.switched && mode_ == Mode::Tracking &&
+      report.map_agreement >= params_.lost.track_agreement) {
+    const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);
+    for (const auto& term : terms_)
+      if (term->applies(m)) term->learnAtEstimate(at, m);
+  }
   report.particles_after = particles_.size();
   report.resample_ms = msSince(resampling);
   report.update_ms = msSince(start);

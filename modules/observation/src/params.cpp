@@ -48,6 +48,7 @@ RaycastParams RaycastParams::fromConfig(const Config& root) {
   p.z_rand = c.getInRange<double>("z_rand", 0.0, 1.0, p.z_rand);
   p.max_range = c.getInRange<double>("max_range", 0.1, 1e3, p.max_range);
   p.surface_offset = c.getInRange<double>("surface_offset", -1.0, 10.0, p.surface_offset);
+  p.learn_surface_offset = c.get<bool>("learn_surface_offset", p.learn_surface_offset);
   p.effective_beams = c.getInRange<double>("effective_beams", 0.0, 1e6, p.effective_beams);
   requirePositiveSum(c, p.z_hit + p.z_short + p.z_max + p.z_rand, "z_hit");
   return p;

@@ -1,7 +1,10 @@
 #include "hmcl/observation/raycast_model.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace hmcl::observation {
@@ -14,6 +17,8 @@ RaycastModel::RaycastModel(const map::OccupancyMap& map, const RaycastParams& pa
   const double sum = params_.z_hit + params_.z_short + params_.z_max + params_.z_rand;
   params_.z_hit /= sum, params_.z_short /= sum, params_.z_max /= sum, params_.z_rand /= sum;
   surface_offset_ = float(params_.surface_offset >= 0 ? params_.surface_offset : map.resolution() / 2);
+  // A learned offset stays between the entry face and two cells behind it.
+  min_offset_ = 0, max_offset_ = float(2 * map.resolution());
 }
 
 double RaycastModel::logLikelihoodOfRange(float measured, bool is_max_range, float expected) const {
@@ -36,6 +41,7 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
   const float max_range = float(params_.max_range);
   const size_t num_beams = beams.size();
   const double tempering = beamTempering(params_.effective_beams, num_beams);
+  const float offset = surfaceOffset();
   if (num_beams == 0) {
     std::fill(out, out + num_particles, 0.0);
     return;
@@ -60,7 +66,7 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
       double sum = 0;
       for (size_t k = 0; k < num_beams; ++k) {
         const map::RayHit& hit = hits[j * num_beams + k];
-        const float expected = hit.hit ? std::min(max_range, hit.range + surface_offset_) : hit.range;
+        const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
         sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
       }
       out[first + j] = tempering * sum;
@@ -73,7 +79,7 @@ size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, con
   // difference along grazing or door-crossing rays is large for tiny pose errors, the endpoint's
   // distance to the map is not. Max-range readings carry no endpoint and are not judged.
   const map::GridGeometry& g = grid_->geometry();
-  const float radius = float(3 * params_.sigma_hit) + surface_offset_;
+  const float radius = float(3 * params_.sigma_hit) + surfaceOffset();
   const int reach = int(std::ceil(radius / g.resolution));
   size_t consistent = 0;
   scored = 0;
@@ -92,6 +98,62 @@ size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, con
     consistent += near;
   }
   return consistent;
+}
+
+std::optional<double> RaycastModel::surfaceOffsetOfScan(const Eigen::Isometry3f& sensor_in_map, const Beams& beams) const {
+  std::vector<Eigen::Vector3f> origins, directions;
+  std::vector<float> ranges;
+  for (size_t k = 0; k < beams.size(); ++k) {
+    if (beams.max_range[k]) continue;
+    origins.push_back(sensor_in_map.translation());
+    directions.push_back(sensor_in_map.linear() * beams.directions[k]);
+    ranges.push_back(beams.ranges[k]);
+  }
+  std::vector<map::RayHit> hits(origins.size());
+  grid_->castRays(origins.data(), directions.data(), origins.size(), float(params_.max_range), hits.data());
+  // Normal equations of residual = b + u·d over (b, d_x, d_y, d_z). A planar scan has no u_z: a
+  // tiny ridge on d keeps the system solvable and leaves b unaffected.
+  const double gate = 3 * params_.sigma_hit + grid_->geometry().resolution;
+  const double offset = surfaceOffset();
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+  int used = 0;
+  for (size_t k = 0; k < hits.size(); ++k) {
+    if (!hits[k].hit) continue;
+    const double residual = double(ranges[k]) - double(hits[k].range);
+    if (std::abs(residual - offset) > gate) continue;
+    const Eigen::Vector4d a(1.0, directions[k].x(), directions[k].y(), directions[k].z());
+    normal += a * a.transpose();
+    rhs += residual * a;
+    ++used;
+  }
+  if (used < 20) return std::nullopt;
+  normal.bottomRightCorner<3, 3>() += 1e-6 * used * Eigen::Matrix3d::Identity();
+  const Eigen::LDLT<Eigen::Matrix4d> solver(normal);
+  if (solver.info() != Eigen::Success) return std::nullopt;
+  // b is separable from d only if the beams' directions vary: its variance factor (the (0,0)
+  // entry of the inverse normal matrix) must stay near that of a mean, 1/used.
+  const Eigen::Vector4d e0 = solver.solve(Eigen::Vector4d::UnitX());
+  if (!(e0(0) > 0) || e0(0) * used > 25) return std::nullopt;
+  return solver.solve(rhs)(0);
+}
+
+void RaycastModel::learnAtEstimate(const Eigen::Isometry3f& sensor_in_map, const Beams& beams) const {
+  if (!params_.learn_surface_offset) return;
+  const std::optional<double> b = surfaceOffsetOfScan(sensor_in_map, beams);
+  if (!b) return;
+  // Running mean over the first 50 scans, then an exponential average over about 50.
+  const int n = std::min(50, learned_scans_.fetch_add(1, std::memory_order_relaxed) + 1);
+  const double learned = surfaceOffset() + (*b - surfaceOffset()) / n;
+  surface_offset_.store(std::clamp(float(learned), min_offset_, max_offset_), std::memory_order_relaxed);
+}
+
+std::string RaycastModel::learnedSummary() const {
+  if (!params_.learn_surface_offset) return "";
+  char text[96];
+  std::snprintf(text, sizeof text, "surface offset %.3f m learned from %d scans", surfaceOffset(),
+                learned_scans_.load(std::memory_order_relaxed));
+  return text;
 }
 
 double beamTempering(double effective_beams, size_t num_beams) {

@@ -152,6 +152,8 @@ class LocalizeModule : public Module {
         << invalid_input_.count() << " invalid values, " << s.non_finite << " NaN/inf, " << s.time_backwards
         << " time backwards, " << s.time_jumps << " time jumps, " << s.scans_future << " scans from the future)";
     if (resumes_ > 0) out << "; warm start from " << state_file_;
+    for (const auto& term : localizer_->terms())
+      if (const std::string learned = term->learnedSummary(); !learned.empty()) out << "; " << term->name() << ": " << learned;
     return out.str();
   }
 

@@ -43,6 +43,11 @@ size_t RangeTerm::consistentReadings(const Pose& pose, const Measurement& m, siz
   return model_->consistentBeams((pose.isometry() * r->sensor_in_torso).cast<float>(), r->beams, scored);
 }
 
+void RangeTerm::learnAtEstimate(const Pose& pose, const Measurement& m) const {
+  if (const RangeReading* r = m.range(sensor_))
+    model_->learnAtEstimate((pose.isometry() * r->sensor_in_torso).cast<float>(), r->beams);
+}
+
 namespace {
 
 // The sensor's max_range is the model's: a term may repeat it, but not contradict it.

@@ -74,6 +74,12 @@ class ObservationTerm {
     scored = 0;
     return 0;
   }
+  // Once per correction while the filter tracks and its estimate agrees with the map: terms that
+  // calibrate themselves from the data (the ray-casting surface offset) learn from `m` at `pose`.
+  // Called between updates, never concurrently with logLikelihoods. Default: nothing.
+  virtual void learnAtEstimate(const Pose& /*pose*/, const Measurement& /*m*/) const {}
+  // What the term learned so far, for a run's summary ("" if it learns nothing).
+  virtual std::string learnedSummary() const { return ""; }
   // Range terms that score max-range readings: their sensor keeps them unless configured otherwise.
   virtual bool usesMaxRangeReadings() const { return false; }
 };

@@ -24,6 +24,8 @@ class RangeTerm : public ObservationTerm {
   size_t readings(const Measurement& m) const override;
   double relativeCost(const Measurement& m) const override;
   size_t consistentReadings(const Pose& pose, const Measurement& m, size_t& scored) const override;
+  void learnAtEstimate(const Pose& pose, const Measurement& m) const override;
+  std::string learnedSummary() const override { return model_->learnedSummary(); }
   bool usesMaxRangeReadings() const override { return uses_max_range_; }
   const observation::RangeModel& model() const { return *model_; }
   const std::string& sensor() const { return sensor_; }

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <string>
 
 namespace hmcl::observation {
 
@@ -29,6 +30,11 @@ class RangeModel {
     scored = 0;
     return 0;
   }
+  // One scan at the pose the filter tracks, for models that calibrate themselves from the data.
+  // Called between updates, never concurrently with logLikelihoods. Default: nothing.
+  virtual void learnAtEstimate(const Eigen::Isometry3f& /*sensor_in_map*/, const Beams& /*beams*/) const {}
+  // What the model learned so far, for a run's summary ("" if it learns nothing).
+  virtual std::string learnedSummary() const { return ""; }
 };
 
 // Tempering of correlated beams: the factor a scan's summed log-likelihood is multiplied by so
