@@ -10,10 +10,12 @@
 
 #include <mrpt/math/wrap2pi.h>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -74,6 +76,8 @@ class SyntheticWorld : public ::testing::Test {
     double max_xy_error = 0, max_yaw_error = 0, final_xy_error = 0;
     double walked_until_converged = -1;  // [m], -1 if never within 10 cm
     int updates = 0;
+    // Corrections in which each term weighed the particles, by the mode the filter was in.
+    std::map<std::string, int> weighed_while_global, weighed_while_tracking;
   };
 
   static RunResult run(Localizer& localizer, const std::vector<CPose3D>& truth, const std::vector<CPose3D>& odo,
@@ -97,9 +101,12 @@ class SyntheticWorld : public ::testing::Test {
       m.ranges.push_back({"laser", laser_in_torso, beams});
       m.torso_height = kTorsoHeight + 0.002 * rng.drawGaussian1D_normalized();
       m.roll_pitch = Eigen::Vector2d(0.005 * rng.drawGaussian1D_normalized(), 0.005 * rng.drawGaussian1D_normalized());
+      const Mode mode = localizer.mode();
       const auto report = localizer.update(m);
       if (!report) continue;
       ++result.updates;
+      for (const TermReport& t : report->terms)
+        if (t.applied) ++(mode == Mode::Global ? result.weighed_while_global : result.weighed_while_tracking)[t.name];
       EXPECT_FALSE(report->all_unlikely) << "update at " << i;
       const PoseEstimate e = localizer.estimate();
       if (std::getenv("HMCL_TEST_VERBOSE"))
@@ -263,6 +270,33 @@ TEST_F(SyntheticWorld, GlobalLocalizationConvergesWithin3m) {
   EXPECT_LE(r.walked_until_converged, 3.0);
   EXPECT_LT(r.final_xy_error, 0.10);
   EXPECT_EQ(localizer.particles().size(), 1000u);  // reduced once converged
+}
+
+// A ray-casting filter that searches globally with the likelihood field (`when: global` /
+// `when: tracking` on the two range terms): each weighs only in its mode, and it converges.
+TEST_F(SyntheticWorld, TermsWeighOnlyInTheirModes) {
+  const auto truth = walk();
+  LocalizerParams p = params(1000);
+  p.global_num_particles = 30000;
+  auto search = std::make_shared<RangeTerm>("endpoint", "laser", endpoint_);
+  auto track = std::make_shared<RangeTerm>("raycast", "laser", raycast_, true);
+  search->when = TermWhen::Global, track->when = TermWhen::Tracking;
+  Localizer localizer(p, MotionModel(), {search, track, std::make_shared<HeightTerm>(height_), std::make_shared<AttitudeTerm>(attitude_)},
+                      height_);
+  localizer.initializeGlobal(kTorsoHeight, 0.0, 0.0);
+  const RunResult r = run(localizer, truth, driftingOdometry(truth), beamFilter(60), truth.size());
+  ASSERT_GE(r.walked_until_converged, 0.0) << "never converged";
+  EXPECT_LE(r.walked_until_converged, 3.0);
+  EXPECT_LT(r.final_xy_error, 0.10);
+  const auto count = [](const std::map<std::string, int>& m, const std::string& name) {
+    const auto it = m.find(name);
+    return it == m.end() ? 0 : it->second;
+  };
+  EXPECT_GT(count(r.weighed_while_global, "endpoint(laser)"), 0);
+  EXPECT_EQ(count(r.weighed_while_global, "raycast(laser)"), 0);
+  EXPECT_GT(count(r.weighed_while_tracking, "raycast(laser)"), 10);
+  EXPECT_EQ(count(r.weighed_while_tracking, "endpoint(laser)"), 0);
+  EXPECT_EQ(count(r.weighed_while_global, "height"), count(r.weighed_while_global, "endpoint(laser)"));  // always
 }
 
 TEST_F(SyntheticWorld, KldGlobalLocalizationStartsAtMaxAndShrinks) {
@@ -432,6 +466,23 @@ TEST_F(SyntheticWorld, MapSigmaWidensOnlyTheReportedCovariance) {
   const hmcl::Config config = hmcl::Config::fromString("observation:\n  - {type: height}\n");
   EXPECT_NEAR(buildFilter(config, map_.get()).params.map_sigma, 0.05 / std::sqrt(24.0), 1e-12);
   EXPECT_EQ(buildFilter(hmcl::Config::fromString("filter: {map_sigma: 0}\n"), map_.get()).params.map_sigma, 0.0);
+}
+
+TEST_F(SyntheticWorld, TermWhenIsReadFromTheConfig) {
+  const FilterSetup setup = buildFilter(
+      hmcl::Config::fromString("observation:\n  - {type: height, when: global}\n  - {type: height, when: tracking}\n"
+                               "  - {type: height}\n"),
+      map_.get());
+  ASSERT_EQ(setup.terms.size(), 3u);
+  EXPECT_EQ(setup.terms[0]->when, TermWhen::Global);
+  EXPECT_EQ(setup.terms[1]->when, TermWhen::Tracking);
+  EXPECT_EQ(setup.terms[2]->when, TermWhen::Always);
+  try {
+    buildFilter(hmcl::Config::fromString("observation:\n  - {type: height, when: sometimes}\n"), map_.get());
+    ADD_FAILURE() << "no error for when: sometimes";
+  } catch (const hmcl::ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("observation.0.when"));
+  }
 }
 
 // Issue 13 item 7: a planar robot is one switch. Global localization and recovery keep z, roll

@@ -54,6 +54,41 @@ class RealLog : public ::testing::Test {
     return YAML::LoadFile((report / "summary.yaml").string());
   }
 
+  // Global localization with the shipped settings (annealed while GLOBAL, filter.global_tempering):
+  // in at least 4 of 5 seeds within 0.3 m from some time in the first 60 s to the end, and never
+  // TRACKING while more than 1 m off.
+  void expectGlobalLocalization(const std::string& config, const char* name) {
+    int converged = 0;
+    for (int seed = 1; seed <= 5; ++seed) {
+      run(config, seed, /*recovery=*/true, "--global");
+      std::ifstream csv(last_report_ / "errors.csv");
+      std::string line;
+      std::getline(csv, line);
+      std::vector<std::string> header;
+      for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
+      const auto column = [&](const std::string& column_name) {
+        return static_cast<size_t>(std::find(header.begin(), header.end(), column_name) - header.begin());
+      };
+      const size_t time_col = column("time_s"), err_col = column("err_xy"), mode_col = column("mode");
+      ASSERT_LT(mode_col, header.size());
+      double within_since = -1;  // from then on always within 0.3 m
+      int tracking_far = 0;
+      while (std::getline(csv, line)) {
+        std::vector<std::string> f;
+        for (std::stringstream ss(line); std::getline(ss, line, ',');) f.push_back(line);
+        const double t = std::stod(f[time_col]), err = std::stod(f[err_col]);
+        if (err < 0.3 && within_since < 0) within_since = t;
+        if (err >= 0.3) within_since = -1;
+        tracking_far += f[mode_col] == "TRACKING" && err > 1.0;
+      }
+      std::printf("%s global, seed %d: within 0.3 m from %.1f s to the end, TRACKING while > 1 m off: %d\n", name, seed,
+                  within_since, tracking_far);
+      EXPECT_EQ(tracking_far, 0) << "seed " << seed;
+      converged += within_since >= 0 && within_since <= 60.0;
+    }
+    EXPECT_GE(converged, 4);
+  }
+
   fs::path dir_, last_report_;
   static inline const std::string kInitialPose = "--initial-pose 17.8615,0.2704,0,0,0,0.0830";
 
@@ -93,40 +128,18 @@ TEST_F(RealLog, RaycastingWithShippedSettingsTracksFiveSeeds) {
   expectTracks("sick_base_laser.yaml", "ray casting", 0.10, 0.80);
 }
 
-// Global localization with the shipped settings (annealed while GLOBAL, filter.global_tempering),
-// endpoint model. Measured: 5 of 5 seeds within 0.3 m from 4.3-11.1 s to the end, never TRACKING
-// while more than 1 m off. (Ray casting: 1 of 5; the others lock onto another corridor and report
-// TRACKING there: the issue-13 target is not met for it.)
+// Endpoint model. Measured: 5 of 5 seeds within 0.3 m from 4.3-11.1 s to the end, never TRACKING
+// while more than 1 m off.
 TEST_F(RealLog, EndpointGlobalLocalizationConvergesWithinAMinute) {
-  int converged = 0;
-  for (int seed = 1; seed <= 5; ++seed) {
-    run("sick_base_laser_endpoint.yaml", seed, /*recovery=*/true, "--global");
-    std::ifstream csv(last_report_ / "errors.csv");
-    std::string line;
-    std::getline(csv, line);
-    std::vector<std::string> header;
-    for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
-    const auto column = [&](const std::string& name) {
-      return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-    };
-    const size_t time_col = column("time_s"), err_col = column("err_xy"), mode_col = column("mode");
-    ASSERT_LT(mode_col, header.size());
-    double within_since = -1;  // from then on always within 0.3 m
-    int tracking_far = 0;
-    while (std::getline(csv, line)) {
-      std::vector<std::string> f;
-      for (std::stringstream ss(line); std::getline(ss, line, ',');) f.push_back(line);
-      const double t = std::stod(f[time_col]), err = std::stod(f[err_col]);
-      if (err < 0.3 && within_since < 0) within_since = t;
-      if (err >= 0.3) within_since = -1;
-      tracking_far += f[mode_col] == "TRACKING" && err > 1.0;
-    }
-    std::printf("endpoint global, seed %d: within 0.3 m from %.1f s to the end, TRACKING while > 1 m off: %d\n", seed,
-                within_since, tracking_far);
-    EXPECT_EQ(tracking_far, 0) << "seed " << seed;
-    converged += within_since >= 0 && within_since <= 60.0;
-  }
-  EXPECT_GE(converged, 4);
+  expectGlobalLocalization("sick_base_laser_endpoint.yaml", "endpoint");
+}
+
+// Ray casting, which searches with the likelihood field while GLOBAL (`when: global`). Measured:
+// 5 of 5 seeds within 0.3 m from 4.6-10.7 s to the end, never TRACKING while more than 1 m off.
+// Searching with ray casting itself, 4 of 5 seeds locked onto the corridor turned by 180° and
+// reported TRACKING there, 17-23 m off.
+TEST_F(RealLog, RaycastingGlobalLocalizationConvergesWithinAMinute) {
+  expectGlobalLocalization("sick_base_laser.yaml", "ray casting");
 }
 
 }  // namespace

@@ -215,6 +215,16 @@ void Localizer::initializeGlobal(double torso_height, double roll, double pitch)
   resetRunState();
 }
 
+bool Localizer::weighs(const ObservationTerm& term, const Measurement& m) const {
+  if (!term.applies(m)) return false;
+  switch (term.when) {
+    case TermWhen::Always: return true;
+    case TermWhen::Global: return mode_ == Mode::Global;
+    case TermWhen::Tracking: return mode_ != Mode::Global;
+  }
+  return true;
+}
+
 void Localizer::propagate(const mrpt::poses::CPose3D& increment) { propagate(particles_, increment); }
 
 void Localizer::propagate(ParticleSet& set, const mrpt::poses::CPose3D& increment) {
@@ -248,7 +258,7 @@ void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vecto
   std::vector<size_t> active;
   double cost = 0;
   for (size_t k = 0; k < terms_.size(); ++k)
-    if (terms_[k]->applies(m)) active.push_back(k), cost += terms_[k]->relativeCost(m);
+    if (weighs(*terms_[k], m)) active.push_back(k), cost += terms_[k]->relativeCost(m);
   term_values_.resize(terms_.size());
   for (size_t k : active) term_values_[k].resize(n);
   const int threads = static_cast<double>(n) * cost >= kMinParallelWork ? std::max(1, params_.threads) : 1;
@@ -296,7 +306,7 @@ void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vecto
   }
   if (report)
     for (const auto& term : terms_)
-      if (!term->applies(m)) report->terms.push_back(TermReport{term->name()});
+      if (!weighs(*term, m)) report->terms.push_back(TermReport{term->name()});
 }
 
 Pose Localizer::poseNear(const mrpt::poses::CPose3D& around) {
@@ -450,7 +460,7 @@ double Localizer::mapAgreement(const Measurement& m) const {
 double Localizer::mapAgreement(const Measurement& m, const Pose& at) const {
   size_t consistent = 0, scored = 0;
   for (const auto& term : terms_) {
-    if (!term->applies(m)) continue;
+    if (!weighs(*term, m)) continue;
     size_t n = 0;
     consistent += term->consistentReadings(at, m, n);
     scored += n;
@@ -571,7 +581,7 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
       report.map_agreement >= params_.lost.track_agreement) {
     const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);
     for (const auto& term : terms_)
-      if (term->applies(m)) term->learnAtEstimate(at, m);
+      if (weighs(*term, m)) term->learnAtEstimate(at, m);
   }
   report.particles_after = particles_.size();
   report.resample_ms = msSince(resampling);

@@ -86,7 +86,10 @@ std::unique_ptr<ObservationTerm> makeObservationTerm(const Config& item, TermBui
     throw ConfigError(item.file() + ": key '" + item.fullKey("type") + "': unknown observation term type '" + type +
                       "' (known: " + known + ")");
   }
-  return factory(item, context);
+  const std::string when = item.getChoice("when", {"always", "global", "tracking"}, "always");
+  std::unique_ptr<ObservationTerm> term = factory(item, context);
+  term->when = when == "global" ? TermWhen::Global : when == "tracking" ? TermWhen::Tracking : TermWhen::Always;
+  return term;
 }
 
 }  // namespace hmcl::localization

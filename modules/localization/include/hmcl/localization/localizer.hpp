@@ -199,6 +199,8 @@ class Localizer {
   Pose alternativePose(const Measurement& m, bool global);
   void runProbe(const Measurement& m, double main_best, UpdateReport& report);
   void stopProbe();
+  // Whether `term` weighs `m` now: it applies to `m` and its `when` admits the current mode.
+  bool weighs(const ObservationTerm& term, const Measurement& m) const;
   void updateEstimate();
   double mapAgreement(const Measurement& m) const;  // at the estimate
   double mapAgreement(const Measurement& m, const Pose& at) const;

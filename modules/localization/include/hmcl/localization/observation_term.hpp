@@ -50,9 +50,15 @@ struct TermScratch {
   std::vector<double> values;
 };
 
+// When a term weighs the particles (an observation item's `when:` key): always, only while the
+// filter searches globally (GLOBAL), or only while it tracks (TRACKING and LOST). A ray-casting
+// configuration searches with the likelihood field: docs/localization.md, "Global search".
+enum class TermWhen { Always, Global, Tracking };
+
 class ObservationTerm {
  public:
   virtual ~ObservationTerm() = default;
+  TermWhen when = TermWhen::Always;  // set from the item's `when:` by makeObservationTerm
   // For reports and messages, e.g. "raycast(laser)".
   virtual std::string name() const = 0;
   // Whether `m` carries what this term scores; if not, the term is skipped for this update.
