@@ -174,6 +174,13 @@ TEST(ClusteredEstimate, TwoHypothesesGiveTheHeavierOneNotTheMeanBetween) {
   const ClusteredEstimate mirrored = estimateDominantCluster(set, ClusterParams{});
   EXPECT_EQ(mirrored.hypotheses, 2u);
   EXPECT_NEAR(mirrored.estimate.mean.yaw(), 0.1, 1e-6);
+  // Hypotheses 20 km apart: cells found by hashing, not through the dense index over the bounding box.
+  for (int i = 300; i < 500; ++i) poses[i] = poseAt(20000 + 0.05 * rng.drawGaussian1D_normalized(), 2, 0.1);
+  set.assign(poses);
+  const ClusteredEstimate far = estimateDominantCluster(set, ClusterParams{});
+  EXPECT_EQ(far.hypotheses, 2u);
+  EXPECT_EQ(far.particles, 300u);
+  EXPECT_NEAR(far.estimate.mean.x(), 1.0, 0.02);
 }
 
 TEST(ClusteredEstimate, OneConnectedCloudIsOneClusterWhateverItsExtent) {

@@ -207,10 +207,11 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
              (static_cast<size_t>(static_cast<uint32_t>(k[2])) * 83492791u) ^ static_cast<size_t>(k[3]) * 2654435761u;
     }
   };
+  const double per_cell = 1.0 / params.cell;  // multiplications: this runs for every particle
   const auto positionKey = [&](const Pose& p) {
-    return std::array<int32_t, 3>{static_cast<int32_t>(std::floor(p.position.x() / params.cell)),
-                                  static_cast<int32_t>(std::floor(p.position.y() / params.cell)),
-                                  static_cast<int32_t>(std::floor(p.position.z() / params.cell))};
+    return std::array<int32_t, 3>{static_cast<int32_t>(std::floor(p.position.x() * per_cell)),
+                                  static_cast<int32_t>(std::floor(p.position.y() * per_cell)),
+                                  static_cast<int32_t>(std::floor(p.position.z() * per_cell))};
   };
   // Heading (cos yaw, sin yaw) · cos pitch, straight from the quaternion (no atan2).
   const auto heading = [](const Pose& p) {
@@ -226,7 +227,9 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
     const Pose& p = particles.pose(i);
     const std::array<int32_t, 3> key = positionKey(p);
     for (int a = 0; a < 3; ++a) low[a] = std::min(low[a], key[a]), high[a] = std::max(high[a], key[a]);
-    heading_sum += heading(p).normalized();
+    const Eigen::Vector2d h = heading(p);
+    const double length = h.norm();
+    if (length > 0) heading_sum += h * (1.0 / length);
   }
   bool compact = high[0] - low[0] <= 1 && high[1] - low[1] <= 1 && high[2] - low[2] <= 1 && heading_sum.norm() > 0;
   if (compact) {
@@ -253,14 +256,38 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
     particle_keys[i] = {position[0], position[1], position[2],
                         static_cast<int32_t>(std::floor((p.yaw() + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
   }
+  // Cells are found through a dense index over the cloud's bounding box when that box is small
+  // (the usual case: one or a few hypotheses), else by hashing (a cloud spread over a big map).
+  const int64_t sx = int64_t(high[0]) - low[0] + 1, sy = int64_t(high[1]) - low[1] + 1, sz = int64_t(high[2]) - low[2] + 1;
+  const bool dense = double(sx) * double(sy) * double(sz) * yaw_cells <= std::max(65536.0, 8.0 * double(n));
+  std::vector<int32_t> dense_cell(dense ? size_t(sx * sy * sz * yaw_cells) : 0, -1);
   std::unordered_map<Key, size_t, KeyHash> cell_of_key;
   std::vector<Key> keys;
+  const auto denseIndex = [&](const Key& k) -> int64_t {
+    const int64_t x = int64_t(k[0]) - low[0], y = int64_t(k[1]) - low[1], z = int64_t(k[2]) - low[2];
+    if (x < 0 || y < 0 || z < 0 || x >= sx || y >= sy || z >= sz) return -1;
+    return ((x * sy + y) * sz + z) * yaw_cells + k[3];
+  };
+  const auto find = [&](const Key& k) -> int64_t {  // the cell's number, -1 if no particle is in it
+    if (dense) {
+      const int64_t d = denseIndex(k);
+      return d < 0 ? -1 : dense_cell[size_t(d)];
+    }
+    const auto it = cell_of_key.find(k);
+    return it == cell_of_key.end() ? -1 : int64_t(it->second);
+  };
   std::vector<size_t> cell_of_particle(n);
   for (size_t i = 0; i < n; ++i) {
     const Key& key = particle_keys[i];
-    const auto [it, added] = cell_of_key.emplace(key, keys.size());
-    if (added) keys.push_back(key);
-    cell_of_particle[i] = it->second;
+    if (dense) {
+      int32_t& cell = dense_cell[size_t(denseIndex(key))];
+      if (cell < 0) cell = int32_t(keys.size()), keys.push_back(key);
+      cell_of_particle[i] = size_t(cell);
+    } else {
+      const auto [it, added] = cell_of_key.emplace(key, keys.size());
+      if (added) keys.push_back(key);
+      cell_of_particle[i] = it->second;
+    }
   }
   const std::vector<double>& w = particles.normalizedWeights();  // the fast path above needs none
   std::vector<double> cell_weight(keys.size(), 0.0);
@@ -285,10 +312,10 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
             for (int dyaw = -1; dyaw <= 1; ++dyaw) {
               const Key& k = keys[c];
               const Key neighbour{k[0] + dx, k[1] + dy, k[2] + dz, (k[3] + dyaw + yaw_cells) % yaw_cells};
-              const auto it = cell_of_key.find(neighbour);
-              if (it != cell_of_key.end() && component[it->second] < 0) {
-                component[it->second] = label;
-                stack.push_back(it->second);
+              const int64_t cell = find(neighbour);
+              if (cell >= 0 && component[size_t(cell)] < 0) {
+                component[size_t(cell)] = label;
+                stack.push_back(size_t(cell));
               }
             }
     }
