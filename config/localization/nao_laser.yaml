@@ -6,8 +6,6 @@ localization:
 sensors:
   laser: {min_range: 0.05, max_range: 5.6, max_beams: 100}
 observation:
-  - {type: raycast, sensor: laser, sigma_hit: 0.05, when: tracking}
-  # The global search weighs with the likelihood field (docs/localization.md, "Global search").
-  - {type: endpoint, sensor: laser, sigma: 0.05, effective_beams: 20, when: global}
+  - {type: raycast, sensor: laser, sigma_hit: 0.05}   # also the global search (docs/localization.md, "Global search")
   - {type: height, sigma: 0.02}
   - {type: attitude, sigma_roll: 0.01, sigma_pitch: 0.01}
