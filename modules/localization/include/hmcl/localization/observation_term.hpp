@@ -50,9 +50,15 @@ struct TermScratch {
   std::vector<double> values;
 };
 
+// When a term weighs the particles (an observation item's `when:` key): always, only while the
+// filter searches globally (GLOBAL), or only while it tracks (TRACKING and LOST). A ray-casting
+// configuration searches with the likelihood field: docs/localization.md, "Global search".
+enum class TermWhen { Always, Global, Tracking };
+
 class ObservationTerm {
  public:
   virtual ~ObservationTerm() = default;
+  TermWhen when = TermWhen::Always;  // set from the item's `when:` by makeObservationTerm
   // For reports and messages, e.g. "raycast(laser)".
   virtual std::string name() const = 0;
   // Whether `m` carries what this term scores; if not, the term is skipped for this update.
@@ -74,6 +80,12 @@ class ObservationTerm {
     scored = 0;
     return 0;
   }
+  // Once per correction while the filter tracks and its estimate agrees with the map: terms that
+  // calibrate themselves from the data (the ray-casting surface offset) learn from `m` at `pose`.
+  // Called between updates, never concurrently with logLikelihoods. Default: nothing.
+  virtual void learnAtEstimate(const Pose& /*pose*/, const Measurement& /*m*/) const {}
+  // What the term learned so far, for a run's summary ("" if it learns nothing).
+  virtual std::string learnedSummary() const { return ""; }
   // Range terms that score max-range readings: their sensor keeps them unless configured otherwise.
   virtual bool usesMaxRangeReadings() const { return false; }
 };
