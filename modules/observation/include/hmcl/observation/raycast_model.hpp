@@ -71,6 +71,11 @@ class RaycastModel : public RangeModel {
   mutable std::atomic<float> surface_offset_{0};
   mutable std::atomic<int> learned_scans_{0};
   float min_offset_ = 0, max_offset_ = 0;
+  // consistentBeams: the cell offsets whose centre can lie within the largest radius the
+  // (learned) surface offset allows of a point in cell (0, 0, 0), nearest first; empty when that
+  // reach exceeds kMaxNearReach (the plain cube search then).
+  static constexpr int kMaxNearReach = 15;
+  std::vector<Eigen::Vector3i> near_offsets_;
 };
 
 }  // namespace hmcl::observation
