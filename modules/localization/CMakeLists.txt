@@ -27,6 +27,7 @@ hmcl_target_warnings(hmcl_localization)
 # The LCM module around it (hmcl-localize's body): sensor handlers, sync, publishing.
 add_library(hmcl_localization_node
   node/src/localize_module.cpp
+  node/src/odometry_restart.cpp
   node/src/resume_state.cpp
   node/src/sensor_handlers.cpp)
 add_library(hmcl::localization_node ALIAS hmcl_localization_node)

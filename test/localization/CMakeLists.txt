@@ -20,3 +20,7 @@ add_dependencies(test_localize_sim hmcl-sim hmcl-odometry hmcl-localize)
 hmcl_add_test(test_resume_state
   SOURCES test_resume_state.cpp
   LIBS hmcl::localization_node)
+
+hmcl_add_test(test_odometry_restart
+  SOURCES test_odometry_restart.cpp
+  LIBS hmcl::localization_node)

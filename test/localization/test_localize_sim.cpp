@@ -26,6 +26,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -988,4 +989,86 @@ TEST_F(LocalizeSim, KilledWithSigkillItResumesFromItsStateFileWithin5cm) {
   EXPECT_THAT(stale.output, ::testing::HasSubstr("not resuming from " + (dir_ / "stale.state").string() +
                                                  ": its estimate is 1."));
   EXPECT_GT(resume::firstAndMaxXyError(stale_out).first, 0.5);
+}
+
+// hmcl-odometry restarted (killed, relaunched by hmcl-launch) part-way through the walk: the new
+// process starts a new odometry frame (its first pose the identity, step_count from 0) after 1 s of
+// robot time without ODOMETRY, while the sensors went on. hmcl-localize must not take the change of
+// frame for motion: it reports the restart and follows the new frame on from its estimate.
+TEST_F(LocalizeSim, RestartedOdometryIsFollowedOnFromTheEstimateWithin5cm) {
+  const std::string raw = (input_dir_ / "office_5m.lcmlog").string(), with_odometry = odoLog("office_5m");
+  const auto truth = hmcl::readChannel<hmcl::pose_t>(with_odometry, "GROUND_TRUTH");
+  ASSERT_GT(truth.size(), 100u);
+  const int64_t stop = truth.front().utime + (truth.back().utime - truth.front().utime) * 2 / 5;
+  const int64_t back = stop + 1'000'000;
+  // The second hmcl-odometry sees the joint states from `back` on.
+  const std::string second_in = (dir_ / "odometry_second_in.lcmlog").string();
+  const std::string second_out = (dir_ / "odometry_second_out.lcmlog").string();
+  resume::tailOf(raw, second_in, back);
+  const Cmd odo = run(std::string(HMCL_ODOMETRY_EXE) + " --config " + kSource + "/config/robots/nao/odometry.yaml --log " +
+                      second_in + " --out " + second_out);
+  ASSERT_EQ(odo.rc, 0) << odo.output;
+  // The bus as lcm-logger would record it: every sensor as before, ODOMETRY of the first process
+  // until `stop`, none for 1 s, then the second process's.
+  struct Event {
+    int64_t t;
+    std::string channel;
+    std::vector<uint8_t> data;
+  };
+  std::vector<Event> events;
+  const auto collect = [&](const std::string& log, auto keep) {
+    hmcl::LogReader reader(log);
+    while (const auto* e = reader.next())
+      if (keep(e->channel, e->timestamp))
+        events.push_back({e->timestamp, e->channel,
+                          std::vector<uint8_t>(static_cast<const uint8_t*>(e->data),
+                                               static_cast<const uint8_t*>(e->data) + e->datalen)});
+  };
+  collect(with_odometry, [&](const std::string& c, int64_t t) { return c != "ODOMETRY" || t <= stop; });
+  collect(second_out, [](const std::string& c, int64_t) { return c == "ODOMETRY"; });
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+  const std::string in = (dir_ / "odometry_restarted.lcmlog").string();
+  {
+    hmcl::LogWriter writer(in);
+    for (const Event& e : events) writer.writeRaw(e.channel, e.t, e.data.data(), static_cast<int>(e.data.size()));
+  }
+  // The premise: a new frame, step_count from 0 again, far from where the first one had got to.
+  const auto odometry = hmcl::readChannel<hmcl::odometry_t>(in, "ODOMETRY");
+  const auto first_new = std::find_if(odometry.begin(), odometry.end(), [&](const auto& m) { return m.utime > stop; });
+  ASSERT_NE(first_new, odometry.end());
+  ASSERT_NE(first_new, odometry.begin());
+  const auto& last_old = *std::prev(first_new);
+  EXPECT_GT(last_old.step_count, 3);
+  EXPECT_EQ(first_new->step_count, 0);
+  EXPECT_GT(std::hypot(last_old.pos[0] - first_new->pos[0], last_old.pos[1] - first_new->pos[1]), 1.0);
+
+  const std::string out = (dir_ / "odometry_restarted_result.lcmlog").string();
+  const Cmd r = localize("nao_laser.yaml", in, out, "--initial-pose=" + initialPoseArg(in));
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const size_t said = r.output.find("ODOMETRY restarted");
+  EXPECT_NE(said, std::string::npos) << r.output;
+  if (said != std::string::npos) std::printf("%s\n", r.output.substr(said, r.output.find('\n', said) - said).c_str());
+  EXPECT_THAT(r.output, ::testing::HasSubstr(", 1 odometry restarts"));
+  EXPECT_THAT(r.output, ::testing::HasSubstr(" 0 odometry jumps"));
+  const auto status = hmcl::readChannel<hmcl::localization_status_t>(out, "LOCALIZATION_STATUS");
+  ASSERT_FALSE(status.empty());
+  EXPECT_EQ(status.front().num_odometry_restarts, 0);
+  EXPECT_EQ(status.back().num_odometry_restarts, 1);
+  // The error after the restart, against the ground truth.
+  const auto gt = hmcl::readChannel<hmcl::pose_t>(out, "GROUND_TRUTH");
+  double first = -1, max = 0;
+  size_t after = 0, g = 0;
+  for (const auto& p : hmcl::readChannel<hmcl::pose_cov_t>(out, "POSE_ESTIMATE")) {
+    while (g + 1 < gt.size() && gt[g + 1].utime <= p.utime) ++g;
+    if (p.utime <= stop) continue;
+    const double xy = std::hypot(p.pos[0] - gt[g].pos[0], p.pos[1] - gt[g].pos[1]);
+    if (first < 0) first = xy;
+    max = std::max(max, xy);
+    ++after;
+  }
+  std::printf("odometry restarted at utime %lld: %zu estimates after, first %.4f m, max %.4f m off\n",
+              static_cast<long long>(first_new->utime), after, first, max);
+  EXPECT_GT(after, 40u);
+  EXPECT_LT(first, 0.05);
+  EXPECT_LT(max, 0.05);
 }

@@ -3,6 +3,7 @@
 #include "hmcl/localization/input_checks.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/node.hpp"
+#include "hmcl/localization/odometry_restart.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
 #include "hmcl/localization/resume_state.hpp"
 #include "hmcl/map/occupancy_map.hpp"
@@ -148,9 +149,11 @@ class LocalizeModule : public Module {
     }
     out << ", " << s.scans_in << " scans (" << s.scans_superseded << " superseded, " << s.scans_before_odometry
         << " before odometry), " << unlikely_updates_ << " all-unlikely updates, " << odometry_jumps_
-        << " odometry jumps; rejected: " << rejected() << " (" << bus_.decodeErrors() << " undecodable, "
-        << invalid_input_.count() << " invalid values, " << s.non_finite << " NaN/inf, " << s.time_backwards
-        << " time backwards, " << s.time_jumps << " time jumps, " << s.scans_future << " scans from the future)";
+        << " odometry jumps, " << odometry_restarts_.restarts() << " odometry restarts; rejected: " << rejected()
+        << " (" << bus_.decodeErrors() << " undecodable, " << invalid_input_.count() << " invalid values, "
+        << s.non_finite << " NaN/inf, " << s.time_backwards << " time backwards, " << s.time_jumps << " time jumps, "
+        << s.scans_future << " scans from the future, " << odometry_restarts_.dropped()
+        << " unconfirmed odometry restarts)";
     if (resumes_ > 0) out << "; warm start from " << state_file_;
     return out.str();
   }
@@ -184,7 +187,9 @@ class LocalizeModule : public Module {
 
  private:
   // Every input message the filter did not see, all reasons (LOCALIZATION_STATUS.num_rejected).
-  int64_t rejected() const { return bus_.decodeErrors() + invalid_input_.count() + sync_->stats().rejected(); }
+  int64_t rejected() const {
+    return bus_.decodeErrors() + invalid_input_.count() + sync_->stats().rejected() + odometry_restarts_.dropped();
+  }
 
   struct Sensor {
     std::string name;
@@ -257,7 +262,17 @@ class LocalizeModule : public Module {
   void onOdometry(const odometry_t& m) {
     const auto pose = checkedPose(m.pos, m.orientation);
     if (!pose) return invalid_input_.report("odometry with NaN/inf or a non-unit quaternion");
-    if (sync_->addOdometry(m.utime, *pose, m.torso_height)) drain();
+    if (!std::isfinite(m.torso_height)) return void(sync_->addOdometry(m.utime, *pose, m.torso_height));  // counted there
+    // A restarted hmcl-odometry's new frame comes out mapped into the followed one.
+    for (const OdometryInput& o : odometry_restarts_.add({m.utime, *pose, m.torso_height, m.step_count}))
+      if (sync_->addOdometry(o.utime, o.pose, o.torso_height)) drain();
+    if (const auto& restart = odometry_restarts_.justRestarted())
+      std::fprintf(stderr, "hmcl-localize: %s restarted at utime %lld (step_count %lld -> %lld after %.3f s without "
+                   "odometry): a new odometry frame, followed on from the estimate; the gap bridged by %.3f m of "
+                   "walking at the velocity before it\n", channels_.odometry.c_str(),
+                   static_cast<long long>(restart->utime), static_cast<long long>(restart->step_count_before),
+                   static_cast<long long>(restart->step_count_after), restart->gap_s,
+                   std::hypot(restart->bridged.x(), restart->bridged.y()));
   }
 
   void onImu(const ins_t& m) {
@@ -333,7 +348,8 @@ class LocalizeModule : public Module {
 
   void publish(const UpdateReport& report, const CPose3D& odometry) {
     const auto estimate = localizer_->estimate();
-    if (!state_file_.empty()) saveState(report.utime, estimate, odometry);
+    // The odometry as hmcl-odometry publishes it now: a restarted hmcl-localize has not followed its restarts.
+    if (!state_file_.empty()) saveState(report.utime, estimate, odometry_restarts_.toCurrentFrame(odometry));
     pose_cov_t pose{};
     pose.utime = report.utime;
     toArrays(estimate.mean, pose.pos, pose.orientation);
@@ -355,6 +371,7 @@ class LocalizeModule : public Module {
     status.xy_stddev = static_cast<float>(report.xy_stddev);
     status.corrected = report.corrected ? 1 : 0;
     status.num_injected = static_cast<int32_t>(report.injected);
+    status.num_odometry_restarts = static_cast<int32_t>(odometry_restarts_.restarts());
     bus_.publish(channels_.localization_status, status);
 
     if (particles_every_ > 0 && localizer_->numUpdates() % particles_every_ == 1 % particles_every_) {
@@ -402,6 +419,7 @@ class LocalizeModule : public Module {
   std::vector<Sensor> sensors_;
   std::vector<std::string> joint_names_;  // union of the sensor chains' joints
   std::unique_ptr<MeasurementSync> sync_;
+  OdometryRestarts odometry_restarts_;
   bool global_pending_ = false, asked_global_ = false;
   double total_update_ms_ = 0;
   int64_t unlikely_updates_ = 0, odometry_jumps_ = 0;
