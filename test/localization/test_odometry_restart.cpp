@@ -34,11 +34,16 @@ std::vector<OdometryInput> feed(OdometryRestarts& r, int64_t from, int64_t to, c
   return out;
 }
 
+// Every message passed on is where the walk is at its time, in the followed frame.
+void expectOnTheWalk(const std::vector<OdometryInput>& out, double tolerance) {
+  for (const auto& m : out) EXPECT_LT(distance(m.pose, walkAt(m.utime)), tolerance) << m.utime;
+}
+
 TEST(OdometryRestarts, OneFramePassesUnchanged) {
   OdometryRestarts r;
   const auto out = feed(r, 0, 3'000'000, CPose3D(), 0);
   ASSERT_EQ(out.size(), 300u);
-  for (const auto& m : out) EXPECT_LT(distance(m.pose, walkAt(m.utime)), 1e-12);
+  expectOnTheWalk(out, 1e-12);
   EXPECT_EQ(r.restarts(), 0);
   EXPECT_EQ(r.dropped(), 0);
 }
@@ -62,9 +67,9 @@ TEST(OdometryRestarts, ANewFrameIsFollowedOnFromTheOldOneWithTheGapBridged) {
   EXPECT_NEAR(r.justRestarted()->gap_s, 1.01, 1e-9);
   EXPECT_NEAR(r.justRestarted()->bridged.x(), kSpeed * 1.01, 1e-9);  // the 1.01 s walked at the speed before
   // Every pose of the new frame continues the walk in the followed frame.
-  for (const auto& m : confirmed) EXPECT_LT(distance(m.pose, walkAt(m.utime)), 1e-9) << m.utime;
+  expectOnTheWalk(confirmed, 1e-9);
   const auto after = feed(r, restart_at + 3 * kDt, 6'000'000, new_frame, 0);
-  for (const auto& m : after) EXPECT_LT(distance(m.pose, walkAt(m.utime)), 1e-9) << m.utime;
+  expectOnTheWalk(after, 1e-9);
   EXPECT_FALSE(r.justRestarted());
   // The state file gets the pose in the frame hmcl-odometry now publishes.
   EXPECT_LT(distance(r.toCurrentFrame(after.back().pose), walkAt(after.back().utime) - new_frame), 1e-9);
@@ -79,7 +84,7 @@ TEST(OdometryRestarts, StrayPacketsWithASmallStepCountAreNotARestart) {
   const auto out = feed(r, 2'010'000, 3'000'000, CPose3D(), 14);
   EXPECT_EQ(r.restarts(), 0);
   EXPECT_EQ(r.dropped(), 2);
-  for (const auto& m : out) EXPECT_LT(distance(m.pose, walkAt(m.utime)), 1e-12);
+  expectOnTheWalk(out, 1e-12);
   // Packets that claim a new frame but jump about are noise too, however many.
   for (int k = 0; k < 6; ++k)
     EXPECT_TRUE(r.add(message(3'000'000 + k * kDt, CPose3D(k % 2 ? 9 : -9, 0, 0, 0, 0, 0), 0)).empty());
@@ -96,7 +101,7 @@ TEST(OdometryRestarts, OlderMessagesAndALogPlayedAgainAreNotReanchored) {
   // The log from its start again (10 s back, step_count from 0): its poses go on in the recorded frame.
   const auto again = feed(r, 0, 10'000'000, CPose3D(), 0);
   ASSERT_EQ(again.size(), 1000u);
-  for (const auto& m : again) EXPECT_LT(distance(m.pose, walkAt(m.utime)), 1e-12);
+  expectOnTheWalk(again, 1e-12);
   EXPECT_EQ(r.restarts(), 0);
   EXPECT_EQ(r.dropped(), 0);
 }
@@ -112,7 +117,7 @@ TEST(OdometryRestarts, AStampFromTheFarFutureNeitherRestartsNorUndoesARestart) {
   ASSERT_EQ(future.size(), 1u);
   const auto after = feed(r, 5'000'000, 7'000'000, new_frame, 3);
   ASSERT_EQ(after.size(), 200u);
-  for (const auto& m : after) EXPECT_LT(distance(m.pose, walkAt(m.utime)), 1e-9) << m.utime;  // still re-anchored
+  expectOnTheWalk(after, 1e-9);  // still re-anchored
   EXPECT_EQ(r.restarts(), 1);
 }
 
