@@ -1,5 +1,7 @@
 # hmcl_add_test(NAME SOURCES a.cpp b.cpp LIBS hmcl::x ...): one GoogleTest binary, tests found by ctest.
 include(GoogleTest)
+# Per test [s]; scripts/sanitize.sh raises it (under ASan+UBSan on a loaded machine a test can take 5× longer).
+set(HMCL_TEST_TIMEOUT 600 CACHE STRING "ctest timeout of each GoogleTest test [s]")
 function(hmcl_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -9,7 +11,8 @@ function(hmcl_add_test name)
     HMCL_SOURCE_DIR="${HMCL_SOURCE_DIR}"
     HMCL_BINARY_DIR="${CMAKE_BINARY_DIR}")
   hmcl_target_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # The binary's name as a label: `ctest -L` picks tests by binary (scripts/sanitize.sh --ci).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${HMCL_TEST_TIMEOUT} LABELS ${name})
 endfunction()
 
 # hmcl_add_benchmark(NAME SOURCES ... LIBS ...): a Google Benchmark binary (not run by ctest).
