@@ -215,13 +215,22 @@ void Localizer::initializeGlobal(double torso_height, double roll, double pitch)
   resetRunState();
 }
 
+bool Localizer::weighs(const ObservationTerm& term, const Measurement& m) const {
+  if (!term.applies(m)) return false;
+  switch (term.when) {
+    case TermWhen::Always: return true;
+    case TermWhen::Global: return mode_ == Mode::Global;
+    case TermWhen::Tracking: return mode_ != Mode::Global;
+  }
+  return true;
+}
+
 void Localizer::propagate(const mrpt::poses::CPose3D& increment) { propagate(particles_, increment); }
 
 void Localizer::propagate(ParticleSet& set, const mrpt::poses::CPose3D& increment) {
-  // CPose3D computes yaw/pitch/roll lazily in its const accessors (a mutable cache): threads
-  // reading one shared increment race on it. A copy built from its values has them up to date.
-  const mrpt::poses::CPose3D u(increment.x(), increment.y(), increment.z(), increment.yaw(), increment.pitch(),
-                               increment.roll());
+  // Computed once, before the threads start: CPose3D computes yaw/pitch/roll lazily in its const
+  // accessors (a mutable cache), so threads reading one shared increment would race on it.
+  const MotionModel::Spread spread = motion_.spread(increment);
   // Fixed-size chunks, each with its own generator seeded from the filter's: the samples depend
   // on the seed and the particle count only, not on the number of threads.
   const size_t n = set.size();
@@ -232,8 +241,10 @@ void Localizer::propagate(ParticleSet& set, const mrpt::poses::CPose3D& incremen
   for (size_t c = 0; c < chunks; ++c) {
     const size_t end = std::min(n, (c + 1) * kPredictChunk);
     for (size_t i = c * kPredictChunk; i < end; ++i) {
+      double v[6];  // x, y, z, yaw, pitch, roll
+      MotionModel::draw(spread, chunk_rngs_[c], v);
       Pose& pose = set.pose(i);
-      pose = pose.compose(Pose::fromCPose3D(motion_.sample(u, chunk_rngs_[c])));
+      pose = pose.compose(Pose{geometry::quaternionFromYawPitchRoll(v[3], v[4], v[5]), Eigen::Vector3d(v[0], v[1], v[2])});
     }
   }
 }
@@ -247,7 +258,7 @@ void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vecto
   std::vector<size_t> active;
   double cost = 0;
   for (size_t k = 0; k < terms_.size(); ++k)
-    if (terms_[k]->applies(m)) active.push_back(k), cost += terms_[k]->relativeCost(m);
+    if (weighs(*terms_[k], m)) active.push_back(k), cost += terms_[k]->relativeCost(m);
   term_values_.resize(terms_.size());
   for (size_t k : active) term_values_[k].resize(n);
   const int threads = static_cast<double>(n) * cost >= kMinParallelWork ? std::max(1, params_.threads) : 1;
@@ -295,7 +306,7 @@ void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vecto
   }
   if (report)
     for (const auto& term : terms_)
-      if (!term->applies(m)) report->terms.push_back(TermReport{term->name()});
+      if (!weighs(*term, m)) report->terms.push_back(TermReport{term->name()});
 }
 
 Pose Localizer::poseNear(const mrpt::poses::CPose3D& around) {
@@ -449,7 +460,7 @@ double Localizer::mapAgreement(const Measurement& m) const {
 double Localizer::mapAgreement(const Measurement& m, const Pose& at) const {
   size_t consistent = 0, scored = 0;
   for (const auto& term : terms_) {
-    if (!term->applies(m)) continue;
+    if (!weighs(*term, m)) continue;
     size_t n = 0;
     consistent += term->consistentReadings(at, m, n);
     scored += n;
@@ -564,6 +575,14 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     if (params_.recovery && mode_ != Mode::Global) runProbe(m, best, report);
   }
   updateMode(report);
+  // Models that calibrate themselves learn only from scans at a tracked estimate that agrees with
+  // the map: a wrong pose would teach them the wrong map.
+  if (report.corrected && !report.all_unlikely && !report.switched && mode_ == Mode::Tracking &&
+      report.map_agreement >= params_.lost.track_agreement) {
+    const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);
+    for (const auto& term : terms_)
+      if (weighs(*term, m)) term->learnAtEstimate(at, m);
+  }
   report.particles_after = particles_.size();
   report.resample_ms = msSince(resampling);
   report.update_ms = msSince(start);

@@ -155,6 +155,8 @@ class LocalizeModule : public Module {
         << s.scans_future << " scans from the future, " << odometry_restarts_.dropped()
         << " unconfirmed odometry restarts)";
     if (resumes_ > 0) out << "; warm start from " << state_file_;
+    for (const auto& term : localizer_->terms())
+      if (const std::string learned = term->learnedSummary(); !learned.empty()) out << "; " << term->name() << ": " << learned;
     return out.str();
   }
 
