@@ -67,6 +67,17 @@ TEST_F(ConfigTest, MissingFile) {
   EXPECT_EQ(errorOf([&] { Config::load(path); }), path + ": cannot open config file (no such file)");
 }
 
+// Found by fuzzing: a directory (given, or named by an include) made yaml-cpp's read throw
+// std::ios_base::failure, which escaped as a crash.
+TEST_F(ConfigTest, DirectoryIsAClearError) {
+  std::filesystem::create_directories(dir_ / "sub");
+  const std::string sub = (dir_ / "sub").string();
+  EXPECT_EQ(errorOf([&] { Config::load(sub); }), sub + ": is a directory, not a config file");
+  const auto path = write("a.yaml", "include: [sub]\n");
+  EXPECT_EQ(errorOf([&] { Config::load(path); }),
+            path + ":1: include 'sub': " + sub + " is a directory, not a file");
+}
+
 TEST_F(ConfigTest, SyntaxErrorNamesLine) {
   const auto path = write("bad.yaml", "a: 1\nb: [1, 2\n");
   EXPECT_THAT(errorOf([&] { Config::load(path); }), HasSubstr(path + ":3:1: YAML syntax error"));

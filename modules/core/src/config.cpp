@@ -101,11 +101,14 @@ void Config::Shared::addLayer(YAML::Node root, const std::string& file, int dept
     const std::string included = resolved.lexically_normal().string();
     if (!fs::exists(included))  // name the including file: that is where the wrong path is written
       throw ConfigError(file + lineOf(includes) + ": include '" + p + "': no such file " + included);
+    if (fs::is_directory(included))
+      throw ConfigError(file + lineOf(includes) + ": include '" + p + "': " + included + " is a directory, not a file");
     loadLayers(included, depth + 1);
   }
 }
 
 void Config::Shared::loadLayers(const std::string& path, int depth) {
+  if (fs::is_directory(path)) throw ConfigError(path + ": is a directory, not a config file");
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open config file (" + (fs::exists(path) ? "not readable" : "no such file") + ")");
   YAML::Node root;
@@ -114,6 +117,8 @@ void Config::Shared::loadLayers(const std::string& path, int depth) {
   } catch (const YAML::ParserException& e) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                       ": YAML syntax error: " + e.msg);
+  } catch (const std::ios_base::failure& e) {  // a read error under yaml-cpp (found by fuzzing)
+    throw ConfigError(path + ": cannot read config file (" + e.what() + ")");
   }
   addLayer(root, path, depth);
 }
