@@ -135,19 +135,27 @@ std::shared_ptr<const hmcl::observation::RangeModel> rangeModel(const Setup& s, 
 }
 
 // A filter of state.range(0) particles on state.range(1) threads around `torso`, updating on every call.
-std::unique_ptr<Localizer> benchLocalizer(const benchmark::State& state, Model model_kind, const CPose3D& torso) {
+// The range term as the shipped laser configurations set it up (beam skipping on) or without.
+std::shared_ptr<const ObservationTerm> rangeTerm(Model model_kind, bool beam_skip) {
+  BeamSkipping skipping;
+  skipping.enabled = beam_skip;
+  return std::make_shared<RangeTerm>(model_kind == Model::Endpoint ? "endpoint" : "raycast", "range",
+                                     rangeModel(setup(), model_kind), /*uses_max_range=*/false, skipping);
+}
+
+std::unique_ptr<Localizer> benchLocalizer(const benchmark::State& state, Model model_kind, const CPose3D& torso,
+                                          bool beam_skip) {
   const Setup& s = setup();
   LocalizerParams p;
   p.num_particles = static_cast<size_t>(state.range(0));
   p.threads = static_cast<int>(state.range(1));
   p.update.min_distance = 0.0;
   p.recovery = false;
-  const std::shared_ptr<const hmcl::observation::RangeModel> model = rangeModel(s, model_kind);
   // The terms of the shipped configurations: a range model on the sensor, torso height, IMU attitude.
   auto localizer = std::make_unique<Localizer>(
       p, MotionModel(),
       std::vector<std::shared_ptr<const ObservationTerm>>{
-          std::make_shared<RangeTerm>(model_kind == Model::Endpoint ? "endpoint" : "raycast", "range", model),
+          rangeTerm(model_kind, beam_skip),
           std::make_shared<HeightTerm>(s.height),
           std::make_shared<AttitudeTerm>(hmcl::observation::AttitudeParams::fromConfig(hmcl::Config::fromString("{}")))},
       s.height);
@@ -157,10 +165,10 @@ std::unique_ptr<Localizer> benchLocalizer(const benchmark::State& state, Model m
   return localizer;
 }
 
-void BM_FilterUpdate(benchmark::State& state, Model model_kind) {
+void BM_FilterUpdate(benchmark::State& state, Model model_kind, bool beam_skip = false) {
   const Setup& s = setup();
   const size_t particles = static_cast<size_t>(state.range(0));
-  const auto localizer = benchLocalizer(state, model_kind, s.torso);
+  const auto localizer = benchLocalizer(state, model_kind, s.torso, beam_skip);
   hmcl::observation::BeamFilter filter = hmcl::observation::BeamFilter::fromConfig(hmcl::Config::fromString("{}"));
   filter.max_beams = static_cast<int>(state.range(2));
   const auto beams = hmcl::observation::beamsFromPlanarScan(s.ranges, 0.3f - 2.0944f, 4.18879f / 682, filter);
@@ -203,6 +211,22 @@ void particleCounts(benchmark::internal::Benchmark* b) {
 
 BENCHMARK_CAPTURE(BM_FilterUpdate, endpoint, Model::Endpoint)->Apply(particleCounts);
 BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting, Model::Raycasting)->Apply(particleCounts);
+// The cost of beam skipping (on in the shipped laser configurations): up to 16 particles' agreement tests
+// per update; the scan is of the map itself, so nothing is skipped, only tested.
+BENCHMARK_CAPTURE(BM_FilterUpdate, endpoint_beam_skip, Model::Endpoint, true)
+    ->Args({500, 1, 100})
+    ->Args({500, 2, 100})
+    ->Args({1000, 1, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_beam_skip, Model::Raycasting, true)
+    ->Args({500, 1, 100})
+    ->Args({500, 2, 100})
+    ->Args({500, 1, 683})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(0.3)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_FilterUpdate, raycasting_one_by_one, Model::RaycastingOneByOne)
     ->Args({500, 1, 100})
     ->Args({500, 2, 100})
@@ -277,7 +301,7 @@ const RealLog& realLog() {
   return r;
 }
 
-void BM_RealLog(benchmark::State& state, Model model_kind) {
+void BM_RealLog(benchmark::State& state, Model model_kind, bool beam_skip = false) {
   const RealLog& r = realLog();
   if (!r.available) {
     state.SkipWithError("../shared/data/real/fr079_first500.lcmlog (or geb079.bt) not found");
@@ -286,6 +310,8 @@ void BM_RealLog(benchmark::State& state, Model model_kind) {
   std::shared_ptr<const hmcl::observation::RangeModel> model = r.endpoint;
   if (model_kind == Model::Raycasting) model = r.raycast;
   if (model_kind == Model::RaycastingOneByOne) model = r.raycast_one_by_one;
+  BeamSkipping skipping;
+  skipping.enabled = beam_skip;
   LocalizerParams p;
   p.num_particles = static_cast<size_t>(state.range(0));
   p.threads = static_cast<int>(state.range(1));
@@ -306,7 +332,8 @@ void BM_RealLog(benchmark::State& state, Model model_kind) {
   for (auto _ : state) {
     state.PauseTiming();
     Localizer localizer(p, MotionModel(),
-                        {std::make_shared<RangeTerm>(model_kind == Model::Endpoint ? "endpoint" : "raycast", "range", model)});
+                        {std::make_shared<RangeTerm>(model_kind == Model::Endpoint ? "endpoint" : "raycast", "range", model,
+                                                     /*uses_max_range=*/false, skipping)});
     Matrix6d cov = Matrix6d::Zero();
     cov.diagonal() << 0.01, 0.01, 1e-6, 1e-6, 1e-6, 0.003;
     localizer.initializeGaussian(r.truth.front(), cov);
@@ -345,6 +372,11 @@ void realLogCases(benchmark::internal::Benchmark* b) {
 BENCHMARK_CAPTURE(BM_RealLog, raycasting, Model::Raycasting)->Apply(realLogCases);
 BENCHMARK_CAPTURE(BM_RealLog, raycasting_one_by_one, Model::RaycastingOneByOne)->Apply(realLogCases);
 BENCHMARK_CAPTURE(BM_RealLog, endpoint, Model::Endpoint)->Apply(realLogCases);
+// As shipped (sick_base_laser*.yaml: beam skipping on), seed 1.
+BENCHMARK_CAPTURE(BM_RealLog, raycasting_beam_skip, Model::Raycasting, true)
+    ->Args({500, 1, 100, 1})->Args({500, 2, 100, 1})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RealLog, endpoint_beam_skip, Model::Endpoint, true)
+    ->Args({500, 1, 100, 1})->Args({500, 2, 100, 1})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 // The G1's Livox MID-360 (config/sim/g1.yaml: 2000 points per frame) at the same place, the pelvis
 // 0.72 m up and the lidar 0.46 m above it, subsampled as config/robots/g1/localization_lidar.yaml
@@ -386,7 +418,7 @@ const LidarSetup& lidarSetup() {
 
 void BM_LidarUpdate(benchmark::State& state, bool raycasting) {
   const LidarSetup& l = lidarSetup();
-  const auto localizer = benchLocalizer(state, raycasting ? Model::Raycasting : Model::Endpoint, l.torso);
+  const auto localizer = benchLocalizer(state, raycasting ? Model::Raycasting : Model::Endpoint, l.torso, false);
   Measurement m;
   m.ranges.push_back({"range", l.lidar_in_torso, l.beams});
   m.torso_height = 0.72;

@@ -296,8 +296,11 @@ TEST_F(LocalizeSim, KidnappedRobotIsRecovered) {
   for (size_t i = 1; i < gt.size() && kidnap_utime < 0; ++i)
     if (std::hypot(gt[i].pos[0] - gt[i - 1].pos[0], gt[i].pos[1] - gt[i - 1].pos[1]) > 1.0) kidnap_utime = gt[i].utime;
   ASSERT_GT(kidnap_utime, 0);
+  // Recovery from a kidnap this large succeeds in about half of the runs (11 of 20 seeds; 4 of 20
+  // without lost.relative_agreement, docs/localization.md): over 20 seeds one unlucky seed does
+  // not decide (at a 50 % rate, fewer than 6 of 20 has p = 0.021).
   int recovered = 0;
-  for (int seed = 1; seed <= 5; ++seed) {
+  for (int seed = 1; seed <= 20; ++seed) {
     const std::string out = (dir_ / ("kidnapped_result_" + std::to_string(seed) + ".lcmlog")).string();
     const Cmd r = localize("nao_laser_endpoint.yaml", in, out,
                            "--initial-pose " + initialPoseArg(in) + " --set filter.seed=" + std::to_string(seed));
@@ -310,7 +313,7 @@ TEST_F(LocalizeSim, KidnappedRobotIsRecovered) {
     EXPECT_LE(static_cast<double>(first_lost - kidnap_utime) * 1e-6, 5.0) << "seed " << seed << ": LOST too late";
     recovered += e.final_xy < 0.10;
   }
-  EXPECT_GE(recovered, 1);
+  EXPECT_GE(recovered, 6);
 }
 
 // Issue 13 item 5: worlds that differ from their maps (unmapped furniture, doors, glass, people;
@@ -567,9 +570,15 @@ TEST_F(LocalizeSim, TwoMetreOdometryJumpIsReportedLostWithin5s) {
       modify<hmcl::odometry_t>(data, [](hmcl::odometry_t& m) { m.pos[0] += 2.0; });
     return true;
   });
+  // 12 filter seeds per model: LOST within 5 s in every run, and back below 1 m in 12 of 12 (both
+  // models). Without lost.relative_agreement ray casting came back in 7 of 12: in the others the
+  // search re-converged onto a pose 2 m off that the room's parallel walls half explain (map
+  // agreement 0.5 > lost.track_agreement) and stayed there (docs/localization.md).
   for (const std::string config : {"nao_laser.yaml", "nao_laser_endpoint.yaml"}) {
-    const std::string out = (dir_ / ("jump2_" + config + ".lcmlog")).string();
-    const Cmd r = localize(config, in, out, "--initial-pose " + initialPoseArg(in));
+  int recovered = 0;
+  for (int seed = 1; seed <= 12; ++seed) {
+    const std::string out = (dir_ / ("jump2_" + config + std::to_string(seed) + ".lcmlog")).string();
+    const Cmd r = localize(config, in, out, "--initial-pose " + initialPoseArg(in) + " --set filter.seed=" + std::to_string(seed));
     ASSERT_EQ(r.rc, 0) << r.output;
     const auto gt = hmcl::readChannel<hmcl::pose_t>(out, "GROUND_TRUTH");
     const auto est = hmcl::readChannel<hmcl::pose_cov_t>(out, "POSE_ESTIMATE");
@@ -590,17 +599,19 @@ TEST_F(LocalizeSim, TwoMetreOdometryJumpIsReportedLostWithin5s) {
     for (const auto& s : status)
       if (s.mode == hmcl::localization_status_t::LOST && s.utime >= off_since - 2000000 && lost_at < 0) lost_at = s.utime;
     const double off_s = static_cast<double>(off_since - t0) * 1e-6;
-    std::printf("%s: > 1 m off at %.1f s, LOST at %.1f s, back below 1 m at %.1f s\n", config.c_str(), off_s,
+    std::printf("%s seed %d: > 1 m off at %.1f s, LOST at %.1f s, back below 1 m at %.1f s\n", config.c_str(), seed, off_s,
                 lost_at < 0 ? -1.0 : static_cast<double>(lost_at - t0) * 1e-6,
                 back_at < 0 ? -1.0 : static_cast<double>(back_at - t0) * 1e-6);
-    // Measured: both models LOST at the jump (20.1 s), back below 1 m at 28.6 / 29.0 s (recovery
+    // Measured: both models LOST at the jump (20.1 s), back below 1 m at 28.6-38.4 s (recovery
     // tries poses around where the jump would put the robot had it been a glitch).
-    EXPECT_GE(back_at, 0) << config << ": never recovered from the jump";
+    recovered += back_at >= 0;
     const bool back_within_5s = back_at >= 0 && static_cast<double>(back_at - off_since) * 1e-6 <= 5.0;
     if (!back_within_5s) {
-      ASSERT_GE(lost_at, 0) << config << ": never LOST after the jump";
-      EXPECT_LE(static_cast<double>(lost_at - off_since) * 1e-6, 5.0) << config << ": LOST too late";
+      ASSERT_GE(lost_at, 0) << config << " seed " << seed << ": never LOST after the jump";
+      EXPECT_LE(static_cast<double>(lost_at - off_since) * 1e-6, 5.0) << config << " seed " << seed << ": LOST too late";
     }
+  }
+  EXPECT_GE(recovered, 10) << config << ": recovered from the jump in " << recovered << " of 12 runs";
   }
 }
 

@@ -272,6 +272,58 @@ TEST_F(SyntheticWorld, GlobalLocalizationConvergesWithin3m) {
   EXPECT_EQ(localizer.particles().size(), 1000u);  // reduced once converged
 }
 
+// global_particles_per_m2: the start count follows the standable floor area (cells × spacing²),
+// never below global_num_particles; 0 keeps the fixed count.
+TEST_F(SyntheticWorld, GlobalParticleCountGrowsWithTheFloorArea) {
+  LocalizerParams p = params(500);
+  p.global_num_particles = 1000;
+  Localizer fixed = makeLocalizer(p, endpoint_);
+  fixed.initializeGlobal(kTorsoHeight, 0.0, 0.0);
+  EXPECT_EQ(fixed.particles().size(), 1000u);
+  const double area = fixed.standableArea();
+  ASSERT_GT(area, 10.0);
+  p.global_particles_per_m2 = 4000.0 / area;  // 4000 particles on this floor
+  Localizer dense = makeLocalizer(p, endpoint_);
+  dense.initializeGlobal(kTorsoHeight, 0.0, 0.0);
+  EXPECT_NEAR(double(dense.particles().size()), 4000.0, 1.0);
+  p.global_particles_per_m2 = 100.0 / area;  // fewer than global_num_particles: the fixed count
+  Localizer sparse = makeLocalizer(p, endpoint_);
+  sparse.initializeGlobal(kTorsoHeight, 0.0, 0.0);
+  EXPECT_EQ(sparse.particles().size(), 1000u);
+}
+
+// Two range sensors in one filter (a lidar and a depth camera), the second's view 1 cm after the
+// first's: with filter.update.per_source_correction each corrects once the robot moved
+// min_distance since that sensor's own last correction; with the default one gate for all, the
+// second is propagated only (the G1 fused in geb079: 2.67 cm mean xy, 1.64 cm per source).
+TEST_F(SyntheticWorld, PerSourceCorrectionLetsEachSensorCorrectAfterItsOwnMotion) {
+  for (const bool per_source : {false, true}) {
+    LocalizerParams p = params(200);
+    p.update.per_source_correction = per_source;
+    auto first = std::make_shared<RangeTerm>("endpoint", "laser", endpoint_);
+    auto second = std::make_shared<RangeTerm>("endpoint", "depth", endpoint_);
+    Localizer localizer(p, MotionModel(), {first, second, std::make_shared<HeightTerm>(height_)}, height_);
+    const CPose3D start(1.0, 1.5, hmcl::testing::kFaceOffset + kTorsoHeight, 0, 0, 0);
+    localizer.initializeGaussian(start, initialCovariance());
+    mrpt::random::CRandomGenerator rng(5);
+    std::map<std::string, int> corrections;
+    for (int k = 0; k < 20; ++k) {  // 6 cm steps (min_distance 5 cm)
+      for (const std::string sensor : {"laser", "depth"}) {
+        const double x = 0.06 * k + (sensor == "depth" ? 0.01 : 0.0);
+        Measurement m = laserMeasurement(int64_t(k) * 300000 + (sensor == "depth" ? 100000 : 0),
+                                         CPose3D(x, 0, kTorsoHeight, 0, 0, 0), start + CPose3D(x, 0, 0, 0, 0, 0), rng);
+        m.ranges.front().sensor = sensor;
+        const auto report = localizer.update(m);
+        ASSERT_TRUE(report) << sensor << " at step " << k << ": due by its own motion";
+        if (report->corrected) ++corrections[sensor];
+      }
+    }
+    EXPECT_EQ(corrections["laser"], 20) << "per_source " << per_source;
+    EXPECT_EQ(corrections["depth"], per_source ? 20 : 0);
+    EXPECT_LT(std::hypot(localizer.estimate().mean.x() - 2.15, localizer.estimate().mean.y() - 1.5), 0.05);
+  }
+}
+
 // A ray-casting filter that searches globally with the likelihood field (`when: global` /
 // `when: tracking` on the two range terms): each weighs only in its mode, and it converges.
 TEST_F(SyntheticWorld, TermsWeighOnlyInTheirModes) {
@@ -504,3 +556,75 @@ TEST_F(SyntheticWorld, PlanarRobotKeepsItsHeightAndAttitude) {
 }
 
 }  // namespace
+
+// Beam skipping: a box that is in the world but not in the map takes the beams that hit it out of
+// the weights while the filter tracks (and only then), the remaining beams scored as without the
+// box; a cloud that the whole scan disagrees with keeps every beam.
+TEST_F(SyntheticWorld, BeamSkippingDropsBeamsOnAnUnmappedBoxOnlyWhileTracking) {
+  std::vector<Box> world = world_;
+  const Box unmapped{{3.0, 0.8, 0.0}, {3.4, 2.2, 1.2}};  // 1.5 m ahead of the laser
+  world.push_back(unmapped);
+  const CPose3D truth(1.5, 1.5, hmcl::testing::kFaceOffset + kTorsoHeight, 0, 0, 0);
+  mrpt::random::CRandomGenerator rng(7);
+  hmcl::testing::PlanarLaser laser;
+  Eigen::Isometry3d laser_in_torso = Eigen::Isometry3d::Identity();
+  laser_in_torso.translation() = kLaserInTorso;
+  Measurement m;
+  m.ranges.push_back({"laser", laser_in_torso,
+                      hmcl::observation::beamsFromPlanarScan(laser.scan(world, toIsometry(truth) * laser_in_torso, rng),
+                                                             float(laser.rad0()), float(laser.radstep()), beamFilter(100))});
+  const hmcl::observation::Beams& beams = m.ranges[0].beams;
+  // The beams that end on the box (reference: their endpoint at the truth lies on its surface).
+  std::vector<uint8_t> on_box(beams.size(), 0);
+  size_t num_on_box = 0;
+  for (size_t k = 0; k < beams.size(); ++k) {
+    const Eigen::Vector3d end = toIsometry(truth) * laser_in_torso * (double(beams.ranges[k]) * beams.directions[k].cast<double>());
+    on_box[k] = !beams.max_range[k] && (end.array() > unmapped.min.array() - 0.03).all() &&
+                (end.array() < unmapped.max.array() + 0.03).all();
+    num_on_box += on_box[k];
+  }
+  ASSERT_GE(num_on_box, 8u);
+  ParticleSet near;
+  std::vector<Pose> poses;
+  for (int i = 0; i < 64; ++i)
+    poses.push_back(Pose::fromCPose3D(truth + CPose3D(0.01 * rng.drawGaussian1D_normalized(),
+                                                      0.01 * rng.drawGaussian1D_normalized(), 0,
+                                                      0.005 * rng.drawGaussian1D_normalized(), 0, 0)));
+  near.assign(poses);
+  BeamSkipping skipping;
+  skipping.enabled = true;
+  for (const bool raycasting : {false, true}) {
+    std::shared_ptr<const hmcl::observation::RangeModel> model = raycast_;
+    if (!raycasting) model = endpoint_;
+    const RangeTerm plain("t", "laser", model, raycasting), skipper("t", "laser", model, raycasting, skipping);
+    TermScratch scratch;
+    std::vector<double> unweighted(poses.size()), skipped(poses.size()), reference(poses.size());
+    plain.logLikelihoods(near, 0, poses.size(), m, scratch, unweighted.data());
+    // Tracking: exactly the box's beams go (the rest of the room is mapped).
+    skipper.prepare(near, m, /*tracking=*/true);
+    EXPECT_EQ(skipper.skippedBeams(), num_on_box) << (raycasting ? "raycast" : "endpoint");
+    skipper.logLikelihoods(near, 0, poses.size(), m, scratch, skipped.data());
+    Measurement without = m;
+    hmcl::observation::Beams& kept = without.ranges[0].beams;
+    kept.weights.assign(beams.size(), 1.f);
+    for (size_t k = 0; k < beams.size(); ++k)
+      if (on_box[k]) kept.weights[k] = 0.f;
+    plain.logLikelihoods(near, 0, poses.size(), without, scratch, reference.data());
+    for (size_t i = 0; i < poses.size(); ++i) {
+      EXPECT_NEAR(skipped[i], reference[i], 1e-6 * std::abs(reference[i])) << i;
+      EXPECT_NE(skipped[i], unweighted[i]) << i;
+    }
+    // Not tracking (a global search, a probe): nothing skipped.
+    skipper.prepare(near, m, /*tracking=*/false);
+    EXPECT_EQ(skipper.skippedBeams(), 0u);
+    skipper.logLikelihoods(near, 0, poses.size(), m, scratch, skipped.data());
+    EXPECT_EQ(skipped, unweighted);
+    // A cloud outside the room: every beam disagrees, so the cloud is wrong, not the map: all kept.
+    ParticleSet off;
+    std::vector<Pose> off_poses;
+    for (const Pose& p : poses) off_poses.push_back(p.compose(Pose::fromCPose3D(CPose3D(20.0, 0, 0, 0, 0, 0))));
+    off.assign(off_poses);
+    skipper.prepare(off, m, /*tracking=*/true);
+    EXPECT_EQ(skipper.skippedBeams(), 0u);
+  }
+}

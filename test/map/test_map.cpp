@@ -347,13 +347,42 @@ TEST(DistanceFieldTest, EdtEqualsKdTreeOnOctoMap) {
             << " s\n";
 }
 
+// `count` random points in a 4 x 4 x 2 m box as a 10 cm map (the sum-loop tests' map).
+OccupancyMap randomPointMap(std::mt19937& rng, int count) {
+  std::uniform_real_distribution<float> u(0, 4);
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < count; ++i) points.emplace_back(u(rng), u(rng), 0.5f * u(rng));
+  return OccupancyMap::fromPoints(points, 0.1);
+}
+
+// Weighted sums: sum_k w[k] table[code], SIMD and portable, with a tail past the 8-wide steps.
+TEST(DistanceFieldTest, WeightedSumsWeighEachPoint) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 4);
+  const OccupancyMap map = randomPointMap(rng, 2000);
+  float table[256];
+  for (int i = 0; i < 256; ++i) table[i] = -0.02f * float(i % 50) - 0.1f;
+  std::vector<float> xs, ys, zs, ws;
+  for (int k = 0; k < 37; ++k) xs.push_back(u(rng)), ys.push_back(u(rng)), zs.push_back(0.5f * u(rng)), ws.push_back(0.25f * u(rng));
+  const Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  for (int64_t dense_max : {int64_t(1) << 30, int64_t(0)}) {
+    DistanceFieldOptions options{0.8};
+    options.dense_max_bytes = dense_max;
+    const DistanceField field(map, options);
+    double fast = 0, portable = 0, expected = 0;
+    field.sumTable(table, &pose, 1, xs.data(), ys.data(), zs.data(), xs.size(), &fast, ws.data());
+    field.sumTablePortable(table, &pose, 1, xs.data(), ys.data(), zs.data(), xs.size(), &portable, ws.data());
+    for (size_t k = 0; k < xs.size(); ++k) expected += double(ws[k]) * table[field.code(Eigen::Vector3f(xs[k], ys[k], zs[k]))];
+    EXPECT_NEAR(fast, expected, 1e-5 * std::abs(expected));
+    EXPECT_NEAR(portable, expected, 1e-9 * std::abs(expected) + 1e-9);
+  }
+}
+
 // The SIMD inner loop (used when the CPU has AVX2) and the portable one give the same sums.
 TEST(DistanceFieldTest, SimdAndPortableSumsAgree) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(0, 4);
-  std::vector<Eigen::Vector3f> points;
-  for (int i = 0; i < 3000; ++i) points.emplace_back(u(rng), u(rng), 0.5f * u(rng));
-  const OccupancyMap map = OccupancyMap::fromPoints(points, 0.1);
+  const OccupancyMap map = randomPointMap(rng, 3000);
   float table[256];
   for (int i = 0; i < 256; ++i) table[i] = -0.01f * float(i * i % 97) - 0.5f;
   std::vector<float> xs, ys, zs;

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <random>
+#include <numeric>
 
 namespace {
 
@@ -445,6 +446,69 @@ TEST_F(RoomTest, EffectiveBeamsScaleBothModelsScanSums) {
   EXPECT_DOUBLE_EQ(RaycastParams::fromConfig(hmcl::Config::fromString("effective_beams: 20\n")).effective_beams, 20);
   EXPECT_DOUBLE_EQ(RaycastParams{}.effective_beams, 10);  // the default (docs/localization.md)
   EXPECT_DOUBLE_EQ(EndpointParams{}.effective_beams, 0);
+}
+
+// Per-beam correlation weights: 1 / sum_j exp(-|p_j - p_k| / length), by hand on small scans.
+TEST(BeamWeights, CorrelatedBeamWeightsByHand) {
+  Beams beams;
+  const float length = 0.2f, s = 0.1f;  // three collinear endpoints s apart, one far away, one max-range
+  for (int i = 0; i < 3; ++i) beams.add(Eigen::Vector3f(1.f, float(i) * s, 0).normalized(), Eigen::Vector3f(1.f, float(i) * s, 0).norm(), false);
+  beams.add(Eigen::Vector3f(0, 1, 0), 4.f, false);
+  beams.add(Eigen::Vector3f(0, -1, 0), 5.6f, true);
+  const std::vector<float> w = correlatedBeamWeights(beams, length);
+  const double rho = std::exp(-s / length), rho2 = std::exp(-2 * s / length);
+  ASSERT_EQ(w.size(), 5u);
+  const double far = std::exp(-std::hypot(1.0, 4.0) / length);  // (1, 0) to (0, 4): counts, barely
+  EXPECT_NEAR(w[0], 1 / (1 + rho + rho2 + far), 1e-5);
+  EXPECT_NEAR(w[1], 1 / (1 + 2 * rho + std::exp(-std::hypot(1.0, 4.0 - s) / length)), 1e-5);
+  EXPECT_NEAR(w[3], 1.0, 1e-3);  // alone
+  EXPECT_FLOAT_EQ(w[4], 1.f);    // the only max-range reading: correlated with none
+  // n beams on one spot share one beam's weight.
+  Beams spot;
+  for (int i = 0; i < 4; ++i) spot.add(Eigen::Vector3f::UnitX(), 2.f, false);
+  for (float v : correlatedBeamWeights(spot, length)) EXPECT_FLOAT_EQ(v, 0.25f);
+  // Through the beam filter: sensors.<name>.correlation_length.
+  const BeamFilter f = BeamFilter::fromConfig(hmcl::Config::fromString("correlation_length: 0.3\n"));
+  EXPECT_FLOAT_EQ(f.correlation_length, 0.3f);
+  const std::vector<float> ranges{1.f, 1.f, 1.f};
+  const Beams scan = beamsFromPlanarScan(ranges, 0.f, 0.01f, f);
+  ASSERT_EQ(scan.weights.size(), 3u);
+  EXPECT_LT(scan.weights[1], scan.weights[0]);  // the middle beam shares its error with both others
+  EXPECT_TRUE(beamsFromPlanarScan(ranges, 0.f, 0.01f, BeamFilter{}).weights.empty());
+}
+
+// Weighted beams: both models score sum_k w_k log p_k (the AVX2 and the scalar paths), and
+// effective_beams tempers by N_eff / sum_k w_k.
+TEST_F(RoomTest, WeightedBeamsScoreTheWeightedSum) {
+  BeamFilter filter;
+  filter.max_range = kMaxRange;
+  const Eigen::Isometry3f truth = pose6(2.f, 1.5f, 0.4f, 0, 0, 0.3f);
+  Beams beams = beamsFromPlanarScan(laserScan(truth, 61, -2.1f, 4.2f / 60), -2.1f, 4.2f / 60, filter);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  for (size_t k = 0; k < beams.size(); ++k) beams.weights.push_back(k % 7 == 0 ? 0.f : u(rng));
+  const double weight_sum = std::accumulate(beams.weights.begin(), beams.weights.end(), 0.0);
+  std::vector<Eigen::Isometry3f> poses{truth, pose6(2.1f, 1.45f, 0.4f, 0, 0, 0.35f), pose6(1.9f, 1.6f, 0.4f, 0, 0, 0.2f)};
+  RaycastParams no_floor;  // the scalar path of the mixture
+  no_floor.z_rand = 0, no_floor.z_max = 0;
+  const RaycastModel strict(*map_, no_floor);
+  for (const RangeModel* model : std::vector<const RangeModel*>{endpoint_, raycast_, &strict}) {
+    std::vector<double> weighted(poses.size());
+    model->logLikelihoods(poses.data(), poses.size(), beams, weighted.data());
+    const double n_eff = model == endpoint_ ? endpoint_->params().effective_beams
+                                            : static_cast<const RaycastModel*>(model)->params().effective_beams;
+    for (size_t i = 0; i < poses.size(); ++i) {
+      double sum = 0;
+      for (size_t k = 0; k < beams.size(); ++k) {  // one beam at a time: no tempering (1 <= N_eff)
+        Beams one;
+        one.add(beams.directions[k], beams.ranges[k], beams.max_range[k]);
+        double value = 0;
+        model->logLikelihoods(&poses[i], 1, one, &value);
+        sum += beams.weights[k] * value;
+      }
+      EXPECT_NEAR(weighted[i], sum * beamTempering(n_eff, weight_sum), 1e-5 * std::abs(sum)) << i;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- height and attitude

@@ -45,6 +45,7 @@ UpdatePolicy UpdatePolicy::fromConfig(const Config& c) {
   p.min_rotation = c.getInRange<double>("min_rotation", -1.0, 7.0, p.min_rotation);
   p.max_interval = c.getInRange<double>("max_interval", -1.0, 1e6, p.max_interval);
   p.every_n = c.getInRange<int>("every_n", 0, 1000000, p.every_n);
+  p.per_source_correction = c.get<bool>("per_source_correction", p.per_source_correction);
   return p;
 }
 
@@ -79,6 +80,8 @@ LostPolicy LostPolicy::fromConfig(const Config& c) {
   p.after = c.getInRange<double>("after", 0.0, 1e6, p.after);
   p.track_agreement = c.getInRange<double>("track_agreement", 0.0, 1.0, p.track_agreement);
   p.switch_margin = c.getInRange<double>("switch_margin", 0.0, 1.0, p.switch_margin);
+  p.relative_agreement = c.getInRange<double>("relative_agreement", 0.0, 1.0, p.relative_agreement);
+  p.relative_for = c.getInRange<double>("relative_for", 0.0, 1e6, p.relative_for);
   if (p.track_agreement < p.min_agreement)
     throw ConfigError(c.file() + ": key '" + c.fullKey("track_agreement") + "': must be at least min_agreement");
   return p;
@@ -88,6 +91,7 @@ LocalizerParams LocalizerParams::fromConfig(const Config& c) {
   LocalizerParams p;
   p.num_particles = c.getInRange<size_t>("num_particles", 1, 10000000, p.num_particles);
   p.global_num_particles = c.getInRange<size_t>("global_num_particles", 1, 10000000, p.global_num_particles);
+  p.global_particles_per_m2 = c.getInRange<double>("global_particles_per_m2", 0.0, 100000.0, p.global_particles_per_m2);
   p.update = UpdatePolicy::fromConfig(c.sectionOrEmpty("update"));
   p.resample = ResamplePolicy::fromConfig(c.sectionOrEmpty("resample"));
   p.lost = LostPolicy::fromConfig(c.sectionOrEmpty("lost"));
@@ -164,6 +168,8 @@ void Localizer::resetRunState() {
   updates_since_resampling_ = 0;
   converged_streak_ = 0;
   disagreeing_since_ = -1;
+  tracking_agreement_ = -1;
+  lost_since_ = -1;
   sources_.clear();
   stopProbe();
   probe_quiet_ = 0;
@@ -204,10 +210,18 @@ Pose Localizer::randomStandablePose(double torso_height, double roll, double pit
   return {q, Eigen::Vector3d(x, y, c.z() + torso_height)};
 }
 
+double Localizer::standableArea() {
+  return static_cast<double>(standableCells().size()) * params_.global_cell_spacing * params_.global_cell_spacing;
+}
+
 void Localizer::initializeGlobal(double torso_height, double roll, double pitch) {
   standableCells();  // throws when there is none
   // KLD-sampling starts at its maximum and lets the count shrink as the particles converge.
-  const size_t count = params_.resample.kld.enabled ? params_.resample.kld.max_particles : params_.global_num_particles;
+  size_t count = params_.resample.kld.enabled ? params_.resample.kld.max_particles : params_.global_num_particles;
+  // A sharp likelihood (a 360° lidar) has a narrow basin around the true pose: the start must put
+  // particles into it however large the map, so the count grows with the floor area.
+  if (params_.global_particles_per_m2 > 0)
+    count = std::max(count, static_cast<size_t>(std::ceil(params_.global_particles_per_m2 * standableArea())));
   std::vector<Pose> poses(count);
   for (auto& pose : poses) pose = randomStandablePose(torso_height, roll, pitch);
   particles_.assign(std::move(poses));
@@ -264,6 +278,17 @@ void Localizer::reweigh(const ParticleSet& set, const Measurement& m, std::vecto
   const int threads = static_cast<double>(n) * cost >= kMinParallelWork ? std::max(1, params_.threads) : 1;
   if (thread_scratch_.size() < static_cast<size_t>(threads)) thread_scratch_.resize(static_cast<size_t>(threads));
   std::vector<double> term_ms(static_cast<size_t>(threads) * active.size(), 0.0);
+  // The filter's own cloud decides what its terms skip, and only while it tracks with nothing
+  // suspicious: no recovery probe running, and the last estimate agreed with the map at least as
+  // much as lost.track_agreement asks of a converged cloud. Otherwise every beam's evidence counts:
+  // a cloud that sits off (after a kidnap, on a twin) would skip the beams that say so, and look
+  // fine to the likelihood averages that start recovery. A recovery probe is weighed on the beams
+  // the cloud was weighed on in this update, so that the two compare fairly.
+  if (&set == &particles_) {
+    const bool agreed = last_map_agreement_ < 0 || last_map_agreement_ >= params_.lost.track_agreement;
+    const bool tracking = mode_ == Mode::Tracking && probe_.size() == 0 && agreed;
+    for (size_t k : active) terms_[k]->prepare(set, m, tracking);
+  }
   int threads_used = 1;
   // Each particle's value depends only on its own pose, so any thread count gives identical results.
 #pragma omp parallel num_threads(threads)
@@ -490,7 +515,8 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     const double dt = static_cast<double>(m.utime - s.utime) * 1e-6;
     if (!params_.update.due(m.odometry - s.odometry, dt, s.measurements)) return std::nullopt;
   }
-  sources_[source] = SourceState{m.odometry, m.utime, 0};
+  SourceState& source_state = sources_[source];
+  source_state.odometry = m.odometry, source_state.utime = m.utime, source_state.measurements = 0;
 
   // Propagate by the odometry increment since the last propagation.
   if (last_odometry_) {
@@ -511,8 +537,11 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   // Correct only after motion: a robot standing still sees the same scene again and again, and
   // counting each view as new evidence would collapse the cloud onto a few particles. An update
   // due by time or count alone reports the quality at the unchanged estimate.
-  const bool moved = !last_corrected_odometry_ ||
-                     params_.update.movedEnough(m.odometry - *last_corrected_odometry_);
+  // One gate for all sources by default; per source, a depth cloud right after a lidar
+  // correction is a new view, not the same one again.
+  std::optional<mrpt::poses::CPose3D>& corrected_at =
+      params_.update.per_source_correction ? source_state.corrected_odometry : last_corrected_odometry_;
+  const bool moved = !corrected_at || params_.update.movedEnough(m.odometry - *corrected_at);
   if (!moved) {
     for (const auto& term : terms_) report.terms.push_back(TermReport{term->name()});  // none applied
     report.effective_sample_size = particles_.effectiveSampleSize();
@@ -522,7 +551,7 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     report.update_ms = msSince(start);
     return report;
   }
-  last_corrected_odometry_ = m.odometry;
+  corrected_at = m.odometry;
   report.corrected = true;
 
   // Reweight.
@@ -591,6 +620,7 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
 
 void Localizer::finishReport(const Measurement& m, UpdateReport& report) const {
   report.map_agreement = mapAgreement(m);
+  last_map_agreement_ = report.map_agreement;
   report.cluster_weight = estimate_.weight;
   report.hypotheses = estimate_.hypotheses;
   const Matrix6d& c = estimate_.estimate.covariance;
@@ -610,9 +640,14 @@ void Localizer::updateMode(const UpdateReport& report) {
                          static_cast<double>(report.utime - disagreeing_since_) * 1e-6 >= params_.lost.after;
   // Odometry that jumped may have been a glitch or real (carried, slipped): the filter cannot know
   // where it is until the scans tell the two apart, so LOST until the glitch hypothesis is gone.
-  if (report.odometry_jump && jump_origin_ && mode_ == Mode::Tracking) mode_ = Mode::Lost;
+  if (report.odometry_jump && jump_origin_ && mode_ == Mode::Tracking) mode_ = Mode::Lost, lost_since_ = report.utime;
   if (mode_ == Mode::Tracking) {
-    if (lost_long) mode_ = Mode::Lost;
+    if (lost_long) {
+      mode_ = Mode::Lost, lost_since_ = report.utime;
+    } else if (report.corrected && report.map_agreement >= params_.lost.track_agreement) {
+      tracking_agreement_ = tracking_agreement_ < 0 ? report.map_agreement
+                                                    : tracking_agreement_ + 0.1 * (report.map_agreement - tracking_agreement_);
+    }
     return;
   }
   // GLOBAL or LOST: converged when one compact cluster holds the weight and agrees with the map,
@@ -622,7 +657,10 @@ void Localizer::updateMode(const UpdateReport& report) {
   const bool converged = !jump_origin_ && report.xy_stddev < params_.converged_xy_stddev &&
                          report.cluster_weight >= params_.converged_weight &&
                          (report.map_agreement < 0 || report.map_agreement >= params_.lost.track_agreement);
-  converged_streak_ = converged ? converged_streak_ + 1 : 0;
+  const bool relative_applies = mode_ == Mode::Lost && tracking_agreement_ > 0 && report.map_agreement >= 0 &&
+                                static_cast<double>(report.utime - lost_since_) * 1e-6 < params_.lost.relative_for;
+  const bool back = !relative_applies || report.map_agreement >= params_.lost.relative_agreement * tracking_agreement_;
+  converged_streak_ = converged && back ? converged_streak_ + 1 : 0;
   if (converged_streak_ < 3) return;
   converged_streak_ = 0;
   disagreeing_since_ = -1;

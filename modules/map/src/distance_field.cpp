@@ -74,7 +74,8 @@ struct GridAffine {
 __attribute__((target("avx2,fma"))) double sumTableAvx2(const GridAffine& q, bool dense, const uint8_t* cells,
                                                         const uint32_t* blocks, uint32_t sx, uint32_t sxy, uint32_t bx,
                                                         uint32_t bxy, uint32_t outside, const float* table,
-                                                        const float* xs, const float* ys, const float* zs, size_t n) {
+                                                        const float* xs, const float* ys, const float* zs,
+                                                        const float* weights, size_t n) {
   const __m256 a00 = _mm256_set1_ps(q.a[0]), a01 = _mm256_set1_ps(q.a[1]), a02 = _mm256_set1_ps(q.a[2]);
   const __m256 a10 = _mm256_set1_ps(q.a[3]), a11 = _mm256_set1_ps(q.a[4]), a12 = _mm256_set1_ps(q.a[5]);
   const __m256 a20 = _mm256_set1_ps(q.a[6]), a21 = _mm256_set1_ps(q.a[7]), a22 = _mm256_set1_ps(q.a[8]);
@@ -119,7 +120,8 @@ __attribute__((target("avx2,fma"))) double sumTableAvx2(const GridAffine& q, boo
     }
     const __m256i codes =
         _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(cells), address, 1), byte);
-    acc = _mm256_add_ps(acc, _mm256_i32gather_ps(table, codes, 4));
+    const __m256 values = _mm256_i32gather_ps(table, codes, 4);
+    acc = weights ? _mm256_fmadd_ps(values, _mm256_loadu_ps(weights + k), acc) : _mm256_add_ps(acc, values);
   }
   alignas(32) float lanes[8];
   _mm256_store_ps(lanes, acc);
@@ -138,7 +140,7 @@ __attribute__((target("avx2,fma"))) double sumTableAvx2(const GridAffine& q, boo
       const uint32_t id = blocks[in ? (ix >> 3) + bx * (iy >> 3) + bxy * (iz >> 3) : outside];
       code = cells[size_t(id) * kBlockCells + (ix & 7) + 8 * (iy & 7) + 64 * (iz & 7)];
     }
-    sum += table[code];
+    sum += weights ? double(weights[k]) * table[code] : double(table[code]);
   }
   return sum;
 }
@@ -380,7 +382,8 @@ size_t DistanceField::memoryBytes() const { return cells_.size() + block_table_.
 
 template <bool kDense>
 void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
-                                 const float* ys, const float* zs, size_t num_points, double* out) const {
+                                 const float* ys, const float* zs, const float* weights, size_t num_points,
+                                 double* out) const {
   constexpr size_t kChunk = 256;
   alignas(64) uint32_t major[kChunk];  // dense: cell index; sparse: block index
   alignas(64) uint32_t minor[kChunk];  // sparse: cell inside the block
@@ -413,10 +416,11 @@ void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* po
           minor[k] = (ix & 7) + 8 * (iy & 7) + 64 * (iz & 7);
         }
       }
-      if (kDense) {
-        for (size_t k = 0; k < m; ++k) sum += table[cells[major[k]]];
-      } else {
-        for (size_t k = 0; k < m; ++k) sum += table[cells[size_t(blocks[major[k]]) * kBlockCells + minor[k]]];
+      const float* w = weights ? weights + k0 : nullptr;
+      for (size_t k = 0; k < m; ++k) {
+        const float value =
+            kDense ? table[cells[major[k]]] : table[cells[size_t(blocks[major[k]]) * kBlockCells + minor[k]]];
+        sum += w ? double(w[k]) * value : double(value);
       }
     }
     out[i] = sum;
@@ -424,7 +428,8 @@ void DistanceField::sumTableImpl(const float* table, const Eigen::Isometry3f* po
 }
 
 void DistanceField::sumTable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
-                             const float* ys, const float* zs, size_t num_points, double* out) const {
+                             const float* ys, const float* zs, size_t num_points, double* out,
+                             const float* weights) const {
   // 32-bit gather addresses: pools past 2 GiB take the portable path.
   if (kHaveAvx2 && (dense_ || pool_.size() < (size_t(1) << 31))) {
     const float inv_res = float(1.0 / geometry_.resolution);
@@ -441,20 +446,20 @@ void DistanceField::sumTable(const float* table256, const Eigen::Isometry3f* pos
       out[i] = sumTableAvx2(q, dense_, dense_ ? cells_.data() : pool_.data(), block_table_.data(),
                             uint32_t(geometry_.size.x()), uint32_t(geometry_.size.x() * geometry_.size.y()),
                             uint32_t(block_size_.x()), uint32_t(block_size_.x() * block_size_.y()), outside_index_,
-                            table256, xs, ys, zs, num_points);
+                            table256, xs, ys, zs, weights, num_points);
     }
     return;
   }
-  sumTablePortable(table256, poses, num_poses, xs, ys, zs, num_points, out);
+  sumTablePortable(table256, poses, num_poses, xs, ys, zs, num_points, out, weights);
 }
 
 void DistanceField::sumTablePortable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses,
                                      const float* xs, const float* ys, const float* zs, size_t num_points,
-                                     double* out) const {
+                                     double* out, const float* weights) const {
   if (dense_) {
-    sumTableImpl<true>(table256, poses, num_poses, xs, ys, zs, num_points, out);
+    sumTableImpl<true>(table256, poses, num_poses, xs, ys, zs, weights, num_points, out);
   } else {
-    sumTableImpl<false>(table256, poses, num_poses, xs, ys, zs, num_points, out);
+    sumTableImpl<false>(table256, poses, num_poses, xs, ys, zs, weights, num_points, out);
   }
 }
 

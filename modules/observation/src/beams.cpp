@@ -21,6 +21,7 @@ Beams subsample(const Beams& valid, const BeamFilter& filter) {
   }
   Beams out;
   for (size_t i : picked) out.add(valid.directions[i], valid.ranges[i], valid.max_range[i]);
+  if (filter.correlation_length > 0) out.weights = correlatedBeamWeights(out, filter.correlation_length);
   return out;
 }
 
@@ -42,9 +43,26 @@ BeamFilter BeamFilter::fromConfig(const Config& root) {
   f.max_beams = c.getInRange<int>("max_beams", 0, 1 << 24, f.max_beams);
   f.voxel_size = c.getInRange<float>("voxel_size", 0.f, 10.f, f.voxel_size);
   f.keep_max_range = c.get<bool>("keep_max_range", f.keep_max_range);
+  f.correlation_length = c.getInRange<float>("correlation_length", 0.f, 100.f, f.correlation_length);
   if (f.max_range <= f.min_range)
     throw ConfigError(c.file() + ": " + c.fullKey("max_range") + " must exceed min_range");
   return f;
+}
+
+std::vector<float> correlatedBeamWeights(const Beams& beams, float length) {
+  const size_t n = beams.size();
+  std::vector<Eigen::Vector3f> ends(n);
+  for (size_t k = 0; k < n; ++k) ends[k] = beams.ranges[k] * beams.directions[k];
+  std::vector<float> row_sums(n, 1.f);  // the beam itself
+  const float inv_length = 1.f / length;
+  for (size_t k = 0; k < n; ++k)
+    for (size_t j = k + 1; j < n; ++j) {
+      if (beams.max_range[k] != beams.max_range[j]) continue;
+      const float rho = std::exp(-(ends[k] - ends[j]).norm() * inv_length);
+      row_sums[k] += rho, row_sums[j] += rho;
+    }
+  for (float& s : row_sums) s = 1.f / s;
+  return row_sums;
 }
 
 Beams beamsFromPlanarScan(const std::vector<float>& ranges, float rad0, float radstep, const BeamFilter& filter) {

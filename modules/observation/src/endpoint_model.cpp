@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace hmcl::observation {
 namespace {
@@ -14,15 +15,17 @@ std::shared_ptr<const map::DistanceField> buildField(const map::OccupancyMap& ma
   return std::make_shared<const map::DistanceField>(map, options);
 }
 
-// Beam endpoints in the sensor frame as SoA, max-range beams left out.
+// Beam endpoints in the sensor frame as SoA with their weights (if the beams have any), max-range
+// beams left out.
 struct Endpoints {
-  std::vector<float> x, y, z;
+  std::vector<float> x, y, z, w;
   explicit Endpoints(const Beams& beams) {
     x.reserve(beams.size()), y.reserve(beams.size()), z.reserve(beams.size());
     for (size_t k = 0; k < beams.size(); ++k) {
       if (beams.max_range[k]) continue;
       const Eigen::Vector3f p = beams.ranges[k] * beams.directions[k];
       x.push_back(p.x()), y.push_back(p.y()), z.push_back(p.z());
+      if (!beams.weights.empty()) w.push_back(beams.weights[k]);
     }
   }
 };
@@ -55,23 +58,27 @@ double EndpointModel::logLikelihoodOfDistance(double c) const {
 void EndpointModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                                    double* out) const {
   const Endpoints e(beams);
-  field_->sumTable(table_.data(), sensor_in_map, num_particles, e.x.data(), e.y.data(), e.z.data(), e.x.size(), out);
-  const double tempering = beamTempering(params_.effective_beams, e.x.size());
+  field_->sumTable(table_.data(), sensor_in_map, num_particles, e.x.data(), e.y.data(), e.z.data(), e.x.size(), out,
+                   e.w.empty() ? nullptr : e.w.data());
+  double weighted = double(e.x.size());
+  if (!e.w.empty()) weighted = std::accumulate(e.w.begin(), e.w.end(), 0.0);
+  const double tempering = beamTempering(params_.effective_beams, weighted);
   if (tempering != 1.0)
     for (size_t i = 0; i < num_particles; ++i) out[i] *= tempering;
 }
 
 size_t EndpointModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams,
                                       size_t& scored) const {
+  return countAgreeingBeams(*this, sensor_in_map, beams, scored);
+}
+
+void EndpointModel::beamAgreement(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, uint8_t* agrees,
+                                  const uint8_t* pending) const {
   const float tolerance = float(3 * params_.sigma + surface_offset_);
-  size_t consistent = 0;
-  scored = 0;
-  for (size_t k = 0; k < beams.size(); ++k) {
-    if (beams.max_range[k]) continue;
-    ++scored;
-    consistent += field_->distance(sensor_in_map * (beams.ranges[k] * beams.directions[k])) <= tolerance;
-  }
-  return consistent;
+  for (size_t k = 0; k < beams.size(); ++k)
+    if (!pending || pending[k])
+      agrees[k] = beams.max_range[k] ||
+                field_->distance(sensor_in_map * (beams.ranges[k] * beams.directions[k])) <= tolerance;
 }
 
 }  // namespace hmcl::observation

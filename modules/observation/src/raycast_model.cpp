@@ -22,6 +22,7 @@ constexpr float kMinFloor = 1e-30f;
 struct ScanTerms {
   size_t padded = 0;
   std::vector<float> z, floor, short_numerator;
+  std::vector<float> weight;  // of the beam's log-likelihood (Beams::weights); 0 for padding
   float hit_scale = 0, inv_sigma = 0, lambda = 0;
   float min_floor = 0;  // over the real beams
 };
@@ -31,6 +32,7 @@ ScanTerms scanTerms(const RaycastParams& q, const Beams& beams) {
   const size_t n = beams.size();
   s.padded = (n + 7) / 8 * 8;
   s.z.assign(s.padded, 1e30f), s.floor.assign(s.padded, 1.f), s.short_numerator.assign(s.padded, 0.f);
+  s.weight.assign(s.padded, 0.f);
   s.hit_scale = float(q.z_hit / (std::sqrt(2 * M_PI) * q.sigma_hit));
   s.inv_sigma = float(1 / q.sigma_hit), s.lambda = float(q.lambda_short);
   s.min_floor = std::numeric_limits<float>::infinity();
@@ -40,6 +42,7 @@ ScanTerms scanTerms(const RaycastParams& q, const Beams& beams) {
     s.z[k] = float(z);
     s.floor[k] = float(is_max ? q.z_max : q.z_rand / q.max_range);
     s.short_numerator[k] = is_max ? 0.f : float(q.z_short * q.lambda_short * std::exp(-q.lambda_short * z));
+    s.weight[k] = beams.weight(k);
     s.min_floor = std::min(s.min_floor, s.floor[k]);
   }
   return s;
@@ -111,7 +114,7 @@ __attribute__((target("avx2,fma"))) void sumLogLikelihoodsAvx2(const ScanTerms& 
       const __m256 short_part = _mm256_div_ps(_mm256_loadu_ps(s.short_numerator.data() + k),
                                               _mm256_sub_ps(one, exp8(_mm256_mul_ps(minus_lambda, zs))));
       p = _mm256_add_ps(p, _mm256_and_ps(shorter, short_part));
-      const __m256 l = log8(p);
+      const __m256 l = _mm256_mul_ps(log8(p), _mm256_loadu_ps(s.weight.data() + k));
       sum_low = _mm256_add_pd(sum_low, _mm256_cvtps_pd(_mm256_castps256_ps128(l)));
       sum_high = _mm256_add_pd(sum_high, _mm256_cvtps_pd(_mm256_extractf128_ps(l, 1)));
     }
@@ -167,7 +170,9 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
                                   double* out) const {
   const float max_range = float(params_.max_range);
   const size_t num_beams = beams.size();
-  const double tempering = beamTempering(params_.effective_beams, num_beams);
+  double weighted = 0;  // the beams as the scan counts them (Beams::weights)
+  for (size_t k = 0; k < num_beams; ++k) weighted += beams.weight(k);
+  const double tempering = beamTempering(params_.effective_beams, weighted);
   const float offset = surfaceOffset();
   if (num_beams == 0) {
     std::fill(out, out + num_particles, 0.0);
@@ -207,7 +212,7 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
       for (size_t k = 0; k < num_beams; ++k) {
         const map::RayHit& hit = hits[j * num_beams + k];
         const float expected = hit.hit ? std::min(max_range, hit.range + offset) : hit.range;
-        sum += logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
+        sum += beams.weight(k) * logLikelihoodOfRange(beams.ranges[k], beams.max_range[k] != 0, expected);
       }
       out[first + j] = tempering * sum;
     }
@@ -215,17 +220,22 @@ void RaycastModel::logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t
 }
 
 size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, size_t& scored) const {
+  return countAgreeingBeams(*this, sensor_in_map, beams, scored);
+}
+
+void RaycastModel::beamAgreement(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, uint8_t* agrees,
+                                 const uint8_t* pending) const {
   // The same test as the endpoint model's (endpoint within 3 σ of a surface), not |z - z*|: a range
   // difference along grazing or door-crossing rays is large for tiny pose errors, the endpoint's
   // distance to the map is not. Max-range readings carry no endpoint and are not judged.
   const map::GridGeometry& g = grid_->geometry();
   const float radius = float(3 * params_.sigma_hit) + surfaceOffset();
   const int reach = int(std::ceil(radius / g.resolution));
-  size_t consistent = 0;
-  scored = 0;
   for (size_t k = 0; k < beams.size(); ++k) {
+    if (pending && !pending[k]) continue;
+    agrees[k] = 1;
     if (beams.max_range[k]) continue;
-    ++scored;
+    agrees[k] = 0;
     const Eigen::Vector3f end = sensor_in_map * (beams.ranges[k] * beams.directions[k]);
     const Eigen::Vector3i c = g.cellOf(end);
     if (grid_->emptyAround(c, reach)) continue;  // no surface near (most beams at a wrong pose)
@@ -241,9 +251,8 @@ size_t RaycastModel::consistentBeams(const Eigen::Isometry3f& sensor_in_map, con
         for (int dy = -reach; dy <= reach && !found; ++dy)
           for (int dz = -reach; dz <= reach && !found; ++dz) found = near(Eigen::Vector3i(dx, dy, dz));
     }
-    consistent += found;
+    agrees[k] = found;
   }
-  return consistent;
 }
 
 std::optional<double> RaycastModel::surfaceOffsetOfScan(const Eigen::Isometry3f& sensor_in_map, const Beams& beams) const {
@@ -302,9 +311,9 @@ std::string RaycastModel::learnedSummary() const {
   return text;
 }
 
-double beamTempering(double effective_beams, size_t num_beams) {
-  if (!(effective_beams > 0) || double(num_beams) <= effective_beams) return 1.0;
-  return effective_beams / double(num_beams);
+double beamTempering(double effective_beams, double num_beams) {
+  if (!(effective_beams > 0) || num_beams <= effective_beams) return 1.0;
+  return effective_beams / num_beams;
 }
 
 }  // namespace hmcl::observation

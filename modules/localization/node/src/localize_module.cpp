@@ -326,6 +326,8 @@ class LocalizeModule : public Module {
       const Eigen::Vector2d rp = scan.roll_pitch.value_or(Eigen::Vector2d::Zero());
       localizer_->initializeGlobal(scan.torso_height, rp.x(), rp.y());
       global_pending_ = false;
+      std::fprintf(stderr, "hmcl-localize: global localization: %zu particles over %.1f m² of standable floor\n",
+                   localizer_->particles().size(), localizer_->standableArea());
       publishParticles(scan.utime);  // the initial spread, before the first update concentrates it
     }
     const Sensor& sensor = *std::find_if(sensors_.begin(), sensors_.end(), [&](const Sensor& s) { return s.name == scan.sensor; });

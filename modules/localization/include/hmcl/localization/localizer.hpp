@@ -40,6 +40,9 @@ struct UpdatePolicy {
   double min_rotation = 0.1;   // [rad] turned since the last update; < 0: off
   double max_interval = 2.0;   // [s] since the last update; < 0: off
   int every_n = 0;             // every n-th measurement since the last update; 0: off (1: every one)
+  // The correction's motion gate per source (each range sensor after its own last correction)
+  // instead of one for all: sensors then no longer take turns by arrival order. Off by default.
+  bool per_source_correction = false;
   // Whether the robot moved enough for a correction (min_distance or min_rotation).
   bool movedEnough(const mrpt::poses::CPose3D& increment) const;
   // Whether to update, `measurements` measurements and `dt` seconds after the last update.
@@ -70,12 +73,22 @@ struct LostPolicy {
   // right after an odometry jump by a pose near where the jump would put it had it been a glitch
   // that agrees by at least this much more (the cloud may sit where a cluttered room half agrees).
   double switch_margin = 0.25;
+  // LOST -> TRACKING also needs at least this share of the agreement the cloud had while it
+  // tracked (an average over the updates that agreed at least track_agreement), for the first
+  // `relative_for` seconds of LOST: a search that converges onto a pose which half explains the
+  // scans (parallel walls 2 m off) is not back. After that the world may have changed (moved
+  // furniture, a crowd) and track_agreement alone decides. 0: off.
+  double relative_agreement = 0.8;
+  double relative_for = 30.0;  // [s]
   static LostPolicy fromConfig(const Config& lost_section);
 };
 
 struct LocalizerParams {
   size_t num_particles = 500;           // J while tracking (the initial count from a pose)
   size_t global_num_particles = 20000;  // J for global localization
+  // > 0: global localization starts with at least this many particles per m² of standable floor
+  // (the cells × global_cell_spacing²), so that a larger map is searched as densely as a small one.
+  double global_particles_per_m2 = 0;
   UpdatePolicy update;
   ResamplePolicy resample;
   LostPolicy lost;
@@ -169,7 +182,12 @@ class Localizer {
   void initializeGaussian(const mrpt::poses::CPose3D& mean, const Matrix6d& covariance);
   // Particles spread over every standable cell of the map (all levels), yaw uniform, roll/pitch
   // and torso height as measured. Throws std::runtime_error when the map has no standable cell.
+  // Their count: global_num_particles (KLD-sampling: its max_particles), at least
+  // global_particles_per_m2 × standableArea().
   void initializeGlobal(double torso_height, double roll, double pitch);
+  // [m²] standable floor of the map (all levels; a planar robot: its floor), as global localization
+  // spreads the particles over it. Throws std::runtime_error when the map has no standable cell.
+  double standableArea();
 
   // Runs the steps when the update policy says so; nullopt otherwise (and before initialization).
   std::optional<UpdateReport> update(const Measurement& measurement);
@@ -225,11 +243,16 @@ class Localizer {
     mrpt::poses::CPose3D odometry;  // at this source's last update
     int64_t utime = 0;
     int64_t measurements = 0;       // since then
+    // At this source's last correction (UpdatePolicy::per_source_correction).
+    std::optional<mrpt::poses::CPose3D> corrected_odometry;
   };
   std::map<std::string, SourceState> sources_;
   double w_slow_ = 0, w_fast_ = 0;
   int converged_streak_ = 0;
-  int64_t disagreeing_since_ = -1;      // utime since which the agreement stays below lost.min_agreement
+  mutable double last_map_agreement_ = -1;  // the last report's map agreement at the estimate (-1: none)
+  int64_t disagreeing_since_ = -1;
+  double tracking_agreement_ = -1;  // average map agreement while tracking (LostPolicy::relative_agreement)
+  int64_t lost_since_ = -1;         // utime the filter went LOST      // utime since which the agreement stays below lost.min_agreement
   std::optional<mrpt::poses::CPose3D> last_corrected_odometry_;
   double planar_z_ = 0;                 // planar robots' z for global localization
   ClusteredEstimate estimate_;

@@ -63,6 +63,12 @@ class ObservationTerm {
   virtual std::string name() const = 0;
   // Whether `m` carries what this term scores; if not, the term is skipped for this update.
   virtual bool applies(const Measurement& m) const = 0;
+  // Once per update, before the filter's own cloud is weighed by `m`, on one thread: a term may
+  // look at the whole cloud first (beam skipping). Other particle sets weighed by the same `m`
+  // afterwards (a recovery probe) are scored as the cloud was. `tracking`: the filter tracks (one
+  // hypothesis) and nothing is suspicious; false during a global search, while LOST, or while a
+  // recovery probe runs. Default: nothing.
+  virtual void prepare(const ParticleSet& /*particles*/, const Measurement& /*m*/, bool /*tracking*/) const {}
   // out[i - begin] = log p(m | particle i) for i in [begin, end), finite. Called concurrently on
   // disjoint ranges (const, thread-safe); each call sees the whole measurement (all beams).
   virtual void logLikelihoods(const ParticleSet& particles, size_t begin, size_t end, const Measurement& m,

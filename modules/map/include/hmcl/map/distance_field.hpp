@@ -87,11 +87,13 @@ class DistanceField {
   float quantum() const { return quantum_; }
   double maxDistance() const { return max_distance_; }
 
-  // out[i] = sum_k table[code(poses[i] * points[k])] for i < num_poses: the inner loop of
+  // out[i] = sum_k w[k] table[code(poses[i] * points[k])] for i < num_poses: the inner loop of
   // likelihood-field models (one pose transform per particle, compact cells, no KD-tree).
-  // `points` holds the num_points points as SoA: x[0..n), y[0..n), z[0..n). Thread-safe.
+  // `points` holds the num_points points as SoA: x[0..n), y[0..n), z[0..n); `weights` w[0..n),
+  // or nullptr for all 1. Thread-safe.
   void sumTable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
-                const float* ys, const float* zs, size_t num_points, double* out) const;
+                const float* ys, const float* zs, size_t num_points, double* out,
+                const float* weights = nullptr) const;
 
   const GridGeometry& geometry() const { return geometry_; }
   bool isDense() const { return dense_; }
@@ -99,7 +101,8 @@ class DistanceField {
   size_t numStoredBlocks() const { return dense_ ? 0 : pool_.size() / (kBlock * kBlock * kBlock) - 1; }
   // Also runs the portable (non-AVX2) inner loop, for tests.
   void sumTablePortable(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
-                        const float* ys, const float* zs, size_t num_points, double* out) const;
+                        const float* ys, const float* zs, size_t num_points, double* out,
+                        const float* weights = nullptr) const;
   double buildSeconds() const { return build_seconds_; }
   // How the field was built (Auto resolved), and whether its distances are to cell centres
   // (voxel maps) rather than to measured surface points (point-cloud maps).
@@ -117,7 +120,7 @@ class DistanceField {
   std::vector<uint8_t> nearBlocks(const OccupancyMap& map, int margin) const;
   template <bool kDense>
   void sumTableImpl(const float* table256, const Eigen::Isometry3f* poses, size_t num_poses, const float* xs,
-                    const float* ys, const float* zs, size_t num_points, double* out) const;
+                    const float* ys, const float* zs, const float* weights, size_t num_points, double* out) const;
 
   GridGeometry geometry_;
   double max_distance_;

@@ -45,6 +45,8 @@ class EndpointModel : public RangeModel {
   void logLikelihoods(const Eigen::Isometry3f* sensor_in_map, size_t num_particles, const Beams& beams,
                       double* out) const override;
   size_t consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, size_t& scored) const override;
+  void beamAgreement(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, uint8_t* agrees,
+                     const uint8_t* pending = nullptr) const override;
   // log p of one beam whose endpoint lies at distance c from the closest occupied cell centre.
   double logLikelihoodOfDistance(double c) const;
   double surfaceOffset() const { return surface_offset_; }

@@ -47,6 +47,8 @@ class RaycastModel : public RangeModel {
                       double* out) const override;
   double relativeCostPerBeam() const override { return 50.0; }  // a packet cast is ~50x a field lookup
   size_t consistentBeams(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, size_t& scored) const override;
+  void beamAgreement(const Eigen::Isometry3f& sensor_in_map, const Beams& beams, uint8_t* agrees,
+                     const uint8_t* pending = nullptr) const override;
   // With learn_surface_offset: one scan at the tracked estimate updates the surface offset (see
   // surfaceOffsetOfScan). Not concurrent with logLikelihoods: the filter calls it between updates.
   void learnAtEstimate(const Eigen::Isometry3f& sensor_in_map, const Beams& beams) const override;
