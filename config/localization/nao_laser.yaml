@@ -6,6 +6,6 @@ localization:
 sensors:
   laser: {min_range: 0.05, max_range: 5.6, max_beams: 100}
 observation:
-  - {type: raycast, sensor: laser, sigma_hit: 0.05}   # also the global search (docs/localization.md, "Global search")
+  - {type: raycast, sensor: laser, sigma_hit: 0.05, beam_skip: true}   # global search too; beam skipping while tracking (docs/localization.md)
   - {type: height, sigma: 0.02}
   - {type: attitude, sigma_roll: 0.01, sigma_pitch: 0.01}

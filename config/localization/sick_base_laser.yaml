@@ -10,6 +10,6 @@ sensors:
   # The LMS reports 81.91 m for "no return"; beyond 30 m its returns are sparse.
   laser: {min_range: 0.05, max_range: 30.0, max_beams: 100}
 observation:   # no IMU and no joints: range beams only
-  - {type: raycast, sensor: laser, sigma_hit: 0.05, when: tracking}
+  - {type: raycast, sensor: laser, sigma_hit: 0.05, when: tracking, beam_skip: true}
   # The global search weighs with the likelihood field (docs/localization.md, "Global search").
   - {type: endpoint, sensor: laser, sigma: 0.05, effective_beams: 10, when: global}

@@ -10,4 +10,4 @@ sensors:
   # The LMS reports 81.91 m for "no return"; beyond 30 m its returns are sparse.
   laser: {min_range: 0.05, max_range: 30.0, max_beams: 100}
 observation:   # no IMU and no joints: range beams only
-  - {type: endpoint, sensor: laser, sigma: 0.05, effective_beams: 10}   # 100 of 360 beams 1.8° apart: correlated (docs/localization.md)
+  - {type: endpoint, sensor: laser, sigma: 0.05, effective_beams: 10, beam_skip: true}   # 100 of 360 beams 1.8° apart: correlated (docs/localization.md)
