@@ -5,8 +5,8 @@
 #   ray casting, on the voxel-subsampled cloud), the D435 alone (localization_depth.yaml, endpoint)
 #   and both fused in one filter (localization_lidar_depth.yaml, an endpoint term on each), 10 walks
 #   per world: office (office_random_5m, seeds 1-10), geb079 (the real OctoMap, geb079_corridor_5m)
-#   and two_level (g1/two_level_lower); global localization (lidar endpoint, 20000 particles until
-#   converged) in every world.
+#   and two_level (g1/two_level_lower); global localization (lidar endpoint, 300 particles per m² of
+#   standable floor until converged: the config's filter.global_particles_per_m2) in every world.
 # Walks: hmcl-sim --config config/sim/g1.yaml, then hmcl-odometry --config config/robots/g1/odometry.yaml.
 # Everything goes to runs/g1-<time>/ (logs, per-run reports, runs.csv, results_g1.md); a full run
 # then replaces the G1 section of docs/results.md with results_g1.md.
@@ -143,7 +143,9 @@ print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (loa
       "(ray casting), both on a 25 cm voxel grid of the cloud, ≤ 200 points; the D435 alone "
       "(`localization_depth.yaml`: endpoint, 10 cm voxels, ≤ 150 points, 5 Hz); both fused in one filter "
       "(`localization_lidar_depth.yaml`: the two endpoint terms, each cloud updating with its own); "
-      "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose. Per-run means, "
+      "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose; global localization "
+      "with the lidar endpoint config from particles over the whole map (300 per m² of standable floor, "
+      "`filter.global_particles_per_m2`), converged: xy error below 10 cm from some estimate to the end. Per-run means, "
       "then mean ± std over the runs; lost: final xy error not below 10 cm; update: mean time of one filter "
       "update (the fused filter makes an update per cloud of either sensor).\n")
 print("| world | path | model | runs | xy [cm] | xy max [cm] | z [cm] | yaw [deg] | lost | update [ms] |")
@@ -161,14 +163,30 @@ for world, path in paths.items():
           f"{ms([r['est_yaw_mean'] for r in rs], 57.29577951308232)} | {sum(lost(r) for r in rs)} | "
           f"{ms([r['update_ms_mean'] for r in rs])} |")
 globals_ = [(w, [r for r in rows if r["label"] == f"global-{w}:g1-lidar-endpoint-500"]) for w in paths]
+import os, re
+def run_dir(r):  # scripts/experiments/run_one.sh: localize/<label with : and / as _>/<run>/
+    return os.path.dirname(r["log"])
+def start_particles(r):  # hmcl-localize's "global localization: N particles over A m²"
+    try: m = re.search(r"global localization: (\d+) particles over ([0-9.]+) m", open(run_dir(r) + "/localize.stderr").read())
+    except OSError: m = None
+    return (int(m.group(1)), float(m.group(2))) if m else None
+def tracking_far_off(r):  # estimates reported TRACKING while more than 1 m off (report/errors.csv)
+    try: return sum(1 for e in csv.DictReader(open(run_dir(r) + "/report/errors.csv"))
+                    if e["mode"] == "TRACKING" and float(e["err_xy"]) > 1.0)
+    except OSError: return None
 if any(rs for _, rs in globals_):
-    print("\n| global localization | runs | converged | distance until convergence [m] | xy after convergence [cm] | final xy [cm] |")
-    print("|---|---|---|---|---|---|")
+    print("\n| global localization | runs | particles at start (floor) | converged | distance until convergence [m] | "
+          "xy after convergence [cm] | final xy [cm] | runs TRACKING > 1 m off |")
+    print("|---|---|---|---|---|---|---|---|")
     for world, rs in globals_:
         if not rs: continue
         conv = [r for r in rs if r["converged"] == "1"]
-        print(f"| {world} | {len(rs)} | {len(conv)} / {len(rs)} | {ms([r['convergence_distance_m'] for r in conv])} | "
-              f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} | {ms([r['final_xy'] for r in rs], 100)} |")
+        starts = {start_particles(r) for r in rs} - {None}
+        start = ", ".join(f"{n} ({a:.1f} m²)" for n, a in sorted(starts)) or "–"
+        far = [tracking_far_off(r) for r in rs]
+        far_text = "–" if None in far else str(sum(1 for n in far if n > 0))
+        print(f"| {world} | {len(rs)} | {start} | {len(conv)} / {len(rs)} | {ms([r['convergence_distance_m'] for r in conv])} | "
+              f"{ms([r['after_convergence_xy_mean'] for r in conv], 100)} | {ms([r['final_xy'] for r in rs], 100)} | {far_text} |")
 # Fused vs each alone (endpoint model on every sensor), per world, from the rows above.
 def mean_xy(rs): return statistics.mean(float(r["est_xy_mean"]) for r in rs) * 100
 print("\nLidar + depth fused vs each alone (endpoint; mean xy over the runs, lost runs in parentheses; "

@@ -12,4 +12,9 @@ if(TARGET hmcl-odometry AND TARGET hmcl-localize AND TARGET hmcl-eval)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/g1_fusion.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
   set_tests_properties(G1Fusion.LidarAndDepthInOneFilterScoreBothClouds PROPERTIES
     TIMEOUT 600 PASS_REGULAR_EXPRESSION "g1 fusion OK" SKIP_REGULAR_EXPRESSION "g1 fusion skipped")
+  # G1 global localization in geb079 with the particle count by floor area.
+  add_test(NAME G1Global.Geb079ConvergesWithinOneMetreOnThreeWalks
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/g1_global_geb079.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(G1Global.Geb079ConvergesWithinOneMetreOnThreeWalks PROPERTIES
+    TIMEOUT 300 PASS_REGULAR_EXPRESSION "g1 global OK" SKIP_REGULAR_EXPRESSION "g1 global skipped")
 endif()

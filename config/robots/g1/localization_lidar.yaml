@@ -10,6 +10,11 @@ sensors:
     max_range: 20.0
     voxel_size: 0.25              # one point per 25 cm voxel keeps the geometry of the 360° cloud ...
     max_beams: 200                # ... then at most 200, evenly spaced
+filter:
+  # The 360° cloud makes a sharp likelihood: --global finds the true pose only with a particle near
+  # it (xy and yaw) at the start, so the count follows the floor area. 300 per m² is the shipped
+  # 20000 on the office (72 m²); geb079 (535 m²) starts with 160000 (docs/localization.md).
+  global_particles_per_m2: 300
 observation:
   - {type: endpoint, sensor: lidar, sigma: 0.05}
   - {type: height, sigma: 0.02}

@@ -3,6 +3,12 @@
 # localization_depth.yaml); each cloud updates the filter with its own sensor's term (lidar 10 Hz,
 # depth 5 Hz in config/sim/g1.yaml).
 include: [localization_lidar.yaml]
+filter:
+  update:
+    # Each sensor corrects after its own 5 cm: with one gate for both, a lidar frame right after a
+    # depth correction was propagated only, and the lidar lost corrections to the weaker camera
+    # (geb079, 10 walks: 2.67 ± 1.60 cm mean xy, 1.64 ± 0.10 cm per source; docs/localization.md).
+    per_source_correction: true
 sensors:
   depth:
     min_range: 0.3
