@@ -35,3 +35,9 @@ motion:
   z_noise_per_m: 0.05
   roll_noise_per_m: 0.05
   pitch_noise_per_m: 0.05
+  learn_drift:                  # learn the odometry's systematic drift while tracking (docs/localization.md)
+    enabled: true
+    prior_m: 0.5                # [m] the prior "no drift" weighs as much as this much walking
+    window_m: 20.0              # [m] older motion is forgotten over about this distance
+    max_correction: 0.25        # at most this far from the identity, per entry
+    yaw_radius: 0.3             # [m/rad] a radian turned counts as this many metres

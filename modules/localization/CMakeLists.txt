@@ -7,6 +7,7 @@ hmcl_target_warnings(hmcl_motion_model)
 
 # The filter (no LCM): steps, particle set, observation terms and their registry, config setup.
 add_library(hmcl_localization
+  src/drift_learner.cpp
   src/filter_setup.cpp
   src/kld.cpp
   src/localizer.cpp

@@ -356,7 +356,7 @@ plot {', '.join(series)}
             lost_identity = sum(not r.converged for n in sweep for r in sweep[n][2])
             findings.append(
                 f"- **the drift matrix alone** (identity M with the calibrated, narrower noise, against the calibrated "
-                f"model): per-run xy difference identity − calibrated (identity better in k of n runs) per particle count: "
+                f"model; both learn the drift online): per-run xy difference identity − calibrated (identity better in k of n runs) per particle count: "
                 f"{per_count(2, 1)}; "
                 f"lost runs with identity M: {lost_identity} of {sum(len(sweep[n][2]) for n in sweep)}. "
                 + (f"At equal (narrow) noise the calibrated drift matrix reaches its own {largest}-particle accuracy with "
@@ -441,8 +441,9 @@ Do not edit by hand: rerun the command (`--quick`: 3 runs, 100/500 particles, le
   known pose), `filter.seed: 1`, one filter thread per run. Configurations are the repository's
   (`config/localization/nao_laser.yaml` laser ray casting, `nao_laser_endpoint.yaml`, `nao_depth_raycasting.yaml`,
   `nao_depth.yaml` depth endpoint) with only `filter.num_particles` changed; "calibrated" adds the motion model
-  fitted in the run (below); "identity M, calibrated noise" takes its noise but leaves the drift uncorrected, to
-  separate the two. The particle-count sweep uses **laser ray casting**.
+  fitted in the run (below); "identity M, calibrated noise" takes its noise but leaves M at the identity, to
+  separate the two. Every configuration learns the odometry's drift while tracking (`motion.learn_drift`, on in
+  common.yaml), so with M = identity the drift is corrected online only. The particle-count sweep uses **laser ray casting**.
 - **Errors** by `hmcl-eval` (docs/evaluation.md): per run the mean absolute error over all estimates; the tables
   give **mean ± standard deviation over the runs** of those per-run means. "lost": runs whose xy error is not
   below 10 cm at the end. "update": the filter's mean time per update (LOCALIZATION_STATUS), under load.

@@ -1,4 +1,5 @@
 // The filter's steps on their own: motion sampling, weights, resampling, estimate, time sync.
+#include "hmcl/localization/drift_learner.hpp"
 #include "hmcl/localization/input_checks.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
 #include "hmcl/localization/motion_model.hpp"
@@ -57,6 +58,60 @@ TEST(MotionModel, SamplesHaveCalibratedMeanAndConfiguredSpread) {
   }
   const double distance = std::hypot(mean.x(), mean.y());
   EXPECT_NEAR(std::sqrt(z_sum_sq / n), 0.02 * distance, 0.02 * 0.02 * distance);
+}
+
+// The learner recovers a known drift from (prediction, estimate) pairs of a walk with straight
+// legs and turns in place, with estimate noise whose differences telescope (as a filter's do).
+TEST(DriftLearner, RecoversAKnownDriftFromNoisyEstimateIncrements) {
+  using hmcl::localization::DriftLearner;
+  using hmcl::localization::DriftLearningParams;
+  Eigen::Matrix3d truth;  // 8 % short steps, 2 cm/m to the left, 0.05 rad/m yaw drift, turns 5 % short
+  truth << 0.92, 0.0, 0.0, 0.02, 1.0, 0.0, 0.05, 0.0, 0.95;
+  DriftLearningParams params;
+  params.enabled = true, params.prior_m = 0.5;
+  DriftLearner learner(params);
+  EXPECT_TRUE(learner.correction().isIdentity());
+  EXPECT_EQ(learner.summary(), "");
+  mrpt::random::CRandomGenerator rng(7);
+  double previous_error[3] = {0, 0, 0};
+  for (int step = 0; step < 600; ++step) {
+    const bool turning = step % 40 >= 32;  // 32 steps of 5 cm, then 8 of 0.2 rad
+    const Eigen::Vector3d v = turning ? Eigen::Vector3d(0.0, 0.0, 0.2) : Eigen::Vector3d(0.05, 0.003, 0.0);
+    Eigen::Vector3d e = truth * v;
+    for (int k = 0; k < 3; ++k) {  // estimate error: 1 cm / 0.01 rad, new each step
+      const double error = 0.01 * rng.drawGaussian1D_normalized();
+      e[k] += error - previous_error[k];
+      previous_error[k] = error;
+    }
+    learner.add(v, e);
+  }
+  const Eigen::Matrix3d& c = learner.correction();
+  EXPECT_NEAR(c(0, 0), 0.92, 0.01);
+  EXPECT_NEAR(c(1, 0), 0.02, 0.01);
+  EXPECT_NEAR(c(2, 0), 0.05, 0.01);
+  EXPECT_NEAR(c(2, 2), 0.95, 0.01);
+  EXPECT_NEAR(c(0, 2), 0.0, 0.01);
+  EXPECT_EQ(learner.pairs(), 600u);
+  EXPECT_NE(learner.summary().find("x scale 0.9"), std::string::npos) << learner.summary();
+}
+
+TEST(DriftLearner, StaysWithinItsBoundsAndIgnoresNoMotion) {
+  using hmcl::localization::DriftLearner;
+  using hmcl::localization::DriftLearningParams;
+  DriftLearningParams params;
+  params.enabled = true, params.max_correction = 0.25;
+  DriftLearner learner(params);
+  learner.add(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.1, 0, 0));  // standing: nothing to learn
+  learner.add(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(NAN, 0, 0));
+  EXPECT_EQ(learner.pairs(), 0u);
+  EXPECT_TRUE(learner.correction().isIdentity());
+  for (int i = 0; i < 400; ++i) learner.add(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0.025, 0, 0));  // half
+  EXPECT_DOUBLE_EQ(learner.correction()(0, 0), 0.75);  // clamped, not 0.5
+  // Forgetting: after a further 60 m (3 windows) of true odometry the old drift has faded.
+  for (int i = 0; i < 1200; ++i) learner.add(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0.05, 0, 0));
+  EXPECT_NEAR(learner.correction()(0, 0), 1.0, 0.03);
+  learner.reset();
+  EXPECT_TRUE(learner.correction().isIdentity());
 }
 
 TEST(ParticleSet, EffectiveSampleSizeAndNonFiniteLikelihoods) {

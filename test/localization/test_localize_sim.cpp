@@ -350,6 +350,33 @@ TEST_F(LocalizeSim, WorldsThatDifferFromTheirMapsAreTrackedWithShippedSettings) 
   }
 }
 
+// An uncalibrated robot whose odometry drifts (the simulator's 8 % short steps, lateral and yaw
+// drift): with the calibrated (narrow) noise but the identity drift matrix, the filter lags behind
+// the truth unless it learns the drift while tracking (motion.learn_drift, on in common.yaml).
+TEST_F(LocalizeSim, OdometryDriftIsLearnedWhileTracking) {
+  const std::string in = odoLog("office_tour");
+  const std::string config = (dir_ / "narrow_noise.yaml").string();
+  std::ofstream(config) << "include: [" << kSource << "/config/localization/nao_laser.yaml]\n"
+                        << "motion:\n  noise_matrix: [[0.029, 0.036, 0.0085], [0.025, 0.042, 0.0087], [0.052, 0.058, 0.027]]\n";
+  const auto runWith = [&](const std::string& name, const std::string& extra) {
+    const std::string out = (dir_ / name).string();
+    const Cmd r = run(std::string(HMCL_LOCALIZE_EXE) + " --config " + config + " --map " + map() + " --log " + in +
+                      " --out " + out + " --initial-pose " + initialPoseArg(in) + extra);
+    EXPECT_EQ(r.rc, 0) << r.output;
+    return std::make_pair(evaluate(out), r.output);
+  };
+  const auto [learned, learned_output] = runWith("drift_learned.lcmlog", "");
+  const auto [fixed, fixed_output] = runWith("drift_fixed.lcmlog", " --set motion.learn_drift.enabled=false");
+  const size_t at = learned_output.find("x scale ");
+  ASSERT_NE(at, std::string::npos) << learned_output;
+  const double x_scale = std::stod(learned_output.substr(at + 8));
+  EXPECT_GT(x_scale, 0.88);  // the simulated steps are 8 % shorter than the odometry says
+  EXPECT_LT(x_scale, 0.96);
+  EXPECT_EQ(fixed_output.find("odometry drift learned"), std::string::npos);
+  EXPECT_LT(learned.mean_xy, 0.75 * fixed.mean_xy);
+  EXPECT_LT(learned.max_xy, 0.08);
+}
+
 TEST_F(LocalizeSim, InitialPoseOutsideTheMapIsAClearError) {
   const Cmd r = localize("nao_laser.yaml", odoLog("office_5m"), (dir_ / "x.lcmlog").string(),
                          "--initial-pose 50,50,0.3,0,0,0");

@@ -8,7 +8,7 @@
 namespace hmcl::localization {
 
 std::unique_ptr<Localizer> FilterSetup::makeLocalizer() const {
-  return std::make_unique<Localizer>(params, MotionModel(motion), terms, ground);
+  return std::make_unique<Localizer>(params, MotionModel(motion), terms, ground, drift);
 }
 
 const SensorConfig* FilterSetup::sensor(const std::string& name) const {
@@ -21,6 +21,7 @@ FilterSetup buildFilter(const Config& config, const map::OccupancyMap* map) {
   FilterSetup setup;
   setup.params = LocalizerParams::fromConfig(config.sectionOrEmpty("filter"));
   setup.motion = MotionModelParams::fromConfig(config.sectionOrEmpty("motion"));
+  setup.drift = DriftLearningParams::fromConfig(config.sectionOrEmpty("motion"));
   if (setup.params.map_sigma < 0) setup.params.map_sigma = map ? map->resolution() / std::sqrt(24.0) : 0.0;
   if (setup.params.planar)  // one switch: a planar robot's z, roll and pitch are not sampled
     setup.motion.z_noise_per_m = setup.motion.roll_noise_per_m = setup.motion.pitch_noise_per_m = 0;

@@ -128,8 +128,8 @@ LocalizerParams LocalizerParams::fromConfig(const Config& c) {
 
 Localizer::Localizer(const LocalizerParams& params, const MotionModel& motion,
                      std::vector<std::shared_ptr<const ObservationTerm>> terms,
-                     std::shared_ptr<const observation::HeightModel> ground)
-    : params_(params), motion_(motion), terms_(std::move(terms)), ground_(std::move(ground)) {
+                     std::shared_ptr<const observation::HeightModel> ground, const DriftLearningParams& drift)
+    : params_(params), motion_(motion), drift_(drift), terms_(std::move(terms)), ground_(std::move(ground)) {
   for (const auto& t : terms_)
     if (!t) throw std::invalid_argument("Localizer: null observation term");
   rng_.randomize(params_.seed);
@@ -171,6 +171,7 @@ void Localizer::resetRunState() {
   tracking_agreement_ = -1;
   lost_since_ = -1;
   sources_.clear();
+  drift_estimate_.reset(), drift_odometry_.reset();  // what was learned stays: it is the robot's
   stopProbe();
   probe_quiet_ = 0;
   updateEstimate();
@@ -606,16 +607,32 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   updateMode(report);
   // Models that calibrate themselves learn only from scans at a tracked estimate that agrees with
   // the map: a wrong pose would teach them the wrong map.
-  if (report.corrected && !report.all_unlikely && !report.switched && mode_ == Mode::Tracking &&
-      report.map_agreement >= params_.lost.track_agreement) {
+  const bool tracked = report.corrected && !report.all_unlikely && !report.switched && mode_ == Mode::Tracking &&
+                       report.map_agreement >= params_.lost.track_agreement;
+  if (tracked) {
     const Pose at = Pose::fromCPose3D(estimate_.estimate.mean);
     for (const auto& term : terms_)
       if (weighs(*term, m)) term->learnAtEstimate(at, m);
   }
+  if (report.corrected) learnDrift(m, tracked && !report.odometry_jump && !jump_origin_);
   report.particles_after = particles_.size();
   report.resample_ms = msSince(resampling);
   report.update_ms = msSince(start);
   return report;
+}
+
+void Localizer::learnDrift(const Measurement& m, bool eligible) {
+  if (!drift_.params().enabled) return;
+  // A pair needs two eligible corrections in a row: the estimate's motion between them against
+  // the motion model's (M u', without the learned correction, which is what is being fitted).
+  if (eligible && drift_estimate_ && drift_odometry_) {
+    const mrpt::poses::CPose3D u = m.odometry - *drift_odometry_;
+    const mrpt::poses::CPose3D e = estimate_.estimate.mean - *drift_estimate_;
+    drift_.add(motion_.params().drift_matrix * MotionModel::planarPart(u), MotionModel::planarPart(e));
+    motion_.setDriftCorrection(drift_.correction());
+  }
+  if (eligible) drift_estimate_ = estimate_.estimate.mean, drift_odometry_ = m.odometry;
+  else drift_estimate_.reset(), drift_odometry_.reset();
 }
 
 void Localizer::finishReport(const Measurement& m, UpdateReport& report) const {

@@ -21,7 +21,7 @@ MotionModel::MotionModel(const MotionModelParams& params) : params_(params) {}
 Eigen::Vector3d MotionModel::planarPart(const mrpt::poses::CPose3D& u) { return {u.x(), u.y(), u.yaw()}; }
 
 Eigen::Vector3d MotionModel::calibratedPlanar(const mrpt::poses::CPose3D& u) const {
-  return params_.drift_matrix * planarPart(u);
+  return correction_ * (params_.drift_matrix * planarPart(u));
 }
 
 Eigen::Vector3d MotionModel::planarStdDev(const Eigen::Matrix3d& noise_matrix, const Eigen::Vector3d& calibrated) {

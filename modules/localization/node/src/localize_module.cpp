@@ -157,6 +157,7 @@ class LocalizeModule : public Module {
     if (resumes_ > 0) out << "; warm start from " << state_file_;
     for (const auto& term : localizer_->terms())
       if (const std::string learned = term->learnedSummary(); !learned.empty()) out << "; " << term->name() << ": " << learned;
+    if (const std::string drift = localizer_->driftLearner().summary(); !drift.empty()) out << "; " << drift;
     return out.str();
   }
 

@@ -1,4 +1,5 @@
-// A filter from configuration: `filter:` (LocalizerParams), `motion:` (MotionModelParams),
+// A filter from configuration: `filter:` (LocalizerParams), `motion:` (MotionModelParams and its
+// `learn_drift:` DriftLearningParams),
 // `observation:` (a list of terms, each built by its registered type) and `sensors:` (beam
 // selection and max_range per range sensor the terms name).
 #pragma once
@@ -14,6 +15,7 @@ namespace hmcl::localization {
 struct FilterSetup {
   LocalizerParams params;
   MotionModelParams motion;
+  DriftLearningParams drift;                         // motion.learn_drift
   std::vector<std::shared_ptr<const ObservationTerm>> terms;
   std::vector<SensorConfig> sensors;                 // the range sensors the terms use
   std::shared_ptr<const observation::HeightModel> ground;  // null without a map

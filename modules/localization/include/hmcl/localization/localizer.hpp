@@ -8,6 +8,7 @@
 
 #include "hmcl/core/config.hpp"
 #include "hmcl/localization/kld.hpp"
+#include "hmcl/localization/drift_learner.hpp"
 #include "hmcl/localization/motion_model.hpp"
 #include "hmcl/localization/observation_term.hpp"
 #include "hmcl/localization/particle_set.hpp"
@@ -174,9 +175,10 @@ struct UpdateReport {
 class Localizer {
  public:
   // `ground` (may be null) gives the standable cells for global localization and recovery.
+  // `drift` (default: off) learns the odometry's systematic drift while tracking (DriftLearner).
   Localizer(const LocalizerParams& params, const MotionModel& motion,
             std::vector<std::shared_ptr<const ObservationTerm>> terms,
-            std::shared_ptr<const observation::HeightModel> ground = nullptr);
+            std::shared_ptr<const observation::HeightModel> ground = nullptr, const DriftLearningParams& drift = {});
 
   // Particles ~ N(mean, covariance of x, y, z, roll, pitch, yaw).
   void initializeGaussian(const mrpt::poses::CPose3D& mean, const Matrix6d& covariance);
@@ -201,6 +203,8 @@ class Localizer {
   const ClusteredEstimate& clusteredEstimate() const { return estimate_; }
   const LocalizerParams& params() const { return params_; }
   const std::vector<std::shared_ptr<const ObservationTerm>>& terms() const { return terms_; }
+  const DriftLearner& driftLearner() const { return drift_; }
+  const MotionModel& motionModel() const { return motion_; }
 
   // Steps, public for tests and benchmarks.
   void propagate(const mrpt::poses::CPose3D& odometry_increment);
@@ -227,9 +231,13 @@ class Localizer {
   void resetRunState();
   const std::vector<Eigen::Vector3d>& standableCells();
   void resample();
+  void learnDrift(const Measurement& m, bool eligible);
 
   LocalizerParams params_;
   MotionModel motion_;
+  DriftLearner drift_;
+  // The tracked estimate and the odometry at the last correction the drift learner may use.
+  std::optional<mrpt::poses::CPose3D> drift_estimate_, drift_odometry_;
   std::vector<std::shared_ptr<const ObservationTerm>> terms_;
   std::shared_ptr<const observation::HeightModel> ground_;
   ParticleSet particles_;

@@ -36,7 +36,7 @@ class MotionModel {
   static Eigen::Vector3d planarPart(const mrpt::poses::CPose3D& increment);
   // σ = A · |u''|: standard deviations of (dx, dy, dyaw) for a calibrated planar increment u''.
   static Eigen::Vector3d planarStdDev(const Eigen::Matrix3d& noise_matrix, const Eigen::Vector3d& calibrated_planar);
-  // M · u' for an odometry increment.
+  // C · M · u' for an odometry increment (C: the learned drift correction, identity unless set).
   Eigen::Vector3d calibratedPlanar(const mrpt::poses::CPose3D& increment) const;
   // Standard deviations of (dx, dy, dyaw) for a calibrated planar increment.
   Eigen::Vector3d planarStdDev(const Eigen::Vector3d& calibrated_planar) const;
@@ -58,9 +58,13 @@ class MotionModel {
   static void draw(const Spread& spread, mrpt::random::CRandomGenerator& rng, double out[6]);
 
   const MotionModelParams& params() const { return params_; }
+  // A correction learned online (DriftLearner) applied after M: u'' = C · M · u'. Identity by default.
+  void setDriftCorrection(const Eigen::Matrix3d& correction) { correction_ = correction; }
+  const Eigen::Matrix3d& driftCorrection() const { return correction_; }
 
  private:
   MotionModelParams params_;
+  Eigen::Matrix3d correction_ = Eigen::Matrix3d::Identity();
 };
 
 }  // namespace hmcl::localization
