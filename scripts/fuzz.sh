@@ -2,6 +2,8 @@
 # Builds hmcl's libFuzzer harnesses (test/fuzz, clang-14, ASan + UBSan, libraries instrumented too)
 # into ./build-fuzz and runs each for a while, niced, starting from the committed seed corpus.
 #   scripts/fuzz.sh [--seconds N] [HARNESS ...]     default: 60 s each, every harness
+#   scripts/fuzz.sh --make-seeds [OUT_DIR]           rewrite the seed corpus (default test/fuzz),
+#       from a short office walk: hmcl-sim -> hmcl-odometry -> hmcl-localize in the Release build/
 # Per harness: working corpus build-fuzz/corpus/NAME (seeded from test/fuzz/corpus/NAME), crash
 # inputs in build-fuzz/artifacts/NAME/, log build-fuzz/logs/NAME.log, and one summary line with
 # executions, coverage (cov, ft) and wall time. Exit status 1 if any harness found a crash.
@@ -10,14 +12,33 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=60
 names=()
+make_seeds=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    --make-seeds) make_seeds=test/fuzz; [ $# -lt 2 ] || [[ "$2" == -* ]] || { make_seeds="$2"; shift; }; shift ;;
+    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
     *) names+=("$1"); shift ;;
   esac
 done
 bash scripts/install_deps.sh
+if [ -n "$make_seeds" ]; then
+  # The seeds are ordinary messages, maps and configs: the Release build makes them (no clang needed).
+  [ -f build/CMakeCache.txt ] || cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake --build build -j"${HMCL_JOBS:-2}" --target hmcl-sim hmcl-odometry hmcl-localize hmcl_fuzz_make_seeds
+  work=$(mktemp -d) bin=build/apps
+  trap 'rm -rf "$work"' EXIT
+  echo "fuzz: simulating a 5 m office walk (laser and depth)" >&2
+  "$bin/hmcl-sim/hmcl-sim" --world config/worlds/office.yaml --path config/paths/office_random_5m.yaml --seed 1 \
+    --out "$work/sim.lcmlog" --map-out "$work/office.bt" --quiet
+  "$bin/hmcl-odometry/hmcl-odometry" --config config/robots/nao/odometry.yaml --log "$work/sim.lcmlog" \
+    --out "$work/odo.lcmlog" 2>/dev/null
+  pose=$(build/test/fuzz/hmcl_fuzz_make_seeds --initial-pose "$work/sim.lcmlog")
+  "$bin/hmcl-localize/hmcl-localize" --config config/localization/nao_laser_depth.yaml --map "$work/office.bt" \
+    --log "$work/odo.lcmlog" --out "$work/result.lcmlog" --initial-pose "$pose" 2>/dev/null
+  build/test/fuzz/hmcl_fuzz_make_seeds "$work/result.lcmlog" "$work/office.bt" "$make_seeds"
+  exit 0
+fi
 build="${HMCL_FUZZ_BUILD_DIR:-build-fuzz}"
 flags="-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
 if [ ! -f "$build/CMakeCache.txt" ]; then

@@ -1,6 +1,6 @@
 // Writes the seed corpora of test/fuzz/corpus/ from a localization result log (hmcl-sim ->
-// hmcl-odometry -> hmcl-localize; see scripts/fuzz.sh --make-seeds) and the maps/configs beside it:
-//   hmcl_fuzz_make_seeds RESULT.lcmlog MAP.bt MAP.pcd OUT_DIR
+// hmcl-odometry -> hmcl-localize: `scripts/fuzz.sh --make-seeds` runs them) and a cut of its map:
+//   hmcl_fuzz_make_seeds RESULT.lcmlog MAP.bt OUT_DIR      (writes OUT_DIR/corpus/<harness>/)
 //   hmcl_fuzz_make_seeds --initial-pose SIM.lcmlog   (prints the first ground-truth pose)
 // Seeds are kept small: a few messages per type, clouds cut to a few dozen points.
 #include "hmcl/core/lcm_log.hpp"
@@ -101,11 +101,11 @@ int main(int argc, char** argv) {
               << pitch << "," << yaw << "\n";
     return 0;
   }
-  if (argc != 5) {
-    std::cerr << "usage: hmcl_fuzz_make_seeds RESULT.lcmlog MAP.bt MAP.pcd OUT_DIR\n";
+  if (argc != 4) {
+    std::cerr << "usage: hmcl_fuzz_make_seeds RESULT.lcmlog MAP.bt OUT_DIR\n";
     return 2;
   }
-  const fs::path out = argv[4];
+  const fs::path out = argv[3];
   std::vector<Record> records;
   {
     hmcl::LogReader reader(argv[1]);
@@ -160,7 +160,6 @@ int main(int argc, char** argv) {
   for (const auto& p : cloud) corner.emplace_back(p.x, p.y, p.z);
   hmcl::map::OccupancyMap::fromPoints(corner, map.resolution()).toOcTree()->writeBinary(
       (out / "corpus" / "map_bt" / "corner.bt").string());
-  (void)argv[3];
   std::cout << "seeds written under " << out << "\n";
   return 0;
 }
