@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Soak and kill -9: hmcl-odometry + hmcl-localize live under hmcl-launch on a long simulated walk
-# (a 4 m loop in the office, repeated) replayed at high speed, with lcm-logger recording; samples
+# (a 4 m loop in the office, repeated) replayed at high speed, recorded by hmcl-record (and by
+# lcm-logger beside it on the same channels, to compare what each kept); samples
 # resident memory, open file descriptors and threads of both modules, and prints the figures
 # (docs/reliability.md). Needs root: everything runs in a private network namespace whose only
 # interface is loopback, so the multicast never leaves it (and no other LCM user on the machine
@@ -31,10 +32,10 @@ done
 build=$(realpath "${HMCL_BUILD_DIR:-build}")
 sample_s=${HMCL_SOAK_SAMPLE_S:-20}
 for f in apps/hmcl-sim/hmcl-sim apps/hmcl-odometry/hmcl-odometry apps/hmcl-localize/hmcl-localize \
-         apps/hmcl-launch/hmcl-launch test/distributed/hmcl_soak_figures; do
+         apps/hmcl-launch/hmcl-launch apps/hmcl-record/hmcl-record test/distributed/hmcl_soak_figures; do
   [ -x "$build/$f" ] || { echo "soak.sh: $build/$f is not built (cmake --build $build --target $(basename "$f"))" >&2; exit 1; }
 done
-for tool in lcm-logger lcm-logplayer ip; do
+for tool in lcm-logger lcm-logplayer ip; do  # lcm-logger: the comparison recorder
   command -v "$tool" > /dev/null || { echo "soak.sh: $tool is not installed (scripts/install_deps.sh)" >&2; exit 1; }
 done
 [ "$(id -u)" = 0 ] || { echo "soak.sh: needs root for its private network namespace" >&2; exit 1; }
@@ -65,8 +66,8 @@ ip -n "$ns" link set lo up
 ip -n "$ns" link set lo multicast on
 ip -n "$ns" route add 224.0.0.0/4 dev lo
 
-record="$out/record.lcmlog" state="$out/localize.state"
-rm -f "$record" "$state" "$out/samples.csv"
+record="$out/record.lcmlog" state="$out/localize.state" record_lcm_logger="$out/record_lcm_logger.lcmlog"
+rm -f "$record" "$record_lcm_logger" "$state" "$out/samples.csv"
 cat > "$out/soak_launch.yaml" <<EOF
 # Written by scripts/soak.sh.
 # A 4 MB receive buffer (as far as net.core.rmem_max allows): at high replay speeds a module busy
@@ -77,8 +78,11 @@ stop_all_delay_s: 3
 restart: {initial_backoff_s: 0.5, max_backoff_s: 5, reset_after_s: 30, max_restarts: 10}
 modules:
   - name: recorder
+    program: $build/apps/hmcl-record/hmcl-record
+    args: ["--channel=POSE_ESTIMATE|LOCALIZATION_STATUS|ODOMETRY|GROUND_TRUTH", --force, "$record"]
+  - name: lcm_logger      # the same channels, to compare: LCM's default queue of 30 messages
     program: lcm-logger
-    args: ["--channel=POSE_ESTIMATE|LOCALIZATION_STATUS|ODOMETRY|GROUND_TRUTH", --force, --quiet, "$record"]
+    args: ["--channel=POSE_ESTIMATE|LOCALIZATION_STATUS|ODOMETRY|GROUND_TRUTH", --force, --quiet, "$record_lcm_logger"]
   - name: odometry
     program: $build/apps/hmcl-odometry/hmcl-odometry
     config: $src/config/robots/nao/odometry.yaml
@@ -166,9 +170,10 @@ awk -F, -v wall="$wall" 'NR > 1 {
   }' "$out/samples.csv"
 echo "--- recording ---"
 "$build/test/distributed/hmcl_soak_figures" "$record"
-# The logger against what the modules say they published (meaningful for runs nobody killed).
+# The recorders against what the modules say they published (meaningful for runs nobody killed).
+count() { python3 "$src/scripts/experiments/lcmlog_tool.py" count "$1" "$2"; }
 for ch in ODOMETRY POSE_ESTIMATE LOCALIZATION_STATUS; do
   published=$(grep -oE "out: [^;]*" "$out/launch.txt" | grep -oE "\b$ch [0-9]+" | awk '{ s += $2 } END { print s + 0 }')
-  echo "$ch: published (module summaries) $published"
+  echo "$ch: published (module summaries) $published, hmcl-record $(count "$record" "$ch"), lcm-logger $(count "$record_lcm_logger" "$ch")"
 done
 exit "$rc"

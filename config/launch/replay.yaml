@@ -9,9 +9,9 @@ variables: {LCM_URL: "udpm://239.255.76.67:7667?ttl=0", SPEED: "1"}
 lcm_url: ${LCM_URL}
 stop_all_delay_s: 2
 modules:
-  - name: recorder
-    program: lcm-logger
-    args: [--force, --quiet, "${RECORD}"]
+  - name: recorder        # hmcl-record, not lcm-logger: it keeps every message when it lags
+    program: hmcl-record
+    args: [--force, "${RECORD}"]
   - name: odometry
     program: hmcl-odometry
     config: ../robots/nao/odometry.yaml

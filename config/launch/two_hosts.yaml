@@ -15,8 +15,8 @@ restart: {initial_backoff_s: 0.5, max_backoff_s: 10, reset_after_s: 30, max_rest
 modules:
   - name: recorder        # first in the file: stopped last
     host: robot
-    program: lcm-logger
-    args: ["--channel=POSE_ESTIMATE|LOCALIZATION_STATUS", --force, --quiet, "${RECORD}"]
+    program: hmcl-record  # not lcm-logger: it keeps every message when it lags (docs/reliability.md)
+    args: ["--channel=POSE_ESTIMATE|LOCALIZATION_STATUS", --force, "${RECORD}"]
   - name: odometry
     host: robot
     program: hmcl-odometry

@@ -22,7 +22,8 @@ add_library(hmcl_core
   src/lcm_log.cpp
   src/lcm_url.cpp
   src/message_checks.cpp
-  src/process.cpp)
+  src/process.cpp
+  src/recorder.cpp)
 add_library(hmcl::core ALIAS hmcl_core)
 target_include_directories(hmcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hmcl_core PUBLIC hmcl::config hmcl::msgs PkgConfig::LCM Eigen3::Eigen CLI11::CLI11

@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""Two small LCM-log helpers for scripts/experiments.sh (Python 3 stdlib only).
+"""Small LCM-log helpers for scripts/experiments.sh (Python 3 stdlib only).
 
   lcmlog_tool.py first-pose LOG [CHANNEL]    first pose_t of CHANNEL (GROUND_TRUTH) as
                                              x,y,z,roll,pitch,yaw (m, rad, Z-Y-X Euler angles),
                                              the form of hmcl-localize --initial-pose
   lcmlog_tool.py drop IN OUT CHANNEL...      copy IN to OUT without the events of CHANNELs
                                              (laser runs do not need the 85 MB of DEPTH_POINTS)
+  lcmlog_tool.py count LOG CHANNEL           number of events on CHANNEL (scripts/soak.sh)
 
 The LCM log format: each event is a big-endian header (sync word 0xEDA1DA01, event number,
 timestamp, channel length, data length), the channel name and the data. pose_t data is its 8-byte
@@ -69,6 +70,8 @@ def main():
         print(",".join(f"{v:.6f}" for v in (*pos, *euler_zyx(*quat))))
     elif len(args) >= 4 and args[0] == "drop":
         drop(args[1], args[2], args[3:])
+    elif len(args) == 3 and args[0] == "count":
+        print(sum(1 for _, _, _, name, _ in events(args[1]) if name == args[2].encode()))
     else:
         raise SystemExit(__doc__)
 

@@ -1,5 +1,5 @@
 hmcl_add_test(test_core
-  SOURCES test_messages.cpp test_message_checks.cpp test_config.cpp test_process.cpp test_gaps.cpp test_geometry.cpp
+  SOURCES test_messages.cpp test_message_checks.cpp test_config.cpp test_process.cpp test_gaps.cpp test_geometry.cpp test_recorder.cpp
   LIBS hmcl::core hmcl::geometry)
 
 # The lcm-spy wrapper must start on Java 17 (Debian's passes -Xincgc, which Java 17 rejects) and

@@ -149,7 +149,7 @@ TEST_F(LaunchTest, TheShippedLaunchFilesLoad) {
   options.host = "robot";
   const LaunchPlan robot = hmcl::launch::loadLaunchPlan(dir + "two_hosts.yaml", options);
   ASSERT_EQ(robot.modules.size(), 2u);
-  EXPECT_EQ(robot.modules[0].argv[0], "lcm-logger");
+  EXPECT_EQ(fs::path(robot.modules[0].argv[0]).filename(), "hmcl-record");
   EXPECT_EQ(fs::path(robot.modules[1].argv[0]).filename(), "hmcl-odometry");
   EXPECT_EQ(robot.modules[1].argv[1], "--config");
   EXPECT_TRUE(fs::exists(robot.modules[1].argv[2]));

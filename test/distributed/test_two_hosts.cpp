@@ -1,5 +1,5 @@
 // Modules across machines: two network namespaces joined by a veth pair stand for the robot (A:
-// lcm-logplayer, hmcl-odometry, lcm-logger) and a base station (B: hmcl-localize), all started with
+// lcm-logplayer, hmcl-odometry, hmcl-record) and a base station (B: hmcl-localize), all started with
 // hmcl-launch and config/launch/two_hosts.yaml over UDP multicast (ttl=1). Compared with the batch
 // result on the same log and seed; then again with 10 % packet loss on the link. Needs root (CI
 // runs as root); skipped with a message where namespaces cannot be made. Only the namespaces carry
@@ -147,7 +147,7 @@ std::vector<std::string> inNamespace(const std::string& ns, double limit_s, std:
 }
 
 struct LiveRun {
-  std::vector<hmcl::pose_cov_t> estimates;  // as recorded by lcm-logger on A
+  std::vector<hmcl::pose_cov_t> estimates;  // as recorded by hmcl-record on A
   std::vector<hmcl::localization_status_t> statuses;
   std::string robot_output, base_output, player_output;
   int player_exit = -1;
@@ -157,13 +157,13 @@ struct LiveRun {
 class TwoHostTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    for (const auto& name : {"hmcl-sim", "hmcl-odometry", "hmcl-localize", "hmcl-launch"}) {
+    for (const auto& name : {"hmcl-sim", "hmcl-odometry", "hmcl-localize", "hmcl-launch", "hmcl-record"}) {
       if (!fs::exists(app(name))) {
         skip_reason_ = std::string("not built: ") + app(name);
         return;
       }
     }
-    for (const auto& tool : {"lcm-logplayer", "lcm-logger", "ip", "timeout"}) {
+    for (const auto& tool : {"lcm-logplayer", "ip", "timeout"}) {
       if (!onPath(tool)) {
         skip_reason_ = std::string(tool) + " is not installed";
         return;
@@ -225,7 +225,7 @@ class TwoHostTest : public ::testing::Test {
     const bool ready = base.waitForOutput("hmcl-localize: live on", 60) &&
                        robot.waitForOutput("hmcl-odometry: live on", 60) && robot.waitForOutput("started recorder", 10);
     if (ready) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));  // lcm-logger subscribes right after it starts
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the recorder subscribes right after it starts
       Proc player(inNamespace(hosts.a(), 90,
                               {"lcm-logplayer", "--lcm-url=" + kUrl, "--speed=" + std::to_string(kSpeed),
                                "--regexp=" + kSensorsOnly, d + "/batch.lcmlog"}),
