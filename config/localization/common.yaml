@@ -41,3 +41,4 @@ motion:
     window_m: 20.0              # [m] older motion is forgotten over about this distance
     max_correction: 0.25        # at most this far from the identity, per entry
     yaw_radius: 0.3             # [m/rad] a radian turned counts as this many metres
+    settle_s: 1.0               # [s] a step is learned only after tracking this long past it, map not in doubt

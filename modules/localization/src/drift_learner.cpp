@@ -17,6 +17,7 @@ DriftLearningParams DriftLearningParams::fromConfig(const Config& motion) {
   p.window_m = c.getInRange<double>("window_m", 0.1, 1e6, p.window_m);
   p.max_correction = c.getInRange<double>("max_correction", 0.0, 1.0, p.max_correction);
   p.yaw_radius = c.getInRange<double>("yaw_radius", 0.01, 10.0, p.yaw_radius);
+  p.settle_s = c.getInRange<double>("settle_s", 0.0, 3600.0, p.settle_s);
   return p;
 }
 

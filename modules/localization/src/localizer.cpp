@@ -172,6 +172,7 @@ void Localizer::resetRunState() {
   lost_since_ = -1;
   sources_.clear();
   drift_estimate_.reset(), drift_odometry_.reset();  // what was learned stays: it is the robot's
+  drift_pending_.clear();
   stopProbe();
   probe_quiet_ = 0;
   updateEstimate();
@@ -615,6 +616,7 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
       if (weighs(*term, m)) term->learnAtEstimate(at, m);
   }
   if (report.corrected) learnDrift(m, tracked && !report.odometry_jump && !jump_origin_);
+  if (mode_ != Mode::Tracking || report.switched) drift_pending_.clear();
   report.particles_after = particles_.size();
   report.resample_ms = msSince(resampling);
   report.update_ms = msSince(start);
@@ -628,11 +630,22 @@ void Localizer::learnDrift(const Measurement& m, bool eligible) {
   if (eligible && drift_estimate_ && drift_odometry_) {
     const mrpt::poses::CPose3D u = m.odometry - *drift_odometry_;
     const mrpt::poses::CPose3D e = estimate_.estimate.mean - *drift_estimate_;
-    drift_.add(motion_.params().drift_matrix * MotionModel::planarPart(u), MotionModel::planarPart(e));
-    motion_.setDriftCorrection(drift_.correction());
+    drift_pending_.push_back({m.utime, motion_.params().drift_matrix * MotionModel::planarPart(u), MotionModel::planarPart(e)});
   }
   if (eligible) drift_estimate_ = estimate_.estimate.mean, drift_odometry_ = m.odometry;
   else drift_estimate_.reset(), drift_odometry_.reset();
+  // A pair is learned once the filter has kept tracking for settle_s after it without starting to
+  // doubt the map: after a kidnap the estimate moves with the odometry, not the robot, until the
+  // agreement drops, and those pairs would teach a wrong drift.
+  const int64_t settled = std::min<int64_t>(m.utime - static_cast<int64_t>(drift_.params().settle_s * 1e6),
+                                            disagreeing_since_ >= 0 ? disagreeing_since_ : m.utime);
+  bool learned = false;
+  while (!drift_pending_.empty() && drift_pending_.front().utime <= settled) {
+    drift_.add(drift_pending_.front().predicted, drift_pending_.front().observed);
+    drift_pending_.pop_front();
+    learned = true;
+  }
+  if (learned) motion_.setDriftCorrection(drift_.correction());
 }
 
 void Localizer::finishReport(const Measurement& m, UpdateReport& report) const {

@@ -30,6 +30,10 @@ struct DriftLearningParams {
   double window_m = 20.0;        // [m] forgetting: motion older than about this counts less
   double max_correction = 0.25;  // |C - I| per entry at most
   double yaw_radius = 0.3;       // [m/rad] a radian turned counts as this many metres
+  // [s] the Localizer hands a pair to the learner only after tracking this long past it without
+  // doubting the map (map agreement below lost.min_agreement); pairs not yet handed are dropped
+  // when it goes LOST or recovery replaces the cloud.
+  double settle_s = 1.0;
   // Reads the `learn_drift:` subsection of the `motion:` section (missing: defaults, off).
   static DriftLearningParams fromConfig(const Config& motion_section);
 };

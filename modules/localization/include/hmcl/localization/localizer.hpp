@@ -9,6 +9,8 @@
 #include "hmcl/core/config.hpp"
 #include "hmcl/localization/kld.hpp"
 #include "hmcl/localization/drift_learner.hpp"
+
+#include <deque>
 #include "hmcl/localization/motion_model.hpp"
 #include "hmcl/localization/observation_term.hpp"
 #include "hmcl/localization/particle_set.hpp"
@@ -238,6 +240,13 @@ class Localizer {
   DriftLearner drift_;
   // The tracked estimate and the odometry at the last correction the drift learner may use.
   std::optional<mrpt::poses::CPose3D> drift_estimate_, drift_odometry_;
+  // Pairs (utime, M u', estimate increment) wait learn_drift.settle_s before the learner takes
+  // them: a filter that doubts the map, goes LOST or is replaced by recovery drops what it saw meanwhile.
+  struct DriftPair {
+    int64_t utime;
+    Eigen::Vector3d predicted, observed;
+  };
+  std::deque<DriftPair> drift_pending_;
   std::vector<std::shared_ptr<const ObservationTerm>> terms_;
   std::shared_ptr<const observation::HeightModel> ground_;
   ParticleSet particles_;
