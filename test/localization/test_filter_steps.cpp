@@ -95,6 +95,26 @@ TEST(DriftLearner, RecoversAKnownDriftFromNoisyEstimateIncrements) {
   EXPECT_NE(learner.summary().find("x scale 0.9"), std::string::npos) << learner.summary();
 }
 
+// A warm start goes on from the saved correction, and new motion moves it as if it had been learned.
+TEST(DriftLearner, RestoredCorrectionIsKeptAndLearnedOn) {
+  using hmcl::localization::DriftLearner;
+  using hmcl::localization::DriftLearningParams;
+  DriftLearningParams params;
+  params.enabled = true, params.prior_m = 0.5;
+  DriftLearner learner(params);
+  Eigen::Matrix3d saved = Eigen::Matrix3d::Identity();
+  saved(0, 0) = 0.92, saved(2, 0) = 0.05;
+  learner.restore(saved, 40.0);
+  EXPECT_TRUE(learner.correction().isApprox(saved));
+  EXPECT_EQ(learner.metresLearned(), 40.0);
+  learner.add(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0.046, 0, 0.0025));  // the same drift
+  EXPECT_NEAR(learner.correction()(0, 0), 0.92, 0.005);  // shrunk by prior / window at most
+  EXPECT_NEAR(learner.correction()(2, 0), 0.05, 0.005);
+  saved(0, 0) = 0.2;  // out of bounds: clamped as a learned one is
+  learner.restore(saved, 5.0);
+  EXPECT_DOUBLE_EQ(learner.correction()(0, 0), 1.0 - params.max_correction);
+}
+
 TEST(DriftLearner, StaysWithinItsBoundsAndIgnoresNoMotion) {
   using hmcl::localization::DriftLearner;
   using hmcl::localization::DriftLearningParams;

@@ -1003,6 +1003,24 @@ TEST_F(LocalizeSim, KilledWithSigkillItResumesFromItsStateFileWithin5cm) {
   ASSERT_EQ(resumed.rc, 0) << resumed.output;
   EXPECT_THAT(resumed.output, ::testing::HasSubstr("hmcl-localize: resumed from " + (dir_ / "resumed.state").string()));
   EXPECT_THAT(resumed.output, ::testing::HasSubstr("; warm start from "));
+  // The odometry drift learned before the kill goes on, not from scratch (nao_laser.yaml learns it).
+  EXPECT_GT(saved->drift_metres, 1.0);
+  EXPECT_LT(saved->drift_correction(0, 0), 0.99);  // the simulated steps are shorter than the odometry says
+  EXPECT_THAT(resumed.output, ::testing::HasSubstr("hmcl-localize: resumed the odometry drift learned over"));
+  const auto learnedMetres = [](const std::string& output) {
+    const size_t at = output.find("; odometry drift learned over ");
+    return at == std::string::npos ? -1.0 : std::stod(output.substr(at + 30));
+  };
+  {  // the same restart from a state without its drift line learns only the walk since
+    const std::string copy = (dir_ / "no_drift.state").string();
+    hmcl::localization::ResumeState without = *saved;
+    without.drift_metres = 0;
+    ASSERT_EQ(hmcl::localization::writeResumeState(copy, without), "");
+    const Cmd fresh = restart((dir_ / "no_drift.lcmlog").string(), "--set localization.state_file=" + copy);
+    ASSERT_EQ(fresh.rc, 0) << fresh.output;
+    EXPECT_GT(learnedMetres(fresh.output), 0.5);
+    EXPECT_NEAR(learnedMetres(resumed.output), learnedMetres(fresh.output) + saved->drift_metres, 0.3);
+  }
   const auto [first, max] = resume::firstAndMaxXyError(resumed_out);
   const auto walked = std::hypot(truth.front().pos[0] - saved->pose.x(), truth.front().pos[1] - saved->pose.y());
   std::printf("killed at utime %lld, %.2f m from the start; after the restart: first estimate %.4f m, max %.4f m off\n",

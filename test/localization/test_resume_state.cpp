@@ -70,6 +70,30 @@ TEST_F(ResumeStateTest, RoundTripIsExactAndLeavesNoTemporaryFile) {
   EXPECT_EQ(readResumeState(path_, &why)->utime, state_.utime);
 }
 
+// The learned odometry drift goes with the estimate; a state written without it (no drift learned,
+// or by an older hmcl-localize) reads back as the identity.
+TEST_F(ResumeStateTest, TheLearnedDriftRoundTripsAndIsOptional) {
+  std::string why;
+  ASSERT_EQ(writeResumeState(path_, state_), "");
+  EXPECT_EQ(text().find("drift"), std::string::npos);
+  auto back = readResumeState(path_, &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_TRUE(back->drift_correction.isIdentity());
+  EXPECT_EQ(back->drift_metres, 0.0);
+  state_.drift_correction << 0.92, 0.001, -0.002, 0.02, 0.99, 0.0, 0.05, 0.01, 0.95;
+  state_.drift_metres = 37.5;
+  ASSERT_EQ(writeResumeState(path_, state_), "");
+  back = readResumeState(path_, &why);
+  ASSERT_TRUE(back) << why;
+  EXPECT_TRUE(back->drift_correction == state_.drift_correction);
+  EXPECT_EQ(back->drift_metres, 37.5);
+  const std::string good = text();
+  write(good.substr(0, good.size() - 8) + "\n");  // the drift line cut short
+  EXPECT_NE(whyRefused().find("malformed drift line"), std::string::npos);
+  write(good.substr(0, good.find("drift")) + "drift nan 0 0 0 1 0 0 0 1 5\n");
+  EXPECT_NE(whyRefused().find("NaN/inf in the drift line"), std::string::npos);
+}
+
 TEST_F(ResumeStateTest, NoFileIsAFirstStartNotAnError) {
   std::string why = "x";
   EXPECT_FALSE(readResumeState(path_, &why));

@@ -29,6 +29,19 @@ void DriftLearner::reset() {
   metres_ = 0, pairs_ = 0;
 }
 
+void DriftLearner::restore(const Eigen::Matrix3d& correction, double metres) {
+  reset();
+  if (!(metres > 0) || !correction.allFinite()) return;
+  const Eigen::Vector3d scale(1.0, 1.0, params_.yaw_radius);
+  const double m = std::min(metres, params_.window_m);
+  sum_vv_ = m * Eigen::Matrix3d::Identity();
+  sum_ev_ = (scale.asDiagonal() * correction * scale.cwiseInverse().asDiagonal()) * sum_vv_;
+  metres_ = metres;
+  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
+  const double bound = params_.max_correction;
+  correction_ = identity + (correction - identity).cwiseMax(-bound).cwiseMin(bound);
+}
+
 void DriftLearner::add(const Eigen::Vector3d& predicted, const Eigen::Vector3d& observed) {
   const Eigen::Vector3d scale(1.0, 1.0, params_.yaw_radius);
   const Eigen::Vector3d v = scale.cwiseProduct(predicted), e = scale.cwiseProduct(observed);

@@ -623,6 +623,12 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
   return report;
 }
 
+void Localizer::restoreDrift(const Eigen::Matrix3d& correction, double metres) {
+  if (!drift_.params().enabled) return;
+  drift_.restore(correction, metres);
+  motion_.setDriftCorrection(drift_.correction());
+}
+
 void Localizer::learnDrift(const Measurement& m, bool eligible) {
   if (!drift_.params().enabled) return;
   // A pair needs two eligible corrections in a row: the estimate's motion between them against

@@ -310,6 +310,7 @@ class LocalizeModule : public Module {
     const CPose3D pose = resumedPose(*resume_, scan.odometry);
     const CPose3D moved = scan.odometry - resume_->odometry;
     localizer_->initializeGaussian(resume_->pose, resume_->covariance);
+    localizer_->restoreDrift(resume_->drift_correction, resume_->drift_metres);
     localizer_->propagate(moved);
     global_pending_ = false;
     ++resumes_;
@@ -318,6 +319,8 @@ class LocalizeModule : public Module {
                  pose.z(), pose.yaw() * 180 / M_PI,
                  std::sqrt(std::max(0.0, resume_->covariance(0, 0) + resume_->covariance(1, 1))), age_s,
                  std::hypot(moved.x(), moved.y()));
+    if (resume_->drift_metres > 0 && localizer_->driftLearner().params().enabled)
+      std::fprintf(stderr, "hmcl-localize: resumed the odometry drift learned over %.1f m\n", resume_->drift_metres);
     resume_.reset();
   }
 
@@ -385,7 +388,9 @@ class LocalizeModule : public Module {
   }
 
   void saveState(int64_t utime, const PoseEstimate& estimate, const CPose3D& odometry) {
-    const std::string error = writeResumeState(state_file_, {utime, estimate.mean, estimate.covariance, odometry});
+    const DriftLearner& drift = localizer_->driftLearner();
+    const std::string error = writeResumeState(
+        state_file_, {utime, estimate.mean, estimate.covariance, odometry, drift.correction(), drift.metresLearned()});
     if (!error.empty()) state_write_errors_.report(error);
   }
 

@@ -4,6 +4,7 @@
 #include "hmcl/localization/pose_conversions.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -67,6 +68,16 @@ std::string writeResumeState(const std::string& path, const ResumeState& state) 
         out << number;
       }
     out << "\n";
+    if (state.drift_metres > 0) {
+      out << "drift";
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          std::snprintf(number, sizeof number, " %.17g", state.drift_correction(r, c));
+          out << number;
+        }
+      std::snprintf(number, sizeof number, " %.17g", state.drift_metres);
+      out << number << "\n";
+    }
     out.close();
     if (!out) return temporary + ": write failed (disk full?)";
   }
@@ -102,6 +113,27 @@ std::optional<ResumeState> readResumeState(const std::string& path, std::string*
   if (!checked_pose || !checked_odometry || !checked_covariance || utime < 0) {
     *why = path + ": NaN/inf, a negative utime, a non-unit quaternion or a covariance that is not positive definite";
     return std::nullopt;
+  }
+  // Optional last line: the learned drift (C row by row, then the metres it was learned from).
+  std::string rest;
+  if (std::getline(in, rest) && !rest.empty()) {
+    std::istringstream line(rest);
+    double drift[10];
+    if (!getNumbers(line, "drift", drift, 10)) {
+      *why = path + ": malformed drift line (expected 'drift' and 10 numbers)";
+      return std::nullopt;
+    }
+    for (int k = 0; k < 10; ++k)
+      if (!std::isfinite(drift[k])) {
+        *why = path + ": NaN/inf in the drift line";
+        return std::nullopt;
+      }
+    if (drift[9] < 0) {
+      *why = path + ": negative metres in the drift line";
+      return std::nullopt;
+    }
+    for (int k = 0; k < 9; ++k) state.drift_correction(k / 3, k % 3) = drift[k];
+    state.drift_metres = drift[9];
   }
   state.utime = utime;
   state.pose = *checked_pose;

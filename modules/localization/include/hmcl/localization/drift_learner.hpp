@@ -46,6 +46,9 @@ class DriftLearner {
   // estimate's planar increment e over the same interval.
   void add(const Eigen::Vector3d& predicted, const Eigen::Vector3d& observed);
   void reset();
+  // Goes on from a correction learned before (a warm start): as if `metres` (at most window_m) of
+  // motion in every direction had shown `correction`; clamped like a learned one.
+  void restore(const Eigen::Matrix3d& correction, double metres);
 
   // The current correction C (identity before any data).
   const Eigen::Matrix3d& correction() const { return correction_; }

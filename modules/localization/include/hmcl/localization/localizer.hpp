@@ -206,6 +206,8 @@ class Localizer {
   const LocalizerParams& params() const { return params_; }
   const std::vector<std::shared_ptr<const ObservationTerm>>& terms() const { return terms_; }
   const DriftLearner& driftLearner() const { return drift_; }
+  // A warm start's drift (ResumeState): the learner goes on from it (no-op while learning is off).
+  void restoreDrift(const Eigen::Matrix3d& correction, double metres);
   const MotionModel& motionModel() const { return motion_; }
 
   // Steps, public for tests and benchmarks.

@@ -19,6 +19,10 @@ struct ResumeState {
   mrpt::poses::CPose3D pose;          // estimate, torso in the map frame
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // x, y, z, roll, pitch, yaw
   mrpt::poses::CPose3D odometry;      // torso in the odometry frame at that update
+  // The odometry drift learned so far (DriftLearner; identity and 0 m when none): a restarted
+  // localizer goes on with it instead of learning it again. Optional in the file (older states).
+  Eigen::Matrix3d drift_correction = Eigen::Matrix3d::Identity();
+  double drift_metres = 0;            // [m] of motion it was learned from
 };
 
 // Writes `state` to `path` through a temporary file in the same directory and rename(2): a reader
