@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <climits>
+
 #include <vector>
 
 namespace {
@@ -93,6 +95,30 @@ TEST(DecodeChecked, NegativeCountsAndStringLengthsFailWithoutThrowing) {
   hmcl::planar_lidar_t scan_out;
   EXPECT_NO_THROW(ok = hmcl::decodeChecked(scan_out, scan_bytes.data(), static_cast<int>(scan_bytes.size())));
   EXPECT_FALSE(ok);
+}
+
+// A joint-name length of INT32_MIN made lcm-gen's decoder compute INT32_MIN - 1 (signed overflow,
+// undefined behaviour; fuzz_joint_state under UBSan). Rejected before decoding, as are lengths
+// past the buffer and arrays the rest cannot hold; a good message still decodes.
+TEST(DecodeChecked, StringLengthsAreCheckedBeforeTheDecoderUsesThem) {
+  hmcl::joint_state_t joints{};
+  joints.num_joints = 2;
+  joints.joint_name = {"HeadYaw", "HeadPitch"};
+  joints.joint_position = {0.1f, 0.2f};
+  joints.joint_velocity = {0.f, 0.f};
+  joints.joint_effort = {0.f, 0.f};
+  const auto good = encode(joints);
+  hmcl::joint_state_t out;
+  ASSERT_TRUE(hmcl::decodeChecked(out, good.data(), static_cast<int>(good.size())));
+  EXPECT_EQ(out.joint_name[1], "HeadPitch");
+  for (const int32_t length : {INT32_MIN, -1, 0, 1 << 30}) {
+    auto bad = good;
+    putInt32(bad, 18, length);
+    EXPECT_FALSE(hmcl::decodeChecked(out, bad.data(), static_cast<int>(bad.size()))) << length;
+  }
+  auto cut = good;
+  cut.resize(cut.size() - 4);  // the efforts cut short
+  EXPECT_FALSE(hmcl::decodeChecked(out, cut.data(), static_cast<int>(cut.size())));
 }
 
 TEST(DecodeChecked, BusCountsWhatFailsAndKeepsDelivering) {

@@ -33,6 +33,21 @@ bool countsFit(const void* data, int size, const planar_lidar_t*) {
   return intensities_at < 0 || countFits(data, size, intensities_at, 4);
 }
 
+bool countsFit(const void* data, int size, const joint_state_t*) {
+  if (size < kHeader + 2) return true;  // too short for num_joints: the decoder rejects it
+  const auto* b = static_cast<const uint8_t*>(data);
+  const int joints = static_cast<int16_t>((uint16_t(b[kHeader]) << 8) | b[kHeader + 1]);
+  if (joints < 0) return false;
+  int64_t at = kHeader + 2;
+  for (int j = 0; j < joints; ++j) {  // joint_name[j]: int32 length (with the NUL), then the bytes
+    int64_t length = 0;
+    if (!readInt32(data, size, at, length)) return false;
+    if (length < 1 || length > size - (at + 4)) return false;
+    at += 4 + length;
+  }
+  return int64_t{3} * 4 * joints <= size - at;  // positions, velocities, efforts
+}
+
 bool countsFit(const void* data, int size, const point_cloud_t*) { return countFits(data, size, kHeader, 3 * 4); }
 
 bool countsFit(const void* data, int size, const particle_cloud_t*) {

@@ -2,6 +2,7 @@
 // the decoded fields: value_checks.hpp).
 #pragma once
 
+#include <hmcl/joint_state_t.hpp>
 #include <hmcl/particle_cloud_t.hpp>
 #include <hmcl/planar_lidar_t.hpp>
 #include <hmcl/point_cloud_t.hpp>
@@ -15,7 +16,10 @@ namespace detail {
 // lcm-gen's decoders resize arrays to the count field before checking that the bytes are there,
 // so a 24-byte packet claiming 10^9 ranges would allocate 4 GB (and a negative count throws).
 // These read the counts of the variable-length types and check them against the buffer size.
+// Strings too: lcm-gen computes `length - 1` of an int32 read from the bytes, which overflows for
+// INT32_MIN (undefined behaviour, found by fuzz_joint_state under UBSan).
 inline bool countsFit(const void*, int, const void*) { return true; }
+bool countsFit(const void* data, int size, const joint_state_t*);
 bool countsFit(const void* data, int size, const planar_lidar_t*);
 bool countsFit(const void* data, int size, const point_cloud_t*);
 bool countsFit(const void* data, int size, const particle_cloud_t*);
