@@ -55,7 +55,8 @@ std::optional<StampedPose> Trajectory::interpolate(int64_t utime, int64_t max_ga
   if (after->utime == utime) return *after;
   const StampedPose& b = *after;
   const StampedPose& a = *(after - 1);
-  if (b.utime - a.utime > max_gap_us) return std::nullopt;
+  // 128-bit: utimes from a damaged log can be 2^63 apart (signed overflow, found by fuzzing).
+  if (static_cast<__int128>(b.utime) - a.utime > max_gap_us) return std::nullopt;
   return StampedPose::fromIsometry(utime, geometry::interpolate(a.isometry(), b.isometry(),
                                                                   geometry::timeFraction(a.utime, b.utime, utime)));
 }

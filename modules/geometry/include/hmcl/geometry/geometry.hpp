@@ -77,7 +77,9 @@ inline void toArrays(const mrpt::poses::CPose3D& p, double pos[3], double quat_w
 
 // Where `t` lies between t0 and t1: 0 at t0, 1 at t1 (0 when t0 == t1).
 inline double timeFraction(int64_t t0, int64_t t1, int64_t t) {
-  return t1 == t0 ? 0.0 : static_cast<double>(t - t0) / static_cast<double>(t1 - t0);
+  // 128-bit differences: any two int64 utimes, also from damaged inputs, without overflow.
+  return t1 == t0 ? 0.0
+                  : static_cast<double>(static_cast<__int128>(t) - t0) / static_cast<double>(static_cast<__int128>(t1) - t0);
 }
 
 // The pose a fraction `s` of the way from a to b: position linear, rotation slerped.
