@@ -7,6 +7,15 @@
 #include <cstdio>
 
 namespace hmcl::localization {
+namespace {
+
+// I + (c - I) with every entry of c - I within ±bound.
+Eigen::Matrix3d clamped(const Eigen::Matrix3d& c, double bound) {
+  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
+  return identity + (c - identity).cwiseMax(-bound).cwiseMin(bound);
+}
+
+}  // namespace
 
 DriftLearningParams DriftLearningParams::fromConfig(const Config& motion) {
   DriftLearningParams p;
@@ -37,9 +46,7 @@ void DriftLearner::restore(const Eigen::Matrix3d& correction, double metres) {
   sum_vv_ = m * Eigen::Matrix3d::Identity();
   sum_ev_ = (scale.asDiagonal() * correction * scale.cwiseInverse().asDiagonal()) * sum_vv_;
   metres_ = metres;
-  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
-  const double bound = params_.max_correction;
-  correction_ = identity + (correction - identity).cwiseMax(-bound).cwiseMin(bound);
+  correction_ = clamped(correction, params_.max_correction);
 }
 
 void DriftLearner::add(const Eigen::Vector3d& predicted, const Eigen::Vector3d& observed) {
@@ -54,10 +61,7 @@ void DriftLearner::add(const Eigen::Vector3d& predicted, const Eigen::Vector3d& 
   metres_ += length, ++pairs_;
   const Eigen::Matrix3d prior = params_.prior_m * Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d scaled = (sum_ev_ + prior) * (sum_vv_ + prior).inverse();  // prior keeps it invertible
-  const Eigen::Matrix3d c = scale.cwiseInverse().asDiagonal() * scaled * scale.asDiagonal();
-  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
-  const double m = params_.max_correction;
-  correction_ = identity + (c - identity).cwiseMax(-m).cwiseMin(m);
+  correction_ = clamped(scale.cwiseInverse().asDiagonal() * scaled * scale.asDiagonal(), params_.max_correction);
 }
 
 std::string DriftLearner::summary() const {
