@@ -1,4 +1,5 @@
 // The filter's steps on their own: motion sampling, weights, resampling, estimate, time sync.
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/localization/drift_learner.hpp"
 #include "hmcl/localization/input_checks.hpp"
 #include "hmcl/localization/measurement_sync.hpp"
@@ -386,6 +387,20 @@ TEST(InputChecks, RejectWhatTheFilterMustNotSee) {
   EXPECT_FALSE(checkedCovariance(cov));
   cov[0][1] = 0, cov[3][3] = NAN;
   EXPECT_FALSE(checkedCovariance(cov));
+  // Finite but absurd (an INITIAL_POSE found by fuzzing put particles at 3·10²⁶² m, where the
+  // cluster's cell index overflowed int32): positions beyond 1000 km and σ beyond 1000 km are refused.
+  const double far_pos[3] = {0, 0, 3.4e262}, edge_pos[3] = {-1e6, 1e6, 0}, past_edge[3] = {1.0000001e6, 0, 0};
+  EXPECT_FALSE(checkedPose(far_pos, unit));
+  EXPECT_TRUE(checkedPose(edge_pos, unit));
+  EXPECT_FALSE(checkedPose(past_edge, unit));
+  cov[3][3] = 0.01, cov[2][2] = 1e12;
+  EXPECT_TRUE(checkedCovariance(cov));
+  cov[2][2] = 1.01e12;
+  EXPECT_FALSE(checkedCovariance(cov));
+  EXPECT_EQ(hmcl::geometry::saturatedFloor(-0.5), -1);
+  EXPECT_EQ(hmcl::geometry::saturatedFloor(3.4e262), 1 << 30);
+  EXPECT_EQ(hmcl::geometry::saturatedFloor(-3.4e262), -(1 << 30));
+  EXPECT_EQ(hmcl::geometry::saturatedFloor(NAN), 0);
   const auto q = chainJointPositions({"HeadYaw", "HeadPitch"}, {"HeadPitch", "LKneePitch", "HeadYaw"}, {0.2f, 1.f, 0.1f});
   ASSERT_TRUE(q);
   EXPECT_NEAR((*q)[0], 0.1, 1e-6);

@@ -12,7 +12,7 @@
 namespace hmcl::localization {
 
 std::optional<mrpt::poses::CPose3D> checkedPose(const double pos[3], const double quat_wxyz[4]) {
-  if (!allFinite(pos, 3) || !nearUnitQuaternion(quat_wxyz)) return std::nullopt;
+  if (!plausiblePosition(pos) || !nearUnitQuaternion(quat_wxyz)) return std::nullopt;
   return toPose(pos, quat_wxyz);
 }
 
@@ -21,6 +21,9 @@ std::optional<Eigen::Matrix<double, 6, 6>> checkedCovariance(const double covari
   for (int r = 0; r < 6; ++r)
     for (int k = 0; k < 6; ++k) c(r, k) = covariance[r][k];
   if (!c.allFinite() || !c.isApprox(c.transpose(), 1e-9)) return std::nullopt;
+  // Standard deviations beyond kMaxPositionMagnitude would draw particles as far out as an absurd
+  // position (an INITIAL_POSE with σ_z = 10¹⁰⁰ m, found by fuzzing).
+  if (!(c.diagonal().maxCoeff() <= kMaxPositionMagnitude * kMaxPositionMagnitude)) return std::nullopt;
   const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(c + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity());
   if (llt.info() != Eigen::Success) return std::nullopt;
   return c;

@@ -1,5 +1,7 @@
 #include "hmcl/localization/kld.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -65,10 +67,10 @@ size_t kldResample(ParticleSet& particles, const KldParams& params, mrpt::random
         std::min(w.size() - 1, static_cast<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
     indices.push_back(i);
     const Pose& p = particles.pose(i);
-    const std::array<int64_t, 4> bin = {static_cast<int64_t>(std::floor(p.position.x() / params.bin_xy)),
-                                        static_cast<int64_t>(std::floor(p.position.y() / params.bin_xy)),
-                                        static_cast<int64_t>(std::floor((p.yaw() + M_PI) / params.bin_yaw)),
-                                        static_cast<int64_t>(std::floor(p.position.z() / params.bin_z))};
+    const std::array<int64_t, 4> bin = {geometry::saturatedFloor(p.position.x() / params.bin_xy),
+                                        geometry::saturatedFloor(p.position.y() / params.bin_xy),
+                                        geometry::saturatedFloor((p.yaw() + M_PI) / params.bin_yaw),
+                                        geometry::saturatedFloor(p.position.z() / params.bin_z)};
     if (bins.insert(bin).second) bound = std::ceil(kldBound(bins.size(), params.epsilon, params.delta));
   }
   particles.select(indices);

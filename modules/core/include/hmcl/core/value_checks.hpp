@@ -6,10 +6,22 @@
 
 namespace hmcl {
 
+// [m] A position farther than this from its frame's origin is corrupt: a walking robot's map or
+// odometry frame spans kilometres, not thousands of them. Bounding it keeps every later conversion
+// of positions to cell and bin indices in range.
+constexpr double kMaxPositionMagnitude = 1e6;
+
 template <class T>
 bool allFinite(const T* values, int n) {
   for (int i = 0; i < n; ++i)
     if (!std::isfinite(values[i])) return false;
+  return true;
+}
+
+// Finite and within ±kMaxPositionMagnitude.
+inline bool plausiblePosition(const double p[3]) {
+  for (int i = 0; i < 3; ++i)
+    if (!(std::abs(p[i]) <= kMaxPositionMagnitude)) return false;
   return true;
 }
 

@@ -75,6 +75,13 @@ inline void toArrays(const mrpt::poses::CPose3D& p, double pos[3], double quat_w
   quat_wxyz[0] = q.w(), quat_wxyz[1] = q.x(), quat_wxyz[2] = q.y(), quat_wxyz[3] = q.z();
 }
 
+// floor(v) as a cell or bin index, saturated at ±2³⁰ (NaN: 0): the conversion is defined for any
+// double, and neighbour arithmetic (±1) on the result cannot overflow.
+inline int32_t saturatedFloor(double v) {
+  if (std::isnan(v)) return 0;
+  return static_cast<int32_t>(std::clamp(std::floor(v), -1073741824.0, 1073741824.0));
+}
+
 // Where `t` lies between t0 and t1: 0 at t0, 1 at t1 (0 when t0 == t1).
 inline double timeFraction(int64_t t0, int64_t t1, int64_t t) {
   // 128-bit differences: any two int64 utimes, also from damaged inputs, without overflow.

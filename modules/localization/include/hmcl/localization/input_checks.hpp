@@ -14,10 +14,12 @@
 
 namespace hmcl::localization {
 
-// Position [3] and quaternion w, x, y, z [4] (norm within 0.1 of 1).
+// Position [3] (finite, each coordinate within ±kMaxPositionMagnitude = 1000 km) and quaternion
+// w, x, y, z [4] (norm within 0.1 of 1).
 std::optional<mrpt::poses::CPose3D> checkedPose(const double pos[3], const double quat_wxyz[4]);
 
-// A 6×6 covariance (x, y, z, roll, pitch, yaw): finite, symmetric, positive definite.
+// A 6×6 covariance (x, y, z, roll, pitch, yaw): finite, symmetric, positive definite, variances at
+// most kMaxPositionMagnitude².
 std::optional<Eigen::Matrix<double, 6, 6>> checkedCovariance(const double covariance[6][6]);
 
 // Gravity roll, pitch [rad] of the torso from an IMU quaternion (w, x, y, z; IMU frame -> world) and
