@@ -6,6 +6,7 @@
 #include "hmcl/localization/motion_model.hpp"
 #include "hmcl/localization/kld.hpp"
 #include "hmcl/localization/localizer.hpp"
+#include "hmcl/localization/parallel_chunks.hpp"
 #include "hmcl/localization/particle_set.hpp"
 
 #include <gtest/gtest.h>
@@ -411,6 +412,51 @@ TEST(InputChecks, RejectWhatTheFilterMustNotSee) {
 
 using namespace hmcl::localization;
 using mrpt::poses::CPose3D;
+
+TEST(ParticleSet, WeightsEssResamplingAndEstimateAreTheSameOnOneAndTwoThreads) {
+  // 50,000 particles: 7 chunks of kParticleChunk, so the two-thread sets really split the loops.
+  const size_t n = 50000;
+  ASSERT_GT(particleChunks(n), 2u);
+  std::vector<Pose> poses(n);
+  std::vector<double> ll(n);
+  mrpt::random::CRandomGenerator gen(3);
+  for (size_t i = 0; i < n; ++i) {
+    poses[i].position = Eigen::Vector3d(gen.drawGaussian1D(0, 0.3), gen.drawGaussian1D(0, 0.3), 0.3);
+    poses[i].rotation = Eigen::Quaterniond(Eigen::AngleAxisd(gen.drawGaussian1D(0, 0.2), Eigen::Vector3d::UnitZ()));
+    ll[i] = i % 977 == 0 ? -INFINITY : -50 * poses[i].position.head<2>().squaredNorm();
+  }
+  ParticleSet one, two;
+  two.setThreads(2);
+  ASSERT_EQ(two.threads(), 2);
+  one.assign(poses), two.assign(poses);
+  one.addLogLikelihoods(ll), two.addLogLikelihoods(ll);
+  EXPECT_EQ(one.logWeightSum(), two.logWeightSum());
+  for (size_t i = 0; i < n; i += 101) ASSERT_EQ(one.normalizedWeights()[i], two.normalizedWeights()[i]) << i;
+  EXPECT_EQ(one.effectiveSampleSize(), two.effectiveSampleSize());
+  const ClusteredEstimate e1 = estimateDominantCluster(one, ClusterParams{}, 1);
+  const ClusteredEstimate e2 = estimateDominantCluster(two, ClusterParams{}, 2);
+  EXPECT_EQ(e1.particles, e2.particles);
+  EXPECT_EQ(e1.estimate.mean.x(), e2.estimate.mean.x());
+  EXPECT_EQ(e1.estimate.covariance(5, 5), e2.estimate.covariance(5, 5));
+  mrpt::random::CRandomGenerator r1(5), r2(5);
+  one.resample(ResamplingScheme::LowVariance, r1), two.resample(ResamplingScheme::LowVariance, r2);
+  for (size_t i = 0; i < n; i += 97) ASSERT_EQ(one.pose(i).position.x(), two.pose(i).position.x()) << i;
+  // The weights are those of a plain serial normalisation (a -inf counts as the lowest finite
+  // log-likelihood), to rounding.
+  double lowest = INFINITY, highest = -INFINITY;
+  for (double l : ll)
+    if (std::isfinite(l)) lowest = std::min(lowest, l), highest = std::max(highest, l);
+  double sum = 0;
+  for (double l : ll) sum += std::exp((std::isfinite(l) ? l : lowest) - highest);
+  ParticleSet fresh;
+  fresh.setThreads(2);
+  fresh.assign(poses);
+  fresh.addLogLikelihoods(ll);
+  for (size_t i = 0; i < n; i += 1013) {
+    const double expected = std::exp((std::isfinite(ll[i]) ? ll[i] : lowest) - highest) / sum;
+    ASSERT_NEAR(fresh.normalizedWeights()[i], expected, 1e-12 * expected) << i;
+  }
+}
 
 TEST(ParticleSet, LogWeightSumNormalizesAndResamplingUsesOnlyTheGivenGenerator) {
   ParticleSet set;

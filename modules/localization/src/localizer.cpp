@@ -2,6 +2,8 @@
 
 #include "hmcl/localization/pose_conversions.hpp"
 
+#include "chunked_loops.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -133,6 +135,7 @@ Localizer::Localizer(const LocalizerParams& params, const MotionModel& motion,
   for (const auto& t : terms_)
     if (!t) throw std::invalid_argument("Localizer: null observation term");
   rng_.randomize(params_.seed);
+  particles_.setThreads(params_.threads), probe_.setThreads(params_.threads);
 }
 
 void Localizer::initializeGaussian(const mrpt::poses::CPose3D& mean, const Matrix6d& given_covariance) {
@@ -583,8 +586,9 @@ std::optional<UpdateReport> Localizer::update(const Measurement& m) {
     finishReport(m, report);
   } else {
     // Augmented MCL: short- and long-term averages of the per-beam observation likelihood.
-    double w_avg = 0;
-    for (double l : log_likelihoods) w_avg += std::isfinite(l) ? std::exp(l / beams) : 0.0;
+    double w_avg = sumOverParticles(log_likelihoods.size(), params_.threads, [&](size_t i) {
+      return std::isfinite(log_likelihoods[i]) ? std::exp(log_likelihoods[i] / beams) : 0.0;
+    });
     w_avg /= static_cast<double>(log_likelihoods.size());
     if (w_slow_ == 0) w_slow_ = w_fast_ = w_avg;
     w_slow_ += params_.recovery_alpha_slow * (w_avg - w_slow_);

@@ -1,6 +1,9 @@
 #include "hmcl/localization/particle_set.hpp"
 
+#include "hmcl/geometry/geometry.hpp"
 #include "hmcl/localization/pose_conversions.hpp"
+
+#include "chunked_loops.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -38,16 +41,27 @@ void ParticleSet::assign(std::vector<Pose> poses) {
 }
 
 void ParticleSet::addLogLikelihoods(const std::vector<double>& log_likelihoods) {
-  double lowest = std::numeric_limits<double>::max();
-  for (double l : log_likelihoods)
-    if (std::isfinite(l)) lowest = std::min(lowest, l);
-  if (lowest == std::numeric_limits<double>::max()) lowest = 0.0;  // nothing finite: weights unchanged
-  double max_log_w = -std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < log_weights_.size(); ++i) {
-    const double l = log_likelihoods[i];
-    max_log_w = std::max(max_log_w, log_weights_[i] += std::isfinite(l) ? l : lowest);
-  }
-  for (double& w : log_weights_) w -= max_log_w;
+  const size_t n = log_weights_.size();
+  const size_t chunks = particleChunks(n);
+  constexpr double kNone = std::numeric_limits<double>::max();
+  std::vector<double> chunk_lowest(chunks, kNone), chunk_max(chunks, -std::numeric_limits<double>::infinity());
+  forParticleChunks(n, threads_, [&](size_t c, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i)
+      if (std::isfinite(log_likelihoods[i])) chunk_lowest[c] = std::min(chunk_lowest[c], log_likelihoods[i]);
+  });
+  double lowest = kNone;
+  for (double l : chunk_lowest) lowest = std::min(lowest, l);
+  if (lowest == kNone) lowest = 0.0;  // nothing finite: weights unchanged
+  forParticleChunks(n, threads_, [&](size_t c, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const double l = log_likelihoods[i];
+      chunk_max[c] = std::max(chunk_max[c], log_weights_[i] += std::isfinite(l) ? l : lowest);
+    }
+  });
+  const double max_log_w = chunks ? *std::max_element(chunk_max.begin(), chunk_max.end()) : 0.0;
+  forParticleChunks(n, threads_, [&](size_t, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) log_weights_[i] -= max_log_w;
+  });
   deriveWeights();
 }
 
@@ -59,21 +73,26 @@ void ParticleSet::equalWeights() {
 }
 
 void ParticleSet::deriveWeights() {
-  weights_.resize(log_weights_.size());
-  if (log_weights_.empty()) {
+  const size_t n = log_weights_.size();
+  weights_.resize(n);
+  if (n == 0) {
     log_weight_sum_ = -std::numeric_limits<double>::infinity();
     return;
   }
-  const double max_log = *std::max_element(log_weights_.begin(), log_weights_.end());
-  double sum = 0;
-  for (size_t i = 0; i < weights_.size(); ++i) sum += weights_[i] = std::exp(log_weights_[i] - max_log);
-  for (double& w : weights_) w /= sum;
+  std::vector<double> chunk_max(particleChunks(n), -std::numeric_limits<double>::infinity());
+  forParticleChunks(n, threads_, [&](size_t c, size_t begin, size_t end) {
+    chunk_max[c] = *std::max_element(log_weights_.begin() + std::ptrdiff_t(begin), log_weights_.begin() + std::ptrdiff_t(end));
+  });
+  const double max_log = *std::max_element(chunk_max.begin(), chunk_max.end());
+  const double sum = sumOverParticles(n, threads_, [&](size_t i) { return weights_[i] = std::exp(log_weights_[i] - max_log); });
+  forParticleChunks(n, threads_, [&](size_t, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) weights_[i] /= sum;
+  });
   log_weight_sum_ = max_log + std::log(sum);
 }
 
 double ParticleSet::effectiveSampleSize() const {
-  double sum_sq = 0;
-  for (double w : normalizedWeights()) sum_sq += w * w;
+  const double sum_sq = sumOverParticles(weights_.size(), threads_, [&](size_t i) { return weights_[i] * weights_[i]; });
   return sum_sq > 0 ? 1.0 / sum_sq : 0.0;
 }
 
@@ -104,13 +123,16 @@ void ParticleSet::resample(ResamplingScheme scheme, mrpt::random::CRandomGenerat
 
 void ParticleSet::select(const std::vector<size_t>& indices) {
   scratch_.resize(indices.size());
-  for (size_t k = 0; k < indices.size(); ++k) scratch_[k] = poses_[indices[k]];
+  forParticleChunks(indices.size(), threads_, [&](size_t, size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) scratch_[k] = poses_[indices[k]];
+  });
   poses_.swap(scratch_);
   equalWeights();
 }
 
 ParticleSet ParticleSet::subset(const std::vector<size_t>& indices) const {
   ParticleSet out;
+  out.threads_ = threads_;
   out.poses_.reserve(indices.size());
   out.log_weights_.reserve(indices.size());
   for (size_t i : indices) out.poses_.push_back(poses_[i]), out.log_weights_.push_back(log_weights_[i]);
@@ -123,8 +145,8 @@ PoseEstimate estimatePose(const ParticleSet& particles, int threads) {
   const size_t n = particles.size();
   if (n == 0) return estimate;
   const std::vector<double>& w = particles.normalizedWeights();
-  constexpr size_t kChunk = 8192;
-  const size_t chunks = (n + kChunk - 1) / kChunk;
+  constexpr size_t kChunk = kParticleChunk;
+  const size_t chunks = particleChunks(n);
   threads = std::max(1, threads);
 
   // Pass 1: weighted mean position and Σ w q qᵀ (sign-invariant: q and -q are the same rotation).
@@ -208,10 +230,11 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
     }
   };
   const double per_cell = 1.0 / params.cell;  // multiplications: this runs for every particle
+  // Saturated: the inputs keep particles within 1000 km (input_checks.hpp), this guards the conversion.
   const auto positionKey = [&](const Pose& p) {
-    return std::array<int32_t, 3>{static_cast<int32_t>(std::floor(p.position.x() * per_cell)),
-                                  static_cast<int32_t>(std::floor(p.position.y() * per_cell)),
-                                  static_cast<int32_t>(std::floor(p.position.z() * per_cell))};
+    return std::array<int32_t, 3>{geometry::saturatedFloor(p.position.x() * per_cell),
+                                  geometry::saturatedFloor(p.position.y() * per_cell),
+                                  geometry::saturatedFloor(p.position.z() * per_cell)};
   };
   // Heading (cos yaw, sin yaw) · cos pitch, straight from the quaternion (no atan2).
   const auto heading = [](const Pose& p) {
@@ -220,27 +243,49 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
   };
   // A compact cloud (the usual case while tracking) is one cluster: its position cells all
   // neighbour each other and its yaws lie within one yaw cell's width of arc, which meets at most
-  // two adjacent yaw cells. Tested first without any atan2.
+  // two adjacent yaw cells. Tested first without any atan2, over fixed chunks in parallel (the
+  // bounds are exact and the heading sums are added in chunk order: the same for any `threads`).
+  constexpr size_t kChunk = kParticleChunk;
+  const size_t chunks = particleChunks(n);
+  threads = std::max(1, threads);
+  struct Bounds {
+    std::array<int32_t, 3> low{INT32_MAX, INT32_MAX, INT32_MAX}, high{INT32_MIN, INT32_MIN, INT32_MIN};
+    Eigen::Vector2d heading_sum = Eigen::Vector2d::Zero();
+  };
+  std::vector<Bounds> chunk_bounds(chunks);
+#pragma omp parallel for num_threads(threads) schedule(static) if (chunks > 1)
+  for (size_t c = 0; c < chunks; ++c) {
+    Bounds& b = chunk_bounds[c];
+    for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+      const Pose& p = particles.pose(i);
+      const std::array<int32_t, 3> key = positionKey(p);
+      for (int a = 0; a < 3; ++a) b.low[a] = std::min(b.low[a], key[a]), b.high[a] = std::max(b.high[a], key[a]);
+      const Eigen::Vector2d h = heading(p);
+      const double length = h.norm();
+      if (length > 0) b.heading_sum += h * (1.0 / length);
+    }
+  }
   std::array<int32_t, 3> low{INT32_MAX, INT32_MAX, INT32_MAX}, high{INT32_MIN, INT32_MIN, INT32_MIN};
   Eigen::Vector2d heading_sum = Eigen::Vector2d::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    const Pose& p = particles.pose(i);
-    const std::array<int32_t, 3> key = positionKey(p);
-    for (int a = 0; a < 3; ++a) low[a] = std::min(low[a], key[a]), high[a] = std::max(high[a], key[a]);
-    const Eigen::Vector2d h = heading(p);
-    const double length = h.norm();
-    if (length > 0) heading_sum += h * (1.0 / length);
+  for (const Bounds& b : chunk_bounds) {
+    for (int a = 0; a < 3; ++a) low[a] = std::min(low[a], b.low[a]), high[a] = std::max(high[a], b.high[a]);
+    heading_sum += b.heading_sum;
   }
   bool compact = high[0] - low[0] <= 1 && high[1] - low[1] <= 1 && high[2] - low[2] <= 1 && heading_sum.norm() > 0;
   if (compact) {
     // Every heading within half a yaw cell of the mean heading: cos(angle) >= cos(yaw_cell / 2).
     const Eigen::Vector2d mean_heading = heading_sum.normalized();
     const double min_cos = std::cos(std::min(M_PI, 2 * M_PI / yaw_cells) / 2);
-    for (size_t i = 0; i < n && compact; ++i) {
-      const Eigen::Vector2d h = heading(particles.pose(i));
-      const double along = h.dot(mean_heading);
-      compact = along >= 0 && along * along >= min_cos * min_cos * h.squaredNorm();
+    std::vector<uint8_t> chunk_compact(chunks, 1);
+#pragma omp parallel for num_threads(threads) schedule(static) if (chunks > 1)
+    for (size_t c = 0; c < chunks; ++c) {
+      for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk) && chunk_compact[c]; ++i) {
+        const Eigen::Vector2d h = heading(particles.pose(i));
+        const double along = h.dot(mean_heading);
+        chunk_compact[c] = along >= 0 && along * along >= min_cos * min_cos * h.squaredNorm();
+      }
     }
+    compact = std::all_of(chunk_compact.begin(), chunk_compact.end(), [](uint8_t v) { return v != 0; });
   }
   if (compact) {
     out.weight = 1.0;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -45,9 +46,13 @@ enum class ResamplingScheme { LowVariance, Multinomial };
 
 // Poses with log weights. Log weights are kept shifted so that the largest is 0; the normalized
 // weights w_i / Σ w are derived whenever the weights change (the update reads them several times:
-// N_eff, the estimate, resampling). Every random draw takes the caller's generator.
+// N_eff, the estimate, resampling). Every random draw takes the caller's generator. Loops over
+// the particles run on up to threads() threads for clouds of more than kParticleChunk particles,
+// with the same results on any number (parallel_chunks.hpp).
 class ParticleSet {
  public:
+  int threads() const { return threads_; }
+  void setThreads(int threads) { threads_ = std::max(1, threads); }
   size_t size() const { return poses_.size(); }
   const Pose& pose(size_t i) const { return poses_[i]; }
   Pose& pose(size_t i) { return poses_[i]; }
@@ -81,6 +86,7 @@ class ParticleSet {
   std::vector<Pose> poses_, scratch_;
   std::vector<double> log_weights_, weights_;
   double log_weight_sum_ = -std::numeric_limits<double>::infinity();
+  int threads_ = 1;
 };
 
 // Weighted mean with a weighted rotation mean (the eigenvector of Σ w q qᵀ, Markley et al.),
