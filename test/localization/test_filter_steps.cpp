@@ -398,6 +398,10 @@ TEST(InputChecks, RejectWhatTheFilterMustNotSee) {
   EXPECT_TRUE(checkedCovariance(cov));
   cov[2][2] = 1.01e12;
   EXPECT_FALSE(checkedCovariance(cov));
+  cov[2][2] = 0.01, cov[5][0] = -2.36e306;  // below the diagonal only: |c - cᵀ|² overflows to inf
+  EXPECT_FALSE(checkedCovariance(cov));
+  cov[5][0] = 0;
+  EXPECT_TRUE(checkedCovariance(cov));
   EXPECT_EQ(hmcl::geometry::saturatedFloor(-0.5), -1);
   EXPECT_EQ(hmcl::geometry::saturatedFloor(3.4e262), 1 << 30);
   EXPECT_EQ(hmcl::geometry::saturatedFloor(-3.4e262), -(1 << 30));

@@ -20,12 +20,15 @@ std::optional<Eigen::Matrix<double, 6, 6>> checkedCovariance(const double covari
   Eigen::Matrix<double, 6, 6> c;
   for (int r = 0; r < 6; ++r)
     for (int k = 0; k < 6; ++k) c(r, k) = covariance[r][k];
-  if (!c.allFinite() || !c.isApprox(c.transpose(), 1e-9)) return std::nullopt;
-  // Standard deviations beyond kMaxPositionMagnitude would draw particles as far out as an absurd
-  // position (an INITIAL_POSE with σ_z = 10¹⁰⁰ m, found by fuzzing).
-  if (!(c.diagonal().maxCoeff() <= kMaxPositionMagnitude * kMaxPositionMagnitude)) return std::nullopt;
+  // Every entry within (1000 km)²: standard deviations beyond kMaxPositionMagnitude would draw
+  // particles as far out as an absurd position does (an INITIAL_POSE at about 10²⁶² m, found by
+  // fuzzing, overflowed cell indices), and a larger entry makes the symmetry test's squared norm
+  // overflow to inf, which passes it (an entry of −2·10³⁰⁶ below the diagonal, found by fuzzing,
+  // gave a Cholesky factor of inf and NaN, and NaN particles).
+  if (!c.allFinite() || !(c.cwiseAbs().maxCoeff() <= kMaxPositionMagnitude * kMaxPositionMagnitude)) return std::nullopt;
+  if (!c.isApprox(c.transpose(), 1e-9)) return std::nullopt;
   const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(c + 1e-12 * Eigen::Matrix<double, 6, 6>::Identity());
-  if (llt.info() != Eigen::Success) return std::nullopt;
+  if (llt.info() != Eigen::Success || !Eigen::Matrix<double, 6, 6>(llt.matrixL()).allFinite()) return std::nullopt;
   return c;
 }
 

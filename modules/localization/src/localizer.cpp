@@ -144,8 +144,9 @@ void Localizer::initializeGaussian(const mrpt::poses::CPose3D& mean, const Matri
     for (int k = 2; k < 5; ++k) covariance.row(k).setZero(), covariance.col(k).setZero();
   }
   const Eigen::LLT<Matrix6d> llt(covariance + 1e-12 * Matrix6d::Identity());
-  if (llt.info() != Eigen::Success) throw std::invalid_argument("initial pose covariance is not positive definite");
   const Matrix6d L = llt.matrixL();
+  if (llt.info() != Eigen::Success || !L.allFinite())
+    throw std::invalid_argument("initial pose covariance is not positive definite");
   const Pose center = Pose::fromCPose3D(mean);
   std::vector<Pose> poses(params_.num_particles);
   for (auto& pose : poses) {

@@ -299,7 +299,7 @@ ClusteredEstimate estimateDominantCluster(const ParticleSet& particles, const Cl
     const Pose& p = particles.pose(i);
     const std::array<int32_t, 3> position = positionKey(p);
     particle_keys[i] = {position[0], position[1], position[2],
-                        static_cast<int32_t>(std::floor((p.yaw() + M_PI) / (2 * M_PI) * yaw_cells)) % yaw_cells};
+                        geometry::saturatedFloor((p.yaw() + M_PI) / (2 * M_PI) * yaw_cells) % yaw_cells};
   }
   // Cells are found through a dense index over the cloud's bounding box when that box is small
   // (the usual case: one or a few hypotheses), else by hashing (a cloud spread over a big map).
