@@ -110,6 +110,26 @@ TEST_F(MapFileTest, PointCloudFilesAreVoxelized) {
   }
 }
 
+// Found by the map_ply fuzzer: PCL sizes the cloud by the header's width × height, and a PLY
+// camera element's viewport is that size; 10⁵ × 10⁵ made PCL allocate 1.2·10¹¹ bytes.
+TEST_F(MapFileTest, APlyWhoseCameraClaimsMorePointsThanItHoldsIsCorrupt) {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+      "element camera 1\nproperty float view_px\nproperty float view_py\nproperty float view_pz\n"
+      "property float x_axisx\nproperty float x_axisy\nproperty float x_axisz\nproperty float y_axisx\n"
+      "property float y_axisy\nproperty float y_axisz\nproperty float z_axisx\nproperty float z_axisy\n"
+      "property float z_axisz\nproperty float focal\nproperty float scalex\nproperty float scaley\n"
+      "property float centerx\nproperty float centery\nproperty int viewportx\nproperty int viewporty\n"
+      "property float k1\nproperty float k2\nend_header\n0 0 0\n1 1 1\n"
+      "0 0 0 1 0 0 0 1 0 0 0 1 0 0 0 0 0 100000 100000 0 0\n";
+  EXPECT_EQ(loadError(write("huge_camera.ply", ply)),
+            path("huge_camera.ply") + ": corrupt ply file (its header claims 10000000000 points, its data holds 2)");
+  // The same file with the camera of its two points loads.
+  std::string fine = ply;
+  fine.replace(fine.find("100000 100000"), 13, "2 1");
+  EXPECT_EQ(OccupancyMap::load(write("camera.ply", fine), 0.05).occupiedPoints().size(), 2u);
+}
+
 TEST_F(MapFileTest, OtFilesAndOcTreeRoundTrip) {
   const OccupancyMap map = OccupancyMap::fromPoints({{0.1f, 0.2f, 0.3f}, {-1.f, 2.f, 0.f}}, 0.1);
   std::shared_ptr<octomap::OcTree> tree = map.toOcTree();

@@ -2,12 +2,15 @@
 
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -172,14 +175,24 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
     if (!(point_cloud_resolution > 0)) throw MapError(path + ": point cloud resolution must be > 0");
     checkPointCloudHeader(path, ext);
     pcl::PointCloud<pcl::PointXYZ> cloud;
-    int status = -1;
     try {
-      status = ext == ".pcd" ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
+      pcl::PCLPointCloud2 blob;
+      const int status = ext == ".pcd" ? pcl::io::loadPCDFile(path, blob) : pcl::io::loadPLYFile(path, blob);
+      if (status < 0)
+        throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
+      // PCL sizes the cloud by the header's width × height, not by the points read: a PLY whose
+      // camera element claimed a 66 GB image (found by fuzzing) made it allocate that much.
+      const uint64_t claimed = uint64_t(blob.width) * uint64_t(blob.height);
+      if (blob.point_step == 0 || claimed > blob.data.size() / blob.point_step)
+        throw MapError(path + ": corrupt " + ext.substr(1) + " file (its header claims " + std::to_string(claimed) +
+                       " points, its data holds " +
+                       std::to_string(blob.point_step ? blob.data.size() / blob.point_step : 0) + ")");
+      pcl::fromPCLPointCloud2(blob, cloud);
+    } catch (const MapError&) {
+      throw;
     } catch (const std::exception& e) {
       throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL: " + e.what() + ")");
     }
-    if (status < 0)
-      throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
     return fromPointCloud(cloudPoints(cloud), point_cloud_resolution, path);
   }
   throw MapError(path + ": unknown map file extension '" + ext + "' (expected .bt, .ot, .pcd or .ply)");
