@@ -128,6 +128,11 @@ TEST_F(MapFileTest, APlyWhoseCameraClaimsMorePointsThanItHoldsIsCorrupt) {
   std::string fine = ply;
   fine.replace(fine.find("100000 100000"), 13, "2 1");
   EXPECT_EQ(OccupancyMap::load(write("camera.ply", fine), 0.05).occupiedPoints().size(), 2u);
+  // A camera of no pixels: no point to read (PCL would index point 0 of an empty cloud).
+  std::string none = ply;
+  none.replace(none.find("100000 100000"), 13, "0 0");
+  EXPECT_EQ(loadError(write("no_camera.ply", none)),
+            path("no_camera.ply") + ": map has no occupied cells (nothing to localize against)");
 }
 
 TEST_F(MapFileTest, OtFilesAndOcTreeRoundTrip) {

@@ -187,7 +187,9 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
         throw MapError(path + ": corrupt " + ext.substr(1) + " file (its header claims " + std::to_string(claimed) +
                        " points, its data holds " +
                        std::to_string(blob.point_step ? blob.data.size() / blob.point_step : 0) + ")");
-      pcl::fromPCLPointCloud2(blob, cloud);
+      // No point claimed: nothing to convert (PCL would take the address of point 0 of an empty
+      // cloud, found by fuzzing); the map then has no occupied cells, which is reported below.
+      if (claimed > 0) pcl::fromPCLPointCloud2(blob, cloud);
     } catch (const MapError&) {
       throw;
     } catch (const std::exception& e) {
