@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds hmcl's libFuzzer harnesses (test/fuzz, clang-14, ASan + UBSan, libraries instrumented too)
 # into ./build-fuzz and runs each for a while, niced, starting from the committed seed corpus.
-#   scripts/fuzz.sh [--seconds N] [HARNESS ...]     default: 60 s each, every harness
+#   scripts/fuzz.sh [--seconds N] [--timeout S] [HARNESS ...]   default: 60 s each, every harness;
+#       S: libFuzzer's limit for one input (default 300 s; a map_bt input whose pruned octree
+#       expands to many cells took 375 s under ASan beside three other fuzzers, 5 s in Release)
 #   scripts/fuzz.sh --make-seeds [OUT_DIR]           rewrite the seed corpus (default test/fuzz),
 #       from a short office walk: hmcl-sim -> hmcl-odometry -> hmcl-localize in the Release build/
 # Per harness: working corpus build-fuzz/corpus/NAME (seeded from test/fuzz/corpus/NAME), crash
@@ -11,13 +13,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=60
+timeout=300
 names=()
 make_seeds=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
+    --timeout) timeout="$2"; shift 2 ;;
     --make-seeds) make_seeds=test/fuzz; [ $# -lt 2 ] || [[ "$2" == -* ]] || { make_seeds="$2"; shift; }; shift ;;
-    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) names+=("$1"); shift ;;
   esac
 done
@@ -65,7 +69,7 @@ for name in "${names[@]}"; do
   start=$(date +%s)
   result=ok
   nice -n 19 "$build/test/fuzz/fuzz_$name" "$corpus" -max_total_time="$seconds" -rss_limit_mb=2048 \
-    -malloc_limit_mb=1024 -timeout=300 -print_final_stats=1 -artifact_prefix="$artifacts/" \
+    -malloc_limit_mb=1024 -timeout="$timeout" -print_final_stats=1 -artifact_prefix="$artifacts/" \
     > "$build/logs/$name.log" 2>&1 || { result="CRASH (see $build/logs/$name.log, $artifacts/)"; status=1; }
   wall=$(( $(date +%s) - start ))
   execs=$(sed -n "s/^stat::number_of_executed_units: *//p" "$build/logs/$name.log" | tail -1 || true)
