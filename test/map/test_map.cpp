@@ -135,6 +135,15 @@ TEST_F(MapFileTest, APlyWhoseCameraClaimsMorePointsThanItHoldsIsCorrupt) {
             path("no_camera.ply") + ": map has no occupied cells (nothing to localize against)");
 }
 
+// Found by the map_ply fuzzer: PCL's reader allocates an element's items as its header counts them.
+TEST_F(MapFileTest, APlyElementCountBeyondTheFileSizeIsCorrupt) {
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n0 0 0\n";
+  EXPECT_EQ(loadError(write("many.ply", ply)),
+            path("many.ply") + ": corrupt ply file (element 'vertex' claims 1000000000 items in a " +
+                std::to_string(ply.size()) + "-byte file)");
+}
+
 TEST_F(MapFileTest, OtFilesAndOcTreeRoundTrip) {
   const OccupancyMap map = OccupancyMap::fromPoints({{0.1f, 0.2f, 0.3f}, {-1.f, 2.f, 0.f}}, 0.1);
   std::shared_ptr<octomap::OcTree> tree = map.toOcTree();

@@ -6,11 +6,11 @@
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/point_types.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -106,14 +106,6 @@ std::vector<Eigen::Vector3i> occupiedKeys(const octomap::OcTree& tree, const std
   return keys;
 }
 
-template <class Cloud>
-std::vector<Eigen::Vector3f> cloudPoints(const Cloud& cloud) {
-  std::vector<Eigen::Vector3f> points;
-  points.reserve(cloud.size());
-  for (const auto& p : cloud.points) points.emplace_back(p.x, p.y, p.z);
-  return points;
-}
-
 std::vector<Eigen::Vector3i> voxelKeys(const std::vector<Eigen::Vector3f>& points, double resolution) {
   std::vector<Eigen::Vector3i> keys;
   keys.reserve(points.size());
@@ -127,14 +119,83 @@ std::vector<Eigen::Vector3i> voxelKeys(const std::vector<Eigen::Vector3f>& point
   return keys;
 }
 
+// The x, y, z of every point PCL read, taken from its raw data with every offset checked: PCL's
+// own conversion trusts the header's field offsets, point and row steps, and read past the data
+// for a damaged .pcd (found by fuzzing), or took point 0 of an empty cloud. Points a header
+// claims beyond the data make the file corrupt (a PLY camera element claiming a 66 GB image).
+std::vector<Eigen::Vector3f> xyzPoints(const pcl::PCLPointCloud2& blob, const std::string& path, const std::string& kind) {
+  const uint64_t width = blob.width, height = blob.height, point_step = blob.point_step, row_step = blob.row_step;
+  const uint64_t data = blob.data.size();
+  const uint64_t claimed = width * height;
+  const auto corrupt = [&](const std::string& why) { return MapError(path + ": corrupt " + kind + " file (" + why + ")"); };
+  if (claimed == 0) return {};
+  if (point_step == 0 || claimed > data / point_step)
+    throw corrupt("its header claims " + std::to_string(claimed) + " points, its data holds " +
+                  std::to_string(point_step ? data / point_step : 0));
+  // Rows: row_step apart (PCL's layout); every row must hold its points and lie inside the data.
+  const uint64_t step = height > 1 ? row_step : width * point_step;
+  if (height > 1 && (row_step < width * point_step || (height - 1) * row_step + width * point_step > data))
+    throw corrupt("its rows do not fit its data");
+  uint32_t offsets[3] = {0, 0, 0};
+  uint8_t types[3] = {0, 0, 0};
+  const char* names[3] = {"x", "y", "z"};
+  for (int axis = 0; axis < 3; ++axis) {
+    bool found = false;
+    for (const auto& field : blob.fields) {
+      if (field.name != names[axis]) continue;
+      const uint64_t bytes = field.datatype == pcl::PCLPointField::FLOAT64 ? 8 : 4;
+      if (field.datatype != pcl::PCLPointField::FLOAT32 && field.datatype != pcl::PCLPointField::FLOAT64)
+        throw corrupt(std::string("field ") + names[axis] + " is not a float");
+      if (uint64_t(field.offset) + bytes > point_step) throw corrupt(std::string("field ") + names[axis] + " lies outside its point");
+      offsets[axis] = field.offset, types[axis] = field.datatype, found = true;
+      break;
+    }
+    if (!found) throw corrupt("no x, y, z fields");
+  }
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(size_t(claimed));
+  for (uint64_t row = 0; row < height; ++row)
+    for (uint64_t col = 0; col < width; ++col) {
+      const uint8_t* point = blob.data.data() + row * step + col * point_step;
+      Eigen::Vector3f p;
+      for (int axis = 0; axis < 3; ++axis) {
+        if (types[axis] == pcl::PCLPointField::FLOAT64) {
+          double v;
+          std::memcpy(&v, point + offsets[axis], sizeof v);
+          p[axis] = float(v);
+        } else {
+          std::memcpy(&p[axis], point + offsets[axis], sizeof(float));
+        }
+      }
+      points.push_back(p);
+    }
+  return points;
+}
+
 // PCL 1.13's PCD reader crashes on some non-PCD input and its PLY reader accepts odd files, so
 // the header is checked first.
 void checkPointCloudHeader(const std::string& path, const std::string& ext) {
   if (ext == ".ply") {
     std::ifstream file(path, std::ios::binary);
-    std::string magic;
-    std::getline(file, magic);
-    if (magic.rfind("ply", 0) != 0) throw MapError(path + ": not a PLY file (first line is not 'ply')");
+    std::string line;
+    std::getline(file, line);
+    if (line.rfind("ply", 0) != 0) throw MapError(path + ": not a PLY file (first line is not 'ply')");
+    // PCL's reader allocates every element's items as the header counts them, before reading one:
+    // a 14 kB file whose header claimed 51 GB (found by fuzzing). An item takes at least a byte
+    // in any PLY format, so no count may exceed the file's size.
+    std::error_code ec;
+    const uintmax_t size = std::filesystem::file_size(path, ec);
+    for (int lines = 0; lines < 10000 && std::getline(file, line) && line.rfind("end_header", 0) != 0; ++lines) {
+      std::istringstream words(line);
+      std::string keyword, name;
+      double count = 0;
+      if (!(words >> keyword) || keyword != "element") continue;
+      if (!(words >> name >> count) || !(count >= 0))
+        throw MapError(path + ": corrupt ply file (bad element line '" + line.substr(0, 80) + "')");
+      if (count > double(size))
+        throw MapError(path + ": corrupt ply file (element '" + name + "' claims " + std::to_string(uintmax_t(count)) +
+                       " items in a " + std::to_string(size) + "-byte file)");
+    }
     return;
   }
   pcl::PCLPointCloud2 header;
@@ -174,28 +235,19 @@ OccupancyMap OccupancyMap::load(const std::string& path, double point_cloud_reso
   if (ext == ".pcd" || ext == ".ply") {
     if (!(point_cloud_resolution > 0)) throw MapError(path + ": point cloud resolution must be > 0");
     checkPointCloudHeader(path, ext);
-    pcl::PointCloud<pcl::PointXYZ> cloud;
+    std::vector<Eigen::Vector3f> points;
     try {
       pcl::PCLPointCloud2 blob;
       const int status = ext == ".pcd" ? pcl::io::loadPCDFile(path, blob) : pcl::io::loadPLYFile(path, blob);
       if (status < 0)
         throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL could not parse it)");
-      // PCL sizes the cloud by the header's width × height, not by the points read: a PLY whose
-      // camera element claimed a 66 GB image (found by fuzzing) made it allocate that much.
-      const uint64_t claimed = uint64_t(blob.width) * uint64_t(blob.height);
-      if (blob.point_step == 0 || claimed > blob.data.size() / blob.point_step)
-        throw MapError(path + ": corrupt " + ext.substr(1) + " file (its header claims " + std::to_string(claimed) +
-                       " points, its data holds " +
-                       std::to_string(blob.point_step ? blob.data.size() / blob.point_step : 0) + ")");
-      // No point claimed: nothing to convert (PCL would take the address of point 0 of an empty
-      // cloud, found by fuzzing); the map then has no occupied cells, which is reported below.
-      if (claimed > 0) pcl::fromPCLPointCloud2(blob, cloud);
+      points = xyzPoints(blob, path, ext.substr(1));
     } catch (const MapError&) {
       throw;
     } catch (const std::exception& e) {
       throw MapError(path + ": corrupt or unreadable " + ext.substr(1) + " file (PCL: " + e.what() + ")");
     }
-    return fromPointCloud(cloudPoints(cloud), point_cloud_resolution, path);
+    return fromPointCloud(points, point_cloud_resolution, path);
   }
   throw MapError(path + ": unknown map file extension '" + ext + "' (expected .bt, .ot, .pcd or .ply)");
 }
