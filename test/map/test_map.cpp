@@ -144,6 +144,14 @@ TEST_F(MapFileTest, APlyElementCountBeyondTheFileSizeIsCorrupt) {
                 std::to_string(ply.size()) + "-byte file)");
 }
 
+// Found by the map_pcd fuzzer: PCL's header parser allocates POINTS × the point's bytes.
+TEST_F(MapFileTest, APcdClaimingMorePointsThanItsFileHoldsIsCorrupt) {
+  const std::string pcd = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                          "WIDTH 1088\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 108800003\nDATA ascii\n0 0 0\n";
+  EXPECT_EQ(loadError(write("many.pcd", pcd)), path("many.pcd") + ": corrupt pcd file (its header claims 108800003 points in a " +
+                                                  std::to_string(pcd.size()) + "-byte file)");
+}
+
 TEST_F(MapFileTest, OtFilesAndOcTreeRoundTrip) {
   const OccupancyMap map = OccupancyMap::fromPoints({{0.1f, 0.2f, 0.3f}, {-1.f, 2.f, 0.f}}, 0.1);
   std::shared_ptr<octomap::OcTree> tree = map.toOcTree();

@@ -198,6 +198,38 @@ void checkPointCloudHeader(const std::string& path, const std::string& ext) {
     }
     return;
   }
+  // PCL's header parser allocates POINTS × the point's bytes while it reads the header: a 1 kB
+  // file claiming 108,800,003 points made it allocate 1.3 GB (found by fuzzing). The claim must
+  // fit the file: ascii needs a byte a point at least, binary every byte, binary_compressed at
+  // most LZF's ratio (below 100) of it.
+  {
+    std::ifstream file(path, std::ios::binary);
+    std::error_code ec;
+    const double size = double(std::filesystem::file_size(path, ec));
+    std::string line;
+    double points = -1, point_bytes = 0;
+    std::vector<double> sizes, counts;
+    for (int lines = 0; lines < 1000 && std::getline(file, line); ++lines) {
+      std::istringstream words(line);
+      std::string keyword;
+      words >> keyword;
+      double v;
+      if (keyword == "SIZE") { while (words >> v) sizes.push_back(v); }
+      else if (keyword == "COUNT") { while (words >> v) counts.push_back(v); }
+      else if (keyword == "POINTS") { if (!(words >> points)) points = -1; }
+      else if (keyword == "DATA") {
+        for (size_t k = 0; k < sizes.size(); ++k) point_bytes += sizes[k] * (k < counts.size() ? counts[k] : 1.0);
+        std::string kind;
+        words >> kind;
+        const double limit = kind == "ascii" ? size : kind == "binary" ? size / std::max(1.0, point_bytes)
+                                                                        : 100 * size / std::max(1.0, point_bytes);
+        if (points > limit)
+          throw MapError(path + ": corrupt pcd file (its header claims " + std::to_string(uint64_t(points)) +
+                         " points in a " + std::to_string(uint64_t(size)) + "-byte file)");
+        break;
+      }
+    }
+  }
   pcl::PCLPointCloud2 header;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;
