@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -119,6 +120,13 @@ std::vector<Eigen::Vector3i> voxelKeys(const std::vector<Eigen::Vector3f>& point
   return keys;
 }
 
+// A count read from a header as text for a message: any double, no undefined conversion.
+std::string countText(double count) {
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(0) << count;
+  return text.str();
+}
+
 // The x, y, z of every point PCL read, taken from its raw data with every offset checked: PCL's
 // own conversion trusts the header's field offsets, point and row steps, and read past the data
 // for a damaged .pcd (found by fuzzing), or took point 0 of an empty cloud. Points a header
@@ -134,7 +142,8 @@ std::vector<Eigen::Vector3f> xyzPoints(const pcl::PCLPointCloud2& blob, const st
                   std::to_string(point_step ? data / point_step : 0));
   // Rows: row_step apart (PCL's layout); every row must hold its points and lie inside the data.
   const uint64_t step = height > 1 ? row_step : width * point_step;
-  if (height > 1 && (row_step < width * point_step || (height - 1) * row_step + width * point_step > data))
+  // (In divisions: the products of two 32-bit header fields could wrap 64 bits.)
+  if (height > 1 && (row_step < width * point_step || (height - 1) > (data - width * point_step) / row_step))
     throw corrupt("its rows do not fit its data");
   uint32_t offsets[3] = {0, 0, 0};
   uint8_t types[3] = {0, 0, 0};
@@ -193,7 +202,7 @@ void checkPointCloudHeader(const std::string& path, const std::string& ext) {
       if (!(words >> name >> count) || !(count >= 0))
         throw MapError(path + ": corrupt ply file (bad element line '" + line.substr(0, 80) + "')");
       if (count > double(size))
-        throw MapError(path + ": corrupt ply file (element '" + name + "' claims " + std::to_string(uintmax_t(count)) +
+        throw MapError(path + ": corrupt ply file (element '" + name + "' claims " + countText(count) +
                        " items in a " + std::to_string(size) + "-byte file)");
     }
     return;
@@ -224,7 +233,7 @@ void checkPointCloudHeader(const std::string& path, const std::string& ext) {
         const double limit = kind == "ascii" ? size : kind == "binary" ? size / std::max(1.0, point_bytes)
                                                                         : 100 * size / std::max(1.0, point_bytes);
         if (points > limit)
-          throw MapError(path + ": corrupt pcd file (its header claims " + std::to_string(uint64_t(points)) +
+          throw MapError(path + ": corrupt pcd file (its header claims " + countText(points) +
                          " points in a " + std::to_string(uint64_t(size)) + "-byte file)");
         break;
       }
