@@ -152,6 +152,28 @@ TEST_F(MapFileTest, APcdClaimingMorePointsThanItsFileHoldsIsCorrupt) {
                                                   std::to_string(pcd.size()) + "-byte file)");
 }
 
+// PCL reads an overlong SIZE as INT_MAX and sized one point 2 GB by it while reading the header
+// (found by fuzzing); every number PCL sizes memory by must be a plain, plausible integer.
+TEST_F(MapFileTest, APcdHeaderNumberThatIsNotAPlainIntegerIsCorrupt) {
+  const std::string head = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n";
+  const std::string tail = "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0\n";
+  EXPECT_EQ(loadError(write("huge.pcd", head + "SIZE 4" + std::string(80, '9') + " 4 0\nPOINTS 1biPOINTS\n")),
+            path("huge.pcd") + ": corrupt pcd file (bad SIZE value '4" + std::string(23, '9') + "')");
+  EXPECT_EQ(loadError(write("size16.pcd", head + "SIZE 4 4 16\nTYPE F F F\nCOUNT 1 1 1\n" + tail)),
+            path("size16.pcd") + ": corrupt pcd file (bad SIZE value '16')");
+  EXPECT_EQ(loadError(write("count0.pcd", head + "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\n" + tail)),
+            path("count0.pcd") + ": corrupt pcd file (bad COUNT value '0')");
+  EXPECT_EQ(loadError(write("points.pcd", head + "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nPOINTS 1biPOINTSnf\n" + tail)),
+            path("points.pcd") + ": corrupt pcd file (bad POINTS value '1biPOINTSnf')");
+  // The claim is checked where PCL allocates it, at POINTS, not only once the header ends.
+  const std::string wide = head + "SIZE 4 4 8\nTYPE F F F\nCOUNT 1 1 50\nPOINTS 30\n";
+  EXPECT_EQ(loadError(write("wide.pcd", wide)),
+            path("wide.pcd") + ": corrupt pcd file (its header claims 30 points in a " + std::to_string(wide.size()) + "-byte file)");
+  // The same header with honest numbers loads.
+  const OccupancyMap map = OccupancyMap::load(write("fine.pcd", head + "SIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n" + tail), 0.1);
+  EXPECT_EQ(map.occupiedPoints().size(), 1u);
+}
+
 TEST_F(MapFileTest, OtFilesAndOcTreeRoundTrip) {
   const OccupancyMap map = OccupancyMap::fromPoints({{0.1f, 0.2f, 0.3f}, {-1.f, 2.f, 0.f}}, 0.1);
   std::shared_ptr<octomap::OcTree> tree = map.toOcTree();

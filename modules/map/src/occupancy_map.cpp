@@ -8,6 +8,7 @@
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -208,35 +209,55 @@ void checkPointCloudHeader(const std::string& path, const std::string& ext) {
     return;
   }
   // PCL's header parser allocates POINTS × the point's bytes while it reads the header: a 1 kB
-  // file claiming 108,800,003 points made it allocate 1.3 GB (found by fuzzing). The claim must
-  // fit the file: ascii needs a byte a point at least, binary every byte, binary_compressed at
-  // most LZF's ratio (below 100) of it.
+  // file claiming 108,800,003 points made it allocate 1.3 GB, and a SIZE of 10^80 (read by PCL
+  // as INT_MAX) one point of 2 GB (both found by fuzzing). So every number PCL sizes memory by
+  // must be a plain integer (SIZE 1, 2, 4 or 8 bytes), and the claim must fit the file, checked
+  // at every line as PCL reads them: ascii needs a byte a point at least, binary every byte,
+  // binary_compressed at most LZF's ratio (below 100) of it. Keywords match by prefix, as PCL's do.
   {
     std::ifstream file(path, std::ios::binary);
     std::error_code ec;
     const double size = double(std::filesystem::file_size(path, ec));
+    const auto claimsTooMuch = [&](double points) {
+      return MapError(path + ": corrupt pcd file (its header claims " + countText(points) + " points in a " +
+                      std::to_string(uint64_t(size)) + "-byte file)");
+    };
     std::string line;
-    double points = -1, point_bytes = 0;
+    double points = -1;
     std::vector<double> sizes, counts;
+    const auto pointBytes = [&] {
+      double bytes = 0;
+      for (size_t k = 0; k < sizes.size(); ++k) bytes += sizes[k] * (k < counts.size() ? counts[k] : 1.0);
+      return bytes;
+    };
     for (int lines = 0; lines < 1000 && std::getline(file, line); ++lines) {
       std::istringstream words(line);
-      std::string keyword;
+      std::string keyword, word;
       words >> keyword;
-      double v;
-      if (keyword == "SIZE") { while (words >> v) sizes.push_back(v); }
-      else if (keyword == "COUNT") { while (words >> v) counts.push_back(v); }
-      else if (keyword == "POINTS") { if (!(words >> points)) points = -1; }
-      else if (keyword == "DATA") {
-        for (size_t k = 0; k < sizes.size(); ++k) point_bytes += sizes[k] * (k < counts.size() ? counts[k] : 1.0);
-        std::string kind;
-        words >> kind;
-        const double limit = kind == "ascii" ? size : kind == "binary" ? size / std::max(1.0, point_bytes)
-                                                                        : 100 * size / std::max(1.0, point_bytes);
-        if (points > limit)
-          throw MapError(path + ": corrupt pcd file (its header claims " + countText(points) +
-                         " points in a " + std::to_string(uint64_t(size)) + "-byte file)");
+      const auto is = [&](const char* name) { return keyword.rfind(name, 0) == 0; };
+      if (is("DATA")) {
+        words >> word;
+        const double limit = word == "ascii" ? size : word == "binary" ? size / std::max(1.0, pointBytes())
+                                                                        : 100 * size / std::max(1.0, pointBytes());
+        if (points > limit) throw claimsTooMuch(points);
         break;
       }
+      if (!(is("SIZE") || is("COUNT") || is("WIDTH") || is("HEIGHT") || is("POINTS"))) continue;
+      std::vector<double> values;
+      while (words >> word) {
+        const bool integer = word.size() <= 18 && std::all_of(word.begin(), word.end(), [](unsigned char c) { return std::isdigit(c); });
+        const double value = integer ? double(std::stoull(word)) : -1;
+        const bool valid = integer && (is("SIZE") ? (value == 1 || value == 2 || value == 4 || value == 8)
+                                                  : !is("COUNT") || (value >= 1 && value <= size));
+        if (valid && !is("SIZE") && !is("COUNT") && value > 100 * size) throw claimsTooMuch(value);
+        if (!valid) throw MapError(path + ": corrupt pcd file (bad " + keyword.substr(0, 8) +
+                                   " value '" + word.substr(0, 24) + "')");
+        values.push_back(value);
+      }
+      if (is("SIZE")) sizes = values;
+      if (is("COUNT")) counts = values;
+      if (is("POINTS")) points = values.empty() ? -1 : values.front();
+      if (points * std::max(1.0, pointBytes()) > 100 * size) throw claimsTooMuch(points);
     }
   }
   pcl::PCLPointCloud2 header;
