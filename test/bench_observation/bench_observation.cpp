@@ -358,32 +358,42 @@ int main(int argc, char** argv) {
   const double track_sparse = ns("BM_HmclEndpoint/global:0/sparse:1"),
                glob_sparse = ns("BM_HmclEndpoint/global:1/sparse:1");
   const double octo = ns("BM_OctomapCastRay"), dda = ns("BM_HmclCastRay"), packets = ns("BM_HmclCastRays");
+  const double beam_track = ns("BM_HmclRaycastModel/global:0"), beam_global = ns("BM_HmclRaycastModel/global:1");
+  // A row whose benchmark did not run (--benchmark_filter, --benchmark_list_tests) says so rather
+  // than printing 0 and a verdict; a ratio needs both of its benchmarks.
+  const auto value = [](double v, const char* format) {
+    if (v <= 0) return std::string("not run");
+    char text[32];
+    std::snprintf(text, sizeof text, format, v);
+    return std::string(text);
+  };
+  const auto ratio = [&](double a, double b) { return a > 0 && b > 0 ? value(a / b, "%.1fx") : std::string("-"); };
+  const auto verdict = [](double v, double target) { return v <= 0 ? "not run" : v <= target ? "MET" : "MISSED"; };
+  const double ms_track = reporter.ms_per_iteration["BM_HmclEndpoint/global:0/sparse:0"];
+  const double ms_global = reporter.ms_per_iteration["BM_HmclEndpoint/global:1/sparse:0"];
   std::printf("\n=== summary (one core) ===\n");
   std::printf("endpoint, ns per particle-beam incl. 6D transform:\n");
-  std::printf("  PCL KdTreeFLANN query   %8.1f ns   (issue anchor ~890 ns)\n", pcl);
-  std::printf("  MRPT nanoflann query    %8.1f ns   (issue anchor ~480 ns)\n", nano);
-  std::printf("  hmcl field, tracking    %8.2f ns   target <= 5 ns: %s; %.0fx faster than PCL, %.0fx than nanoflann\n",
-              track, track <= 5 ? "MET" : "MISSED", pcl / track, nano / track);
-  std::printf("  hmcl field, global      %8.2f ns   (spread-out particles)\n", glob);
-  std::printf("  hmcl sparse field       %8.2f ns tracking, %.2f ns global\n", track_sparse, glob_sparse);
-  std::printf(
-      "  vs beluga 2D likelihood field 6.2-6.6 ns: %.2fx; vs MRPT CMonteCarloLocalization3D 190 ns: %.0fx; "
-      "vs dense grid anchor 12-19 ns: %.1fx\n",
-      6.4 / track, 190 / track, 15.5 / track);
-  std::printf("  1000 particles x %zu beams: %.3f ms tracking (target <= 0.5 ms: %s), %.3f ms global\n",
-              in.beams.size(), reporter.ms_per_iteration["BM_HmclEndpoint/global:0/sparse:0"],
-              reporter.ms_per_iteration["BM_HmclEndpoint/global:0/sparse:0"] <= 0.5 ? "MET" : "MISSED",
-              reporter.ms_per_iteration["BM_HmclEndpoint/global:1/sparse:0"]);
+  std::printf("  PCL KdTreeFLANN query   %10s   (issue anchor ~890 ns)\n", value(pcl, "%.1f ns").c_str());
+  std::printf("  MRPT nanoflann query    %10s   (issue anchor ~480 ns)\n", value(nano, "%.1f ns").c_str());
+  std::printf("  hmcl field, tracking    %10s   target <= 5 ns: %s; %s faster than PCL, %s than nanoflann\n",
+              value(track, "%.2f ns").c_str(), verdict(track, 5), ratio(pcl, track).c_str(), ratio(nano, track).c_str());
+  std::printf("  hmcl field, global      %10s   (spread-out particles)\n", value(glob, "%.2f ns").c_str());
+  std::printf("  hmcl sparse field       %10s tracking, %s global\n", value(track_sparse, "%.2f ns").c_str(),
+              value(glob_sparse, "%.2f ns").c_str());
+  std::printf("  vs beluga 2D likelihood field 6.2-6.6 ns: %s; vs MRPT CMonteCarloLocalization3D 190 ns: %s; "
+              "vs dense grid anchor 12-19 ns: %s\n",
+              ratio(6.4, track).c_str(), ratio(190, track).c_str(), ratio(15.5, track).c_str());
+  std::printf("  1000 particles x %zu beams: %s tracking (target <= 0.5 ms: %s), %s global\n", in.beams.size(),
+              value(ms_track, "%.3f ms").c_str(), verdict(ms_track, 0.5), value(ms_global, "%.3f ms").c_str());
   std::printf("ray casting, ns per ray (%.1f m max range, mean hit range %.2f m):\n", kMaxRange, in.mean_ray_hit_range);
-  std::printf("  octomap OcTree::castRay %8.1f ns   (issue anchor 1800-2400 ns)\n", octo);
-  std::printf("  hmcl DDA, one by one    %8.1f ns   (the exact caster of ebe19e2); %.1fx faster than castRay\n", dda,
-              octo / dda);
-  std::printf("  hmcl DDA, packets       %8.1f ns   target <= 100 ns: %s; %.1fx faster than castRay, %.2fx than one by one\n",
-              packets, packets > 0 && packets <= 100 ? "MET" : "MISSED", octo / packets, dda / packets);
-  std::printf(
-      "  hmcl beam model         %8.1f ns per particle-beam tracking, %.1f global (vs beluga beam model 344 ns: "
-      "%.1fx)\n",
-      ns("BM_HmclRaycastModel/global:0"), ns("BM_HmclRaycastModel/global:1"), 344 / ns("BM_HmclRaycastModel/global:0"));
+  std::printf("  octomap OcTree::castRay %10s   (issue anchor 1800-2400 ns)\n", value(octo, "%.1f ns").c_str());
+  std::printf("  hmcl DDA, one by one    %10s   (the exact caster of ebe19e2); %s faster than castRay\n",
+              value(dda, "%.1f ns").c_str(), ratio(octo, dda).c_str());
+  std::printf("  hmcl DDA, packets       %10s   target <= 100 ns: %s; %s faster than castRay, %s than one by one\n",
+              value(packets, "%.1f ns").c_str(), verdict(packets, 100), ratio(octo, packets).c_str(),
+              ratio(dda, packets).c_str());
+  std::printf("  hmcl beam model         %10s per particle-beam tracking, %s global (vs beluga beam model 344 ns: %s)\n",
+              value(beam_track, "%.1f ns").c_str(), value(beam_global, "%.1f ns").c_str(), ratio(344, beam_track).c_str());
   std::printf("total benchmark time %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   benchmark::Shutdown();
