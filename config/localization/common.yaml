@@ -3,6 +3,10 @@
 filter:
   num_particles: 500            # J while tracking
   global_num_particles: 20000   # J for --global (reduced to num_particles once converged)
+  # --global starts with max(global_num_particles, this × the standable floor area): the search
+  # needs particles near the true pose (xy and yaw) at the start, however large the map
+  # (docs/localization.md, "Particles per m²"); 600 ≈ 43000 on the 72 m² sim office.
+  global_particles_per_m2: 600
   threads: 2
   seed: 1
   update:                       # when a measurement runs an update (any trigger suffices)

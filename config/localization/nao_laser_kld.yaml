@@ -2,6 +2,7 @@
 # (Fox 2003). Global localization starts at max_particles; tracking runs near min_particles.
 include: [nao_laser.yaml]
 filter:
+  global_particles_per_m2: 0   # KLD-sampling sizes the global start itself (max_particles)
   resample:
     kld:
       enabled: true

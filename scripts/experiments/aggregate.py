@@ -447,10 +447,12 @@ Do not edit by hand: rerun the command (`--quick`: 3 runs, 100/500 particles, le
 - **Errors** by `hmcl-eval` (docs/evaluation.md): per run the mean absolute error over all estimates; the tables
   give **mean ± standard deviation over the runs** of those per-run means. "lost": runs whose xy error is not
   below 10 cm at the end. "update": the filter's mean time per update (LOCALIZATION_STATUS), under load.
-- **Global localization**: `--global` (20000 particles over every standable cell of all levels, reduced to 500
-  when the xy spread stays below 15 cm), laser ray casting, uncalibrated; in the office over the same {runs_per} walks and
+- **Global localization**: `--global` (common.yaml: 600 particles per m² of standable floor and at least 20000,
+  over every standable cell of all levels, reduced to 500 when the xy spread stays below 15 cm), laser ray casting, uncalibrated; in the office over the same {runs_per} walks and
   in the two-level world over {runs_per} walks of `config/paths/two_level_stairs.yaml` (7.3 m: up 8 steps, along the
-  upper level, back down; seeds 1–{runs_per} vary slip and sensor noise, the path is the same). Success = the xy error
+  upper level, back down; seeds 1–{runs_per} vary slip and sensor noise, the path is the same). Run i has filter seed
+  i: which hypothesis wins the first updates depends on the initial draw far more than on a walk's noise (with
+  `filter.seed: 1` for all, the ten two-level walks ended the same way ten times). Success = the xy error
   stays below 10 cm from some estimate to the end; the distance is the ground-truth torso path walked until then.
 
 {calibration_text}

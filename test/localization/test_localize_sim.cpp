@@ -232,7 +232,8 @@ TEST_F(LocalizeSim, GlobalLocalizationConvergesWithin10cmWithin3mOfWalking) {
   EXPECT_LT(e.final_xy, 0.10);
   const auto status = hmcl::readChannel<hmcl::localization_status_t>(out, "LOCALIZATION_STATUS");
   EXPECT_EQ(status.front().mode, hmcl::localization_status_t::GLOBAL);
-  EXPECT_EQ(status.front().num_particles, 20000);
+  // common.yaml's 600 per m² of the office's 71.7 m² of standable floor (more than its fixed 20000).
+  EXPECT_EQ(status.front().num_particles, 43015);
   EXPECT_EQ(status.back().mode, hmcl::localization_status_t::TRACKING);
   EXPECT_EQ(status.back().num_particles, 500);
 }

@@ -2,9 +2,10 @@
 # G1 global localization in the simulated geb079 building (535 m² of standable floor): the MID-360
 # with config/robots/g1/localization_lidar.yaml starts from particles over the whole map, as many
 # as its global_particles_per_m2 asks, and on each of three 1.5 m walks along the corridor (sim
-# seeds 1-3) must be within 10 cm from some estimate in the first metre to the end, never reporting
-# TRACKING while more than 1 m off. With the fixed 20000 particles the search locked onto the
-# corridor turned by 180°, 14-17 m off (docs/localization.md, "Particles per m²").
+# seeds 1-3, filter seeds 1-3: three independent trials) must be within 10 cm from some estimate in
+# the first metre to the end, never reporting TRACKING while more than 1 m off. With the fixed
+# 20000 particles the search locked onto the corridor turned by 180°, 14-17 m off; with 600 per m²
+# it converges in about 9 of 10 seeded trials (docs/localization.md, "Particles per m²").
 #   g1_global_geb079.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1 source=$2
@@ -33,6 +34,7 @@ for seed in 1 2 3; do
     --out "$work/odo.lcmlog" 2>/dev/null
   "$apps/hmcl-localize/hmcl-localize" --config "$source/config/robots/g1/localization_lidar.yaml" \
     --map "$work/geb079.bt" --log "$work/odo.lcmlog" --out "$work/global.lcmlog" --global --set filter.threads=1 \
+    --set filter.seed="$seed" \
     2>"$work/localize.stderr"
   start=$(grep -o 'global localization: [0-9]* particles over [0-9.]* m²' "$work/localize.stderr")
   "$apps/hmcl-eval/hmcl-eval" --log "$work/global.lcmlog" --report "$work/report" -q --no-plots >/dev/null
@@ -52,7 +54,7 @@ print(f"{sys.argv[2]}; final xy {float(rows[-1]['err_xy']) * 100:.1f} cm; within
 sys.exit(0 if within_from is not None and float(rows[within_from]["distance_m"]) < 1.0 and not false_tracking else 1)
 PY
   count=$(awk '{print $3}' <<<"$start")
-  [ "$count" -ge 150000 ] || { echo "FAIL: walk $seed started with $count particles, expected 300 per m²"; failed=1; }
+  [ "$count" -ge 300000 ] || { echo "FAIL: walk $seed started with $count particles, expected 600 per m²"; failed=1; }
 done
 [ "$failed" = 0 ] || { echo "FAIL: G1 global localization in geb079"; exit 1; }
 echo "g1 global OK"

@@ -11,9 +11,10 @@ sensors:
     max_beams: 200                # ... then at most 200, evenly spaced
 filter:
   # The 360° cloud makes a sharp likelihood: --global finds the true pose only with a particle near
-  # it (xy and yaw) at the start, so the count follows the floor area. 300 per m² is the shipped
-  # 20000 on the office (72 m²); geb079 (535 m²) starts with 160000 (docs/localization.md).
-  global_particles_per_m2: 300
+  # it (xy and yaw) at the start, so the count follows the floor area: 600 per m² (as common.yaml;
+  # 300 failed in 2 to 6 of 10 seeded runs per sim world), geb079 (535 m²) starts with 321000
+  # (docs/localization.md, "Particles per m²").
+  global_particles_per_m2: 600
 observation:
   - {type: raycast, sensor: lidar, sigma_hit: 0.05}
   - {type: height, sigma: 0.02}
