@@ -133,8 +133,8 @@ sed 's/^\( *drift_matrix:\).*/\1 [[1, 0, 0], [0, 1, 0], [0, 0, 1]]/' "$exp_dir/c
   >"$exp_dir/calibration/motion_identity.yaml"
 grep -q 'drift_matrix: \[\[1, 0, 0\]' "$exp_dir/calibration/motion_identity.yaml" ||
   { echo "experiments: no drift_matrix in calibration/motion.yaml" >&2; exit 1; }
-make_config() {  # NAME BASE PARTICLES MOTION(uncalibrated|calibrated|identity) [FILTER_SEED, default 1]
-  local includes="$root/config/localization/$2.yaml" note="" seed=${5:-1}
+make_config() {  # NAME BASE PARTICLES MOTION(uncalibrated|calibrated|identity)
+  local includes="$root/config/localization/$2.yaml" note=""
   # Among includes the first listed wins, so the motion file goes before the base config.
   case "$4" in
     calibrated) includes="$exp_dir/calibration/motion.yaml, $includes" note=" with the motion model calibrated in this run" ;;
@@ -144,17 +144,20 @@ make_config() {  # NAME BASE PARTICLES MOTION(uncalibrated|calibrated|identity) 
   cat >"$exp_dir/configs/$1.yaml" <<YAML
 # scripts/experiments.sh: config/localization/$2.yaml$note, $3 particles
 include: [$includes]
-filter: {num_particles: $3, threads: 1, seed: $seed}
+filter: {num_particles: $3, threads: 1}
 YAML
   echo "$exp_dir/configs/$1.yaml"
 }
 jobs_file=$exp_dir/jobs.txt
 : >"$jobs_file"
 : >"$exp_dir/keep_labels.txt"
-add_job() {  # LABEL CONFIG INPUT(laser|odo) INIT MAP RUN_NAME
+# Run i of every configuration has filter seed i: with one seed for all, the ten walks share the
+# filter's random draws (the initial cloud's offsets, the motion noise), so their errors are not
+# independent, and for global localization the draw decides the outcome (docs/results.md).
+add_job() {  # LABEL CONFIG INPUT(laser|odo) INIT MAP RUN_NAME (the seed is the global $i)
   local input=$exp_dir/sim/$6.$3.lcmlog init=$4
   [ "$init" = truth ] && init=$($tool first-pose "$input")
-  echo "$1 $2 $input $init $5 $6" >>"$jobs_file"
+  echo "$1 $2 $input $init $5 $6 $i" >>"$jobs_file"
 }
 office_map=$exp_dir/sim/office.bt two_level_map=$exp_dir/sim/two_level.bt
 for ((i = 1; i <= num_runs; i++)); do
@@ -170,12 +173,9 @@ for ((i = 1; i <= num_runs; i++)); do
         "$(make_config "laser-raycasting-$motion-$n" nao_laser "$n" "$motion")" laser truth "$office_map" "$run"
     done
   done
-  # Global runs: a filter seed of their own each. Which hypothesis wins the first updates is
-  # decided by the initial draw far more than by the walk's noise: with one seed for all, ten
-  # walks gave the same outcome ten times (docs/results.md, "Global localization").
-  global_config=$(make_config "laser-raycasting-uncalibrated-500-seed$i" nao_laser 500 uncalibrated "$i")
-  add_job "global-office:laser-raycasting-uncalibrated-500" "$global_config" laser global "$office_map" "$run"
-  add_job "global-two_level:laser-raycasting-uncalibrated-500" "$global_config" \
+  add_job "global-office:laser-raycasting-uncalibrated-500" "$exp_dir/configs/laser-raycasting-uncalibrated-500.yaml" \
+    laser global "$office_map" "$run"
+  add_job "global-two_level:laser-raycasting-uncalibrated-500" "$exp_dir/configs/laser-raycasting-uncalibrated-500.yaml" \
     laser global "$two_level_map" "$(printf 'two_level_%02d' "$i")"
   for name in laser-raycasting laser-endpoint; do  # the configurations made above, on the mismatch worlds
     add_job "mismatch-office:$name-uncalibrated-500" "$exp_dir/configs/$name-uncalibrated-500.yaml" laser truth \

@@ -97,7 +97,7 @@ while IFS=: read -r model base; do
   cat >"$exp_dir/$model.yaml" <<YAML
 # scripts/experiments_g1.sh: config/robots/g1/$base.yaml, one filter thread per run
 include: $root/config/robots/g1/$base.yaml
-filter: {num_particles: 500, threads: 1, seed: 1}
+filter: {num_particles: 500, threads: 1}
 YAML
 done <<<"$models"
 jobs_file=$exp_dir/jobs.txt
@@ -107,14 +107,10 @@ while IFS=: read -r name world path; do
     run=$(printf '%s_%02d' "$name" "$i") input=$exp_dir/sim/$(printf '%s_%02d' "$name" "$i").odo.lcmlog
     pose=$($tool first-pose "$input")
     while IFS=: read -r model _; do
-      echo "track-$name:g1-$model-500 $exp_dir/$model.yaml $input $pose $exp_dir/sim/$name.bt $run" >>"$jobs_file"
+      echo "track-$name:g1-$model-500 $exp_dir/$model.yaml $input $pose $exp_dir/sim/$name.bt $run $i" >>"$jobs_file"
     done <<<"$models"
-    # Global runs: a filter seed of their own each (the initial draw decides which hypothesis
-    # wins; with one seed, ten walks gave one outcome ten times).
-    if [ "$quick" != 1 ]; then
-      printf 'include: %s\nfilter: {seed: %d}\n' "$exp_dir/lidar-endpoint.yaml" "$i" >"$exp_dir/lidar-endpoint-seed$i.yaml"
-      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/lidar-endpoint-seed$i.yaml $input global $exp_dir/sim/$name.bt $run" >>"$jobs_file"
-    fi
+    [ "$quick" = 1 ] ||
+      echo "global-$name:g1-lidar-endpoint-500 $exp_dir/lidar-endpoint.yaml $input global $exp_dir/sim/$name.bt $run $i" >>"$jobs_file"
   done
 done <<<"$worlds"
 export EXP_DIR=$exp_dir EXP_TOTAL
@@ -149,8 +145,8 @@ print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (loa
       "(`localization_lidar_depth.yaml`: the two endpoint terms, each cloud updating with its own); "
       "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose; global localization "
       "with the lidar endpoint config from particles over the whole map (300 per m² of standable floor, "
-      "`filter.global_particles_per_m2`), run i with filter seed i, converged: xy error below 10 cm from some estimate "
-      "to the end. Per-run means, "
+      "`filter.global_particles_per_m2`), converged: xy error below 10 cm from some estimate to the end; run i of "
+      "every configuration with filter seed i. Per-run means, "
       "then mean ± std over the runs; lost: final xy error not below 10 cm; update: mean time of one filter "
       "update (the fused filter makes an update per cloud of either sensor).\n")
 print("| world | path | model | runs | xy [cm] | xy max [cm] | z [cm] | yaw [deg] | lost | update [ms] |")

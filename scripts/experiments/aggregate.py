@@ -438,7 +438,8 @@ Do not edit by hand: rerun the command (`--quick`: 3 runs, 100/500 particles, le
   runs on the same logs. Ground truth is the simulator's motion capture (`GROUND_TRUTH`, 1 mm / 0.1° noise).
 - **Odometry**: `hmcl-odometry` (config/robots/nao/odometry.yaml) over each log.
 - **Tracking**: `hmcl-localize` in batch mode from the first ground-truth pose (as the seed, which starts from a
-  known pose), `filter.seed: 1`, one filter thread per run. Configurations are the repository's
+  known pose), one filter thread per run, run i with filter seed i (`--set filter.seed=i`: with one seed for
+  all, the walks share the filter's random draws and their errors are not independent). Configurations are the repository's
   (`config/localization/nao_laser.yaml` laser ray casting, `nao_laser_endpoint.yaml`, `nao_depth_raycasting.yaml`,
   `nao_depth.yaml` depth endpoint) with only `filter.num_particles` changed; "calibrated" adds the motion model
   fitted in the run (below); "identity M, calibrated noise" takes its noise but leaves M at the identity, to
@@ -450,9 +451,9 @@ Do not edit by hand: rerun the command (`--quick`: 3 runs, 100/500 particles, le
 - **Global localization**: `--global` (common.yaml: 600 particles per m² of standable floor and at least 20000,
   over every standable cell of all levels, reduced to 500 when the xy spread stays below 15 cm), laser ray casting, uncalibrated; in the office over the same {runs_per} walks and
   in the two-level world over {runs_per} walks of `config/paths/two_level_stairs.yaml` (7.3 m: up 8 steps, along the
-  upper level, back down; seeds 1–{runs_per} vary slip and sensor noise, the path is the same). Run i has filter seed
-  i: which hypothesis wins the first updates depends on the initial draw far more than on a walk's noise (with
-  `filter.seed: 1` for all, the ten two-level walks ended the same way ten times). Success = the xy error
+  upper level, back down; seeds 1–{runs_per} vary slip and sensor noise, the path is the same), filter seed i for
+  run i as above: which hypothesis wins the first updates depends on the initial draw far more than on a walk's
+  noise (with `filter.seed: 1` for all, the ten two-level walks ended the same way ten times). Success = the xy error
   stays below 10 cm from some estimate to the end; the distance is the ground-truth torso path walked until then.
 
 {calibration_text}

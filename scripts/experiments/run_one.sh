@@ -3,12 +3,15 @@
 # then hmcl-eval appends the run's summary row to $EXP_DIR/runs.csv. The result log is deleted
 # afterwards (85 MB with depth) unless the label is listed in $EXP_DIR/keep_labels.txt for this run
 # id. Failures are recorded in $EXP_DIR/failures.txt; the exit status stays 0 so the other runs go on.
-#   run_one.sh LABEL CONFIG INPUT_LOG INIT(global | x,y,z,roll,pitch,yaw) MAP RUN_ID
+#   run_one.sh LABEL CONFIG INPUT_LOG INIT(global | x,y,z,roll,pitch,yaw) MAP RUN_ID [FILTER_SEED]
+# FILTER_SEED replaces the config's filter.seed: runs on different walks with one seed share their
+# random draws and are not independent trials.
 set -uo pipefail
-label=$1 config=$2 input=$3 init=$4 map=$5 run_id=$6
+label=$1 config=$2 input=$3 init=$4 map=$5 run_id=$6 seed=${7:-}
 work="$EXP_DIR/localize/${label//[:\/]/_}/$run_id"
 mkdir -p "$work"
 if [ "$init" = global ]; then start=(--global); else start=(--initial-pose "$init"); fi
+[ -z "$seed" ] || start+=(--set "filter.seed=$seed")
 
 status=ok
 if ! "$EXP_BIN/hmcl-localize/hmcl-localize" --config "$config" --map "$map" --log "$input" \
