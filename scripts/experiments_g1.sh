@@ -144,7 +144,7 @@ print(f"Made by `bash scripts/experiments_g1.sh` at {commit} in {seconds} s (loa
       "(`localization_depth.yaml`: endpoint, 10 cm voxels, ≤ 150 points, 5 Hz); both fused in one filter "
       "(`localization_lidar_depth.yaml`: the two endpoint terms, each cloud updating with its own); "
       "uncalibrated motion model, 500 particles, tracking from the first ground-truth pose; global localization "
-      "with the lidar endpoint config from particles over the whole map (300 per m² of standable floor, "
+      "with the lidar endpoint config from particles over the whole map (600 per m² of standable floor, "
       "`filter.global_particles_per_m2`), converged: xy error below 10 cm from some estimate to the end; run i of "
       "every configuration with filter seed i. Per-run means, "
       "then mean ± std over the runs; lost: final xy error not below 10 cm; update: mean time of one filter "
