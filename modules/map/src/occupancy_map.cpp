@@ -3,7 +3,6 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 #include <pcl/PCLPointCloud2.h>
-#include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
